@@ -1,0 +1,1 @@
+//! Independent verification of strategies and counter-strategies.

@@ -1,0 +1,11 @@
+//! taskrepair: learn symbols from robot skill data, encode skills as GR(1)
+//! specifications, synthesize controllers with an explicit-state solver, and repair
+//! unrealizable tasks. See `ARCHITECTURE.md` for the module map and data flow.
+
+#![warn(missing_docs)]
+
+pub mod check;
+pub mod cli;
+pub mod game;
+pub mod logic;
+pub mod spec;

@@ -1,0 +1,12 @@
+//! Propositional logic over the variables of a game: the [`Vocabulary`], formulas as a
+//! hash-consed DAG ([`FormulaArena`]), their compiled evaluation ([`Program`]) and a
+//! reference all-solutions enumerator ([`enumerate`]).
+
+pub mod enumerate;
+pub mod eval;
+pub mod formula;
+pub mod vocab;
+
+pub use eval::{get_bit, set_bit, Partial, Program, Tri};
+pub use formula::{FormulaArena, Node, NodeId};
+pub use vocab::{Player, VarId, Variable, Vocabulary};

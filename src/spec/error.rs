@@ -1,0 +1,112 @@
+//! Errors of reading specs: each names the file, the position and what was wrong.
+
+use super::Pos;
+use std::fmt;
+use std::path::Path;
+
+/// What went wrong while reading a spec.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SpecErrorKind {
+    /// The file could not be read.
+    #[error("cannot read file: {0}")]
+    Io(String),
+    /// The bytes are not UTF-8.
+    #[error("file is not valid UTF-8 (first bad byte at offset {0})")]
+    NotUtf8(usize),
+    /// A `[SECTION]` header that is not known.
+    #[error("unknown section {0}; expected one of [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_TRANS_HARD] [SYS_TRANS_HARD] [ENV_LIVENESS] [SYS_LIVENESS]")]
+    UnknownSection(String),
+    /// Text before the first section header that is not a comment.
+    #[error("expected a section header such as [INPUT] before '{0}'")]
+    OutsideSection(String),
+    /// A variable declared twice.
+    #[error("variable '{0}' is declared twice")]
+    DuplicateVariable(String),
+    /// A name that is not a valid variable name.
+    #[error("invalid variable name '{0}': {1}")]
+    BadName(String, String),
+    /// An integer range that is empty, reversed, malformed or too wide.
+    #[error("bad integer range for '{0}': {1}")]
+    BadRange(String, String),
+    /// A variable used but not declared.
+    #[error("undeclared variable '{0}'")]
+    UndeclaredVariable(String),
+    /// A primed variable where none are allowed.
+    #[error("primed variable '{0}' is not allowed in {1}")]
+    PrimeNotAllowed(String, String),
+    /// A token that does not fit the grammar.
+    #[error("unexpected {found}; expected {expected}")]
+    Unexpected {
+        /// What was found.
+        found: String,
+        /// What would have been accepted.
+        expected: String,
+    },
+    /// Integer arithmetic that is not supported or out of range.
+    #[error("{0}")]
+    Arithmetic(String),
+    /// A formula nested deeper than the parser allows.
+    #[error("formula nested deeper than {0} levels")]
+    TooDeep(usize),
+    /// A `?N` memo reference to a slot that does not exist.
+    #[error("memo reference ?{0} refers to no earlier '$' entry")]
+    BadMemoReference(usize),
+}
+
+/// An error while reading a spec, with the file name and, where there is one, the position.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpecError {
+    /// The file name as given by the user (or `<string>`).
+    pub file: String,
+    /// Line and column, where known.
+    pub pos: Option<Pos>,
+    /// What was wrong.
+    pub kind: SpecErrorKind,
+}
+
+impl SpecError {
+    /// An error at a position of a file.
+    pub fn at(file: &str, pos: Pos, kind: SpecErrorKind) -> SpecError {
+        SpecError {
+            file: file.to_string(),
+            pos: Some(pos),
+            kind,
+        }
+    }
+
+    /// An error reading the file itself.
+    pub fn io(path: &Path, e: &std::io::Error) -> SpecError {
+        SpecError {
+            file: path.display().to_string(),
+            pos: None,
+            kind: SpecErrorKind::Io(e.to_string()),
+        }
+    }
+
+    /// An error for bytes that are not UTF-8; the position is that of the first bad byte.
+    pub fn not_utf8(path: &Path, e: &std::string::FromUtf8Error) -> SpecError {
+        let offset = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        let before = &bytes[..offset];
+        let line = before.iter().filter(|&&b| b == b'\n').count() as u32 + 1;
+        let col = (offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1))
+            as u32
+            + 1;
+        SpecError {
+            file: path.display().to_string(),
+            pos: Some(Pos { line, col }),
+            kind: SpecErrorKind::NotUtf8(offset),
+        }
+    }
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.pos {
+            Some(p) => write!(f, "{}:{}:{}: {}", self.file, p.line, p.col, self.kind),
+            None => write!(f, "{}: {}", self.file, self.kind),
+        }
+    }
+}
+
+impl std::error::Error for SpecError {}

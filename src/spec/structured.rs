@@ -1,0 +1,8 @@
+//! Reading `.structuredslugs`.
+use super::{Spec, SpecError};
+
+/// Parses `.structuredslugs` text; `file` names it in errors.
+pub fn parse(text: &str, file: &str) -> Result<Spec, SpecError> {
+    let _ = (text, file);
+    todo!()
+}
