@@ -44,14 +44,32 @@ pub enum Node {
 }
 
 /// A hash-consed store of formula nodes. Structurally equal formulas get the same id.
-#[derive(Clone, Debug, Default)]
+/// Every arena holds the two constants from the start: [`FALSE`] and [`TRUE`].
+#[derive(Clone, Debug)]
 pub struct FormulaArena {
     nodes: Vec<Node>,
     dedup: HashMap<Node, NodeId>,
 }
 
+/// The id of constant false in every arena.
+pub const FALSE: NodeId = NodeId(0);
+/// The id of constant true in every arena.
+pub const TRUE: NodeId = NodeId(1);
+
+impl Default for FormulaArena {
+    fn default() -> Self {
+        let mut a = FormulaArena {
+            nodes: Vec::new(),
+            dedup: HashMap::new(),
+        };
+        a.intern(Node::Const(false));
+        a.intern(Node::Const(true));
+        a
+    }
+}
+
 impl FormulaArena {
-    /// An empty arena.
+    /// An arena holding only the two constants.
     pub fn new() -> Self {
         Self::default()
     }
@@ -61,9 +79,9 @@ impl FormulaArena {
         self.nodes.len()
     }
 
-    /// True when no node has been made yet.
+    /// True when the arena holds nothing but the two constants.
     pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
+        self.nodes.len() <= 2
     }
 
     /// The node behind an id.

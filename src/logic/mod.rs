@@ -8,5 +8,5 @@ pub mod formula;
 pub mod vocab;
 
 pub use eval::{get_bit, set_bit, Partial, Program, Tri};
-pub use formula::{FormulaArena, Node, NodeId};
+pub use formula::{FormulaArena, Node, NodeId, FALSE, TRUE};
 pub use vocab::{Player, VarId, Variable, Vocabulary};

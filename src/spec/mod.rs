@@ -227,20 +227,20 @@ impl Spec {
     }
 
     /// The assumptions as solved: an empty section means one assumption `true`, as in Slugs.
-    pub fn assumptions(&mut self) -> Vec<NodeId> {
+    pub fn assumptions(&self) -> Vec<NodeId> {
         let v = self.formulas(Section::EnvLiveness);
         if v.is_empty() {
-            vec![self.arena.tt()]
+            vec![crate::logic::formula::TRUE]
         } else {
             v
         }
     }
 
     /// The guarantees as solved: an empty section means one guarantee `true`, as in Slugs.
-    pub fn guarantees(&mut self) -> Vec<NodeId> {
+    pub fn guarantees(&self) -> Vec<NodeId> {
         let v = self.formulas(Section::SysLiveness);
         if v.is_empty() {
-            vec![self.arena.tt()]
+            vec![crate::logic::formula::TRUE]
         } else {
             v
         }
