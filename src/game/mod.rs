@@ -2,7 +2,15 @@
 //! ids, the game graph built once, linear-time attractors, the GR(1) fixpoint, and
 //! strategy / counter-strategy extraction.
 
+mod bitset;
+pub mod extract;
+pub mod fixpoint;
+pub mod graph;
+mod states;
 pub mod strategy;
+
+pub use bitset::BitSet;
+pub use graph::Graph;
 
 pub use strategy::{CounterNode, CounterStrategy, Strategy, StrategyNode};
 
@@ -89,10 +97,61 @@ pub enum GameError {
         /// The limit in force.
         limit: usize,
     },
+    /// A construct the explicit solver does not handle.
+    #[error("not supported by the explicit solver: {0}")]
+    Unsupported(String),
 }
 
 /// Solves a spec explicitly.
 pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
-    let _ = (spec, opts);
-    todo!("explicit solver")
+    let g = graph::explore(spec, opts.max_states)?;
+    let t = std::time::Instant::now();
+    let win = fixpoint::winning(&g);
+    let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
+
+    // Which initial states fail the semantics' condition, if any.
+    let mut losing_start: Option<(Vec<u32>, Option<usize>)> = None;
+    match opts.semantics {
+        InitSemantics::Slugs => {
+            for (gi, grp) in g.init.iter().enumerate() {
+                if !grp.states.iter().any(|&s| win.z.contains(s as usize)) {
+                    let dead = grp.states.is_empty().then_some(gi);
+                    losing_start = Some((grp.states.clone(), dead));
+                    break;
+                }
+            }
+        }
+        InitSemantics::Robotics => {
+            if let Some(&s) = g
+                .init
+                .iter()
+                .flat_map(|grp| grp.states.iter())
+                .find(|&&s| !win.z.contains(s as usize))
+            {
+                losing_start = Some((vec![s], None));
+            }
+        }
+    }
+    let realizable = losing_start.is_none();
+    let strategy = (realizable && opts.strategy).then(|| extract::strategy(&g, &win, &names));
+    let counter_strategy = match (&losing_start, opts.counter_strategy) {
+        (Some((start, dead)), true) => Some(extract::counter_strategy(
+            &g, &win, &names, start, *dead,
+        )),
+        _ => None,
+    };
+    let stats = SolveStats {
+        states: g.n_states(),
+        choice_nodes: g.n_choices(),
+        edges: g.n_choices() + g.n_edges(),
+        winning_states: win.z.count(),
+        build_seconds: g.build_seconds,
+        solve_seconds: t.elapsed().as_secs_f64(),
+    };
+    Ok(Solution {
+        realizable,
+        stats,
+        strategy,
+        counter_strategy,
+    })
 }

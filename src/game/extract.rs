@@ -1,0 +1,298 @@
+//! Strategy and counter-strategy extraction from the fixpoint.
+//!
+//! Strategy (memory = current guarantee j): in a choice node pick the first ring r and
+//! assumption i, in the fixpoint's order, for which some reply is in
+//! `T(j,r,i) = (Js_j ∧ Z') ∨ Y_r' ∨ (¬Je_i ∧ X_{r,i}')`, and a reply in it, preferring
+//! one that reaches the goal. This per-choice rank never increases along a play, which
+//! makes the strategy winning (as in Slugs). When the reply fulfils guarantee j the
+//! memory moves on, past every further guarantee the same reply fulfils.
+//!
+//! Counter-strategy (memory = outer iteration k, blocked guarantee j, assumption i
+//! pursued): a losing state left Z in iteration k because `Y_j(Z_k)` misses it. Outside
+//! `Y_j(Z_k)` the environment can keep every reply outside `Y_j(Z_k)`, never let goal j
+//! lead back into `Z_k`, and attract the play to an edge fulfilling assumption i; a
+//! reply that does fulfil goal j leads outside `Z_k`, to a state removed earlier, whose
+//! own memory takes over.
+
+use super::bitset::BitSet;
+use super::fixpoint::{mu_y, Ring, Winning};
+use super::graph::Graph;
+use super::strategy::{CounterNode, CounterStrategy, Strategy, StrategyNode};
+use crate::logic::get_bit;
+use hashbrown::HashMap;
+
+fn bits(words: &[u64], n: usize) -> Vec<u8> {
+    (0..n).map(|i| get_bit(words, i) as u8).collect()
+}
+
+/// Builds the system strategy from the initial states in `win.z`.
+pub fn strategy(g: &Graph, win: &Winning, names: &[String]) -> Strategy {
+    let goals = g.guarantee_edges.len();
+    let assumptions = g.assumption_edges.len();
+    let rings: Vec<Vec<Ring>> = (0..goals).map(|j| mu_y(g, &win.z, j, true).1).collect();
+    let z = &win.z;
+    let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut nodes: Vec<StrategyNode> = Vec::new();
+    let mut todo: Vec<(u32, u32, u32)> = Vec::new();
+    let mut node_of =
+        |s: u32, j: u32, nodes: &mut Vec<StrategyNode>, todo: &mut Vec<(u32, u32, u32)>| {
+            *ids.entry((s, j)).or_insert_with(|| {
+                let id = nodes.len() as u32;
+                nodes.push(StrategyNode {
+                    rank: j,
+                    state: bits(g.states.get(s), g.n_vars),
+                    trans: Vec::new(),
+                });
+                todo.push((s, j, id));
+                id
+            })
+        };
+    let mut initial = Vec::new();
+    for grp in &g.init {
+        for &s in &grp.states {
+            if z.contains(s as usize) {
+                let id = node_of(s, 0, &mut nodes, &mut todo);
+                if !initial.contains(&id) {
+                    initial.push(id);
+                }
+            }
+        }
+    }
+    let mut head = 0;
+    while head < todo.len() {
+        let (s, j, me) = todo[head];
+        head += 1;
+        let js = &g.guarantee_edges[j as usize];
+        let mut trans = Vec::new();
+        for c in g.choices(s) {
+            let Some(e) = pick_reply(g, z, js, &rings[j as usize], assumptions, c) else {
+                // Unreachable when s is winning for goal j; leave the move out so that
+                // the checker reports it rather than hiding it.
+                continue;
+            };
+            let t = g.edge_target[e as usize];
+            let mut k = j;
+            let mut turns = 0;
+            while turns < goals && g.guarantee_edges[k as usize].contains(e as usize) {
+                k = (k + 1) % goals as u32;
+                turns += 1;
+            }
+            let id = node_of(t, k, &mut nodes, &mut todo);
+            trans.push(id);
+        }
+        nodes[me as usize].trans = trans;
+    }
+    Strategy {
+        variables: names.to_vec(),
+        nodes,
+        initial,
+    }
+}
+
+fn pick_reply(
+    g: &Graph,
+    z: &BitSet,
+    js: &BitSet,
+    rings: &[Ring],
+    assumptions: usize,
+    c: u32,
+) -> Option<u32> {
+    // A reply fulfilling the goal into Z is in every T(j, r, i): take it first.
+    if let Some(e) = g
+        .edges(c)
+        .find(|&e| js.contains(e as usize) && z.contains(g.edge_target[e as usize] as usize))
+    {
+        return Some(e);
+    }
+    for ring in rings {
+        if let Some(e) = g
+            .edges(c)
+            .find(|&e| ring.y.contains(g.edge_target[e as usize] as usize))
+        {
+            return Some(e);
+        }
+        for i in 0..assumptions {
+            let je = &g.assumption_edges[i];
+            if let Some(e) = g.edges(c).find(|&e| {
+                !je.contains(e as usize) && ring.x[i].contains(g.edge_target[e as usize] as usize)
+            }) {
+                return Some(e);
+            }
+        }
+    }
+    None
+}
+
+/// The environment's game for one (outer iteration k, blocked guarantee j): the states
+/// outside `Y_j(Z_k)` and, per assumption, the move that attracts towards it.
+struct EnvGame {
+    /// Per assumption: for each state, the choice node to take (u32::MAX: none).
+    attract: Vec<Vec<u32>>,
+}
+
+fn env_game(g: &Graph, win: &Winning, k: usize, j: usize) -> EnvGame {
+    let zk = &win.history[k];
+    let (y, _) = mu_y(g, zk, j, false);
+    let js = &g.guarantee_edges[j];
+    let n = g.n_states();
+    // A reply is safe for the environment when it stays outside Y and, if it fulfils
+    // goal j, leaves Z_k.
+    let safe = |e: usize| {
+        let t = g.edge_target[e] as usize;
+        !y.contains(t) && (!js.contains(e) || !zk.contains(t))
+    };
+    let mut attract = Vec::new();
+    for je in &g.assumption_edges {
+        let mut choice_of = vec![u32::MAX; n];
+        let mut pending = vec![0u32; g.n_choices()];
+        let mut usable = vec![true; g.n_choices()];
+        let mut queue = Vec::new();
+        for c in 0..g.n_choices() as u32 {
+            let mut open = 0;
+            for e in g.edges(c) {
+                let e = e as usize;
+                if !safe(e) {
+                    usable[c as usize] = false;
+                } else if !je.contains(e) {
+                    open += 1;
+                }
+            }
+            pending[c as usize] = open;
+            if usable[c as usize] && open == 0 {
+                let s = g.choice_state[c as usize] as usize;
+                if choice_of[s] == u32::MAX {
+                    choice_of[s] = c;
+                    queue.push(s as u32);
+                }
+            }
+        }
+        let mut head = 0;
+        while head < queue.len() {
+            let t = queue[head];
+            head += 1;
+            for &e in g.incoming(t) {
+                let e = e as usize;
+                if !safe(e) || je.contains(e) {
+                    continue;
+                }
+                let c = g.edge_choice[e] as usize;
+                pending[c] -= 1;
+                if pending[c] == 0 && usable[c] {
+                    let s = g.choice_state[c] as usize;
+                    if choice_of[s] == u32::MAX {
+                        choice_of[s] = c as u32;
+                        queue.push(s as u32);
+                    }
+                }
+            }
+        }
+        attract.push(choice_of);
+    }
+    EnvGame { attract }
+}
+
+/// Memory of a counter-strategy node.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum CKey {
+    Live { s: u32, k: u32, j: u32, i: u32 },
+    Dead { c: u32 },
+    DeadInit { group: u32 },
+}
+
+/// Builds a counter-strategy witnessing that the initial condition fails.
+/// `start` are the losing initial states the environment starts from (all the states of
+/// one initial group under Slugs' semantics, one state under the robotics semantics);
+/// `dead_group` is an initial group with no state at all (θs unsatisfiable for that x).
+pub fn counter_strategy(
+    g: &Graph,
+    win: &Winning,
+    names: &[String],
+    start: &[u32],
+    dead_group: Option<usize>,
+) -> CounterStrategy {
+    let assumptions = g.assumption_edges.len() as u32;
+    let mut games: HashMap<(u32, u32), EnvGame> = HashMap::new();
+    let mut ids: HashMap<CKey, u32> = HashMap::new();
+    let mut nodes: Vec<CounterNode> = Vec::new();
+    let mut todo: Vec<(CKey, u32)> = Vec::new();
+    let n_env = g.n_env;
+    let mut node_of = |key: CKey, nodes: &mut Vec<CounterNode>, todo: &mut Vec<(CKey, u32)>| {
+        *ids.entry(key).or_insert_with(|| {
+            let (state, dead, a, gl) = match key {
+                CKey::Live { s, j, i, .. } => (bits(g.states.get(s), g.n_vars), false, i, j),
+                CKey::Dead { c } => (bits(g.choice_move(c), n_env), true, 0, 0),
+                CKey::DeadInit { group } => (bits(&g.init[group as usize].env, n_env), true, 0, 0),
+            };
+            nodes.push(CounterNode {
+                state,
+                assumption: a,
+                guarantee: gl,
+                dead_end: dead,
+                env_move: None,
+                trans: Vec::new(),
+            });
+            let id = (nodes.len() - 1) as u32;
+            todo.push((key, id));
+            id
+        })
+    };
+    let live = |s: u32| CKey::Live {
+        s,
+        k: win.removed_at[s as usize],
+        j: win.blocked_goal[s as usize],
+        i: 0,
+    };
+    let mut initial = Vec::new();
+    if let Some(grp) = dead_group {
+        initial.push(node_of(CKey::DeadInit { group: grp as u32 }, &mut nodes, &mut todo));
+    }
+    for &s in start {
+        initial.push(node_of(live(s), &mut nodes, &mut todo));
+    }
+    let mut head = 0;
+    while head < todo.len() {
+        let (key, me) = todo[head];
+        head += 1;
+        let CKey::Live { s, k, j, i } = key else {
+            continue;
+        };
+        let game = games
+            .entry((k, j))
+            .or_insert_with(|| env_game(g, win, k as usize, j as usize));
+        let c = game.attract[i as usize][s as usize];
+        if c == u32::MAX {
+            // Cannot happen for a losing state; leave it without a move so the checker
+            // reports it.
+            continue;
+        }
+        let mut trans = Vec::new();
+        if g.edges(c).is_empty() {
+            trans.push(node_of(CKey::Dead { c }, &mut nodes, &mut todo));
+        }
+        let js = &g.guarantee_edges[j as usize];
+        let je = &g.assumption_edges[i as usize];
+        for e in g.edges(c) {
+            let t = g.edge_target[e as usize];
+            let next = if js.contains(e as usize) {
+                live(t)
+            } else {
+                let i2 = if je.contains(e as usize) {
+                    (i + 1) % assumptions
+                } else {
+                    i
+                };
+                CKey::Live { s: t, k, j, i: i2 }
+            };
+            trans.push(node_of(next, &mut nodes, &mut todo));
+        }
+        let node = &mut nodes[me as usize];
+        node.env_move = Some(bits(g.choice_move(c), n_env));
+        node.trans = trans;
+    }
+    CounterStrategy {
+        variables: names.to_vec(),
+        n_env,
+        nodes,
+        initial,
+    }
+}
