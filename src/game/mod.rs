@@ -155,3 +155,6 @@ pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
         counter_strategy,
     })
 }
+
+#[cfg(test)]
+mod tests;
