@@ -82,8 +82,16 @@ fn run_one(spec: &Spec, file: &str, sem: InitSemantics, expected: bool) -> Resul
     if sol.realizable != expected {
         return Err(format!(
             "{file} ({sem:?}): we say {}, Slugs says {}",
-            if sol.realizable { "realizable" } else { "unrealizable" },
-            if expected { "realizable" } else { "unrealizable" }
+            if sol.realizable {
+                "realizable"
+            } else {
+                "unrealizable"
+            },
+            if expected {
+                "realizable"
+            } else {
+                "unrealizable"
+            }
         ));
     }
     if let Some(st) = &sol.strategy {
@@ -145,5 +153,8 @@ fn benchmark_families_agree_with_slugs() {
 #[test]
 fn skill_families_agree_with_slugs() {
     let c = conformance();
-    run_folder(&c.join("skill-families"), &c.join("skill-families/expected.tsv"));
+    run_folder(
+        &c.join("skill-families"),
+        &c.join("skill-families/expected.tsv"),
+    );
 }

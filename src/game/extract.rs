@@ -244,7 +244,11 @@ pub fn counter_strategy(
     };
     let mut initial = Vec::new();
     if let Some(grp) = dead_group {
-        initial.push(node_of(CKey::DeadInit { group: grp as u32 }, &mut nodes, &mut todo));
+        initial.push(node_of(
+            CKey::DeadInit { group: grp as u32 },
+            &mut nodes,
+            &mut todo,
+        ));
     }
     for &s in start {
         initial.push(node_of(live(s), &mut nodes, &mut todo));

@@ -86,7 +86,8 @@ impl Graph {
 
     /// Edges into a state.
     pub fn incoming(&self, t: u32) -> &[u32] {
-        &self.rev_edges[self.rev_start[t as usize] as usize..self.rev_start[t as usize + 1] as usize]
+        &self.rev_edges
+            [self.rev_start[t as usize] as usize..self.rev_start[t as usize + 1] as usize]
     }
 
     /// The environment move of a choice node.
@@ -160,14 +161,28 @@ pub fn explore(spec: &Spec, max_states: usize) -> Result<Graph, GameError> {
         )));
     }
     let env_enum = Enumerator::new(arena, &env_safety, env_vars.clone(), Target::Next, words);
-    let sys_enum = Enumerator::new(arena, &spec.sys_safety(), sys_vars.clone(), Target::Next, words);
+    let sys_enum = Enumerator::new(
+        arena,
+        &spec.sys_safety(),
+        sys_vars.clone(),
+        Target::Next,
+        words,
+    );
 
     let mut states = StateStore::new(words);
     let mut init = Vec::new();
     enumerate_initial(spec, &mut states, &mut init, max_states)?;
 
-    let assumptions: Vec<Goal> = spec.assumptions().iter().map(|&f| Goal::new(arena, f)).collect();
-    let guarantees: Vec<Goal> = spec.guarantees().iter().map(|&f| Goal::new(arena, f)).collect();
+    let assumptions: Vec<Goal> = spec
+        .assumptions()
+        .iter()
+        .map(|&f| Goal::new(arena, f))
+        .collect();
+    let guarantees: Vec<Goal> = spec
+        .guarantees()
+        .iter()
+        .map(|&f| Goal::new(arena, f))
+        .collect();
     let mut a_bits: Vec<Vec<bool>> = vec![Vec::new(); assumptions.len()];
     let mut g_bits: Vec<Vec<bool>> = vec![Vec::new(); guarantees.len()];
 
@@ -299,8 +314,20 @@ fn enumerate_initial(
             env_only.push(f);
         }
     }
-    let x_enum = Enumerator::new(arena, &env_only, spec.vocab.env_vars().collect(), Target::Current, words);
-    let y_enum = Enumerator::new(arena, &sys_side, spec.vocab.sys_vars().collect(), Target::Current, words);
+    let x_enum = Enumerator::new(
+        arena,
+        &env_only,
+        spec.vocab.env_vars().collect(),
+        Target::Current,
+        words,
+    );
+    let y_enum = Enumerator::new(
+        arena,
+        &sys_side,
+        spec.vocab.sys_vars().collect(),
+        Target::Current,
+        words,
+    );
     let zero = vec![0u64; words];
     let mut xws = Workspace::default();
     let mut yws = Workspace::default();

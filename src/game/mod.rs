@@ -135,9 +135,9 @@ pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
     let realizable = losing_start.is_none();
     let strategy = (realizable && opts.strategy).then(|| extract::strategy(&g, &win, &names));
     let counter_strategy = match (&losing_start, opts.counter_strategy) {
-        (Some((start, dead)), true) => Some(extract::counter_strategy(
-            &g, &win, &names, start, *dead,
-        )),
+        (Some((start, dead)), true) => {
+            Some(extract::counter_strategy(&g, &win, &names, start, *dead))
+        }
         _ => None,
     };
     let stats = SolveStats {
