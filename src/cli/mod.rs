@@ -1,6 +1,130 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
+//!
+//! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`]); shared
+//! pieces are the atomic file writer ([`output`]) and the Slugs runner ([`slugs`]).
 
-/// Runs the command line and returns the process exit code.
+pub mod bench;
+pub mod export;
+pub mod output;
+pub mod slugs;
+pub mod synth;
+mod write_stub;
+
+use crate::game::{GameError, InitSemantics};
+use crate::spec::SpecError;
+use clap::{Parser, Subcommand};
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+/// Exit code of `synth` when the spec is realizable.
+pub const EXIT_REALIZABLE: i32 = 10;
+/// Exit code of `synth` when the spec is unrealizable.
+pub const EXIT_UNREALIZABLE: i32 = 20;
+/// Exit code on any error (bad arguments, unreadable or malformed spec, state limit, I/O).
+pub const EXIT_ERROR: i32 = 1;
+
+/// `taskrepair`: GR(1) synthesis for robot tasks built from skills.
+#[derive(Parser, Debug)]
+#[command(name = "taskrepair", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Decide realizability of a spec; optionally write a strategy or counter-strategy.
+    /// Exit code 10: realizable, 20: unrealizable, 1: error.
+    Synth(synth::SynthArgs),
+    /// Write a spec in another format (Slugs' .slugsin or .structuredslugs).
+    Export(export::ExportArgs),
+    /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
+    Bench(bench::BenchArgs),
+}
+
+/// Everything that can stop a command; shown as `error: <Display>`.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Reading or parsing a spec failed (its Display has `file:line:col: message`).
+    #[error("{0}")]
+    Spec(#[from] SpecError),
+    /// The solver could not finish (e.g. the state limit).
+    #[error("{0}")]
+    Game(#[from] GameError),
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// Anything else, already worded for the user.
+    #[error("{0}")]
+    Other(String),
+}
+
+impl CliError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> CliError {
+        CliError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// The solver semantics selected by `--robotics-init`.
+pub fn semantics(robotics_init: bool) -> InitSemantics {
+    if robotics_init {
+        InitSemantics::Robotics
+    } else {
+        InitSemantics::Slugs
+    }
+}
+
+/// The name of a semantics in output: `slugs` or `robotics`.
+pub fn semantics_name(s: InitSemantics) -> &'static str {
+    match s {
+        InitSemantics::Slugs => "slugs",
+        InitSemantics::Robotics => "robotics",
+    }
+}
+
+/// Runs the command line on the process arguments and returns the exit code.
 pub fn main() -> i32 {
-    0
+    run(std::env::args_os())
+}
+
+/// Runs the command line on `args` (the first one is the program name) and returns the
+/// exit code: the subcommand's own code, or [`EXIT_ERROR`] after printing
+/// `error: <message>` to stderr.
+pub fn run<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version are not errors.
+            let code = if e.use_stderr() { EXIT_ERROR } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Synth(a) => synth::run(&a),
+        Command::Export(a) => export::run(&a),
+        Command::Bench(a) => bench::run(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_ERROR
+        }
+    }
 }

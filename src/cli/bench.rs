@@ -1,0 +1,389 @@
+//! `taskrepair bench`: solve every spec of some folders, compare each answer with the
+//! folder's `expected.tsv` and (when `SLUGS` and `SLUGS_COMPILER` are set) with Slugs run
+//! on the same file, and print a table or JSON lines.
+
+use super::slugs::{SlugsOutcome, SlugsRun, SlugsRunner};
+use super::{semantics, semantics_name, CliError, EXIT_ERROR};
+use crate::game::{self, GameError, SolveOptions, SolveStats, DEFAULT_MAX_STATES};
+use crate::spec::Spec;
+use std::collections::HashMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Arguments of `taskrepair bench`.
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Folders whose `*.structuredslugs` and `*.slugsin` files are solved (sorted by
+    /// name); single spec files are accepted too. Expected answers are read from
+    /// `DIR/expected.tsv`, or else from `DIR.expected.tsv` beside the folder.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Use the robotics initial-state semantics (and the `slugs_robotics` column).
+    #[arg(long)]
+    pub robotics_init: bool,
+    /// Print one JSON object per spec (JSON lines) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// State limit of our solver; specs over it are reported as `state limit`.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
+    pub max_states: usize,
+    /// Seconds after which a Slugs run (and Slugs' compiler) is killed.
+    #[arg(long, value_name = "SECS", default_value_t = 120.0)]
+    pub timeout: f64,
+}
+
+/// One spec to run.
+#[derive(Debug)]
+struct Job {
+    path: PathBuf,
+    name: String,
+    expected: Option<String>,
+}
+
+/// What our solver said about one spec.
+#[derive(Debug)]
+enum Ours {
+    Answer(bool),
+    StateLimit,
+    Error(String),
+}
+
+impl Ours {
+    fn as_str(&self) -> &'static str {
+        match self {
+            Ours::Answer(true) => "realizable",
+            Ours::Answer(false) => "unrealizable",
+            Ours::StateLimit => "state limit",
+            Ours::Error(_) => "error",
+        }
+    }
+}
+
+/// Whether our answer `ours` agrees with an expected answer such as `realizable` or
+/// `unrealizable-by-construction`; `None` when the expected value is no answer.
+pub fn expected_answer(expected: &str) -> Option<bool> {
+    match expected
+        .strip_suffix("-by-construction")
+        .unwrap_or(expected)
+    {
+        "realizable" => Some(true),
+        "unrealizable" => Some(false),
+        _ => None,
+    }
+}
+
+/// Reads the answers column (`slugs` or `slugs_robotics`) of an `expected.tsv`.
+pub fn read_expected(path: &Path, robotics: bool) -> Result<HashMap<String, String>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split('\t').collect();
+    let want = if robotics { "slugs_robotics" } else { "slugs" };
+    let col = |name: &str| {
+        header.iter().position(|h| h.trim() == name).ok_or_else(|| {
+            CliError::Other(format!(
+                "{}: no column '{name}' in the header",
+                path.display()
+            ))
+        })
+    };
+    let (file_col, answer_col) = (col("file")?, col(want)?);
+    let mut map = HashMap::new();
+    for line in lines.filter(|l| !l.trim().is_empty()) {
+        let cells: Vec<&str> = line.split('\t').collect();
+        if let (Some(f), Some(a)) = (cells.get(file_col), cells.get(answer_col)) {
+            map.insert(f.trim().to_string(), a.trim().to_string());
+        }
+    }
+    Ok(map)
+}
+
+/// The expected answers for the specs of `dir`: `dir/expected.tsv`, else
+/// `dir.expected.tsv` beside it, else none.
+fn expected_for(dir: &Path, robotics: bool) -> Result<HashMap<String, String>, CliError> {
+    let inside = dir.join("expected.tsv");
+    if inside.is_file() {
+        return read_expected(&inside, robotics);
+    }
+    if let Some(name) = dir.file_name() {
+        let mut sibling = name.to_os_string();
+        sibling.push(".expected.tsv");
+        let beside = dir.with_file_name(sibling);
+        if beside.is_file() {
+            return read_expected(&beside, robotics);
+        }
+    }
+    Ok(HashMap::new())
+}
+
+fn is_spec(p: &Path) -> bool {
+    matches!(
+        p.extension().and_then(|e| e.to_str()),
+        Some("structuredslugs" | "slugsin")
+    )
+}
+
+/// Lists the specs of every folder (sorted by file name within each folder).
+fn collect(args: &BenchArgs) -> Result<Vec<Job>, CliError> {
+    let several = args.dirs.len() > 1;
+    let mut jobs = Vec::new();
+    for dir in &args.dirs {
+        let (folder, mut files) = if dir.is_file() {
+            let parent = dir.parent().unwrap_or(Path::new(".")).to_path_buf();
+            (parent, vec![dir.clone()])
+        } else {
+            let entries = std::fs::read_dir(dir).map_err(|e| CliError::io(dir, e))?;
+            let mut files = Vec::new();
+            for entry in entries {
+                let p = entry.map_err(|e| CliError::io(dir, e))?.path();
+                if p.is_file() && is_spec(&p) {
+                    files.push(p);
+                }
+            }
+            if files.is_empty() {
+                eprintln!(
+                    "warning: no .structuredslugs or .slugsin files in {}",
+                    dir.display()
+                );
+            }
+            (dir.clone(), files)
+        };
+        files.sort();
+        let expected = expected_for(&folder, args.robotics_init)?;
+        for path in files {
+            let file = path
+                .file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned();
+            let name = match (several, folder.file_name()) {
+                (true, Some(f)) => format!("{}/{file}", f.to_string_lossy()),
+                _ => file.clone(),
+            };
+            jobs.push(Job {
+                expected: expected.get(&file).cloned(),
+                path,
+                name,
+            });
+        }
+    }
+    Ok(jobs)
+}
+
+/// Reads and solves one spec; a panic in the reader or solver becomes an error row.
+fn solve_one(path: &Path, opts: &SolveOptions) -> (Ours, Option<SolveStats>, f64, f64) {
+    let start = Instant::now();
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let spec = Spec::read_file(path)?;
+        let parsed = start.elapsed().as_secs_f64();
+        Ok::<_, CliError>((game::solve(&spec, opts), parsed))
+    }));
+    let seconds = start.elapsed().as_secs_f64();
+    match result {
+        Ok(Ok((Ok(sol), parse))) => (
+            Ours::Answer(sol.realizable),
+            Some(sol.stats),
+            seconds,
+            parse,
+        ),
+        Ok(Ok((Err(GameError::StateLimit { .. }), parse))) => {
+            (Ours::StateLimit, None, seconds, parse)
+        }
+        Ok(Err(e)) => (Ours::Error(e.to_string()), None, seconds, seconds),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic".to_string());
+            (
+                Ours::Error(format!("panicked: {msg}")),
+                None,
+                seconds,
+                seconds,
+            )
+        }
+    }
+}
+
+/// Fixed-width table output.
+struct Table {
+    widths: Vec<usize>,
+}
+
+impl Table {
+    fn line(&self, cells: &[String]) -> String {
+        let mut s = String::new();
+        for (i, (c, w)) in cells.iter().zip(&self.widths).enumerate() {
+            if i == 0 {
+                s.push_str(&format!("{c:<w$}"));
+            } else {
+                s.push_str(&format!("  {c:>w$}"));
+            }
+        }
+        s.trim_end().to_string()
+    }
+}
+
+fn secs(s: f64) -> String {
+    format!("{s:.3}")
+}
+
+/// Runs `bench`; returns 0 when every row agrees with every reference it has, 1 otherwise.
+pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
+    if !(args.timeout > 0.0 && args.timeout.is_finite()) {
+        return Err(CliError::Other(
+            "--timeout must be a positive number of seconds".into(),
+        ));
+    }
+    let timeout = Duration::from_secs_f64(args.timeout);
+    let jobs = collect(args)?;
+    let runner = SlugsRunner::from_env();
+    let opts = SolveOptions {
+        semantics: semantics(args.robotics_init),
+        max_states: args.max_states,
+        strategy: false,
+        counter_strategy: false,
+    };
+
+    let mut header: Vec<String> = [
+        "spec", "answer", "expected", "agree", "ours_s", "states", "edges",
+    ]
+    .map(String::from)
+    .to_vec();
+    if runner.is_some() {
+        header.extend(["slugs_s", "slugs", "ratio"].map(String::from));
+    }
+    let name_w = jobs.iter().map(|j| j.name.len()).max().unwrap_or(0).max(4);
+    let exp_w = jobs
+        .iter()
+        .filter_map(|j| j.expected.as_ref().map(String::len))
+        .max()
+        .unwrap_or(0)
+        .max(8);
+    let mut widths = vec![name_w, 12, exp_w, 5, 8, 10, 10];
+    if runner.is_some() {
+        widths.extend([8, 12, 7]);
+    }
+    let table = Table { widths };
+    if !args.json {
+        println!("{}", table.line(&header));
+    }
+
+    let (mut disagree, mut errors, mut limits) = (0usize, 0usize, 0usize);
+    let n = jobs.len();
+    for (k, job) in jobs.iter().enumerate() {
+        eprintln!("[{}/{n}] {}", k + 1, job.name);
+        let (ours, stats, seconds, parse_seconds) = solve_one(&job.path, &opts);
+        if let Ours::Error(msg) = &ours {
+            eprintln!("error: {msg}");
+        }
+        let slugs: Option<SlugsRun> = runner
+            .as_ref()
+            .map(|r| r.run(&job.path, args.robotics_init, timeout));
+        if let Some(SlugsRun {
+            outcome: SlugsOutcome::Failed(msg),
+            ..
+        }) = &slugs
+        {
+            eprintln!("warning: slugs on {}: {msg}", job.path.display());
+        }
+
+        let mut refs: Vec<bool> = Vec::new();
+        refs.extend(job.expected.as_deref().and_then(expected_answer));
+        refs.extend(slugs.as_ref().and_then(|s| s.outcome.realizable()));
+        let agree = match &ours {
+            _ if refs.is_empty() => "-",
+            Ours::StateLimit => "-",
+            Ours::Answer(b) if refs.iter().all(|r| r == b) => "yes",
+            _ => "NO",
+        };
+        match &ours {
+            Ours::StateLimit => limits += 1,
+            Ours::Error(_) => errors += 1,
+            Ours::Answer(_) => {}
+        }
+        if agree == "NO" && !matches!(ours, Ours::Error(_)) {
+            disagree += 1;
+        }
+        let slugs_timed_out = matches!(
+            slugs,
+            Some(SlugsRun {
+                outcome: SlugsOutcome::Timeout,
+                ..
+            })
+        );
+        let slugs_seconds = slugs
+            .as_ref()
+            .filter(|s| !matches!(s.outcome, SlugsOutcome::Failed(_)))
+            .map(|s| s.seconds);
+        let ratio = match (&stats, slugs_seconds) {
+            (Some(_), Some(s)) if !slugs_timed_out && seconds > 0.0 => Some(s / seconds),
+            _ => None,
+        };
+
+        if args.json {
+            let doc = serde_json::json!({
+                "spec": job.name,
+                "path": job.path.display().to_string(),
+                "semantics": semantics_name(opts.semantics),
+                "answer": ours.as_str(),
+                "error": match &ours { Ours::Error(m) => Some(m.clone()), _ => None },
+                "expected": job.expected,
+                "agree": agree,
+                "seconds": seconds,
+                "parse_seconds": parse_seconds,
+                "stats": stats,
+                "slugs_answer": slugs.as_ref().map(|s| s.outcome.as_str()),
+                "slugs_seconds": slugs_seconds,
+                "slugs_timed_out": slugs_timed_out,
+                "ratio": ratio,
+            });
+            println!("{doc}");
+        } else {
+            let dash = || "-".to_string();
+            let mut cells = vec![
+                job.name.clone(),
+                ours.as_str().to_string(),
+                job.expected.clone().unwrap_or_else(dash),
+                agree.to_string(),
+                secs(seconds),
+                stats.as_ref().map_or_else(dash, |s| s.states.to_string()),
+                stats.as_ref().map_or_else(dash, |s| s.edges.to_string()),
+            ];
+            if let Some(s) = &slugs {
+                cells.push(match (&s.outcome, slugs_timed_out) {
+                    (_, true) => format!(">{}", args.timeout),
+                    (SlugsOutcome::Failed(_), _) => dash(),
+                    _ => secs(s.seconds),
+                });
+                cells.push(s.outcome.as_str().to_string());
+                cells.push(ratio.map_or_else(dash, |r| format!("{r:.2}")));
+            }
+            println!("{}", table.line(&cells));
+        }
+    }
+    eprintln!(
+        "{n} specs: {} agree or unchecked, {disagree} disagree, {limits} state limit, {errors} errors",
+        n - disagree - errors - limits
+    );
+    Ok(if disagree > 0 || errors > 0 {
+        EXIT_ERROR
+    } else {
+        0
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn by_construction_compares_by_prefix() {
+        assert_eq!(expected_answer("realizable"), Some(true));
+        assert_eq!(expected_answer("unrealizable"), Some(false));
+        assert_eq!(expected_answer("realizable-by-construction"), Some(true));
+        assert_eq!(expected_answer("unrealizable-by-construction"), Some(false));
+        assert_eq!(expected_answer("compile-error"), None);
+    }
+}

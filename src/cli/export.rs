@@ -1,0 +1,40 @@
+//! `taskrepair export`: read a spec and write it in one of Slugs' formats.
+
+use super::output::write_or_stdout;
+use super::write_stub::{to_slugsin, to_structuredslugs};
+use super::CliError;
+use crate::spec::Spec;
+use std::path::PathBuf;
+
+/// The formats `export` can write.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Slugs' prefix input format (integer variables as their bits; `_HARD` sections merged).
+    Slugsin,
+    /// The infix format of Slugs' `compiler.py`.
+    Structuredslugs,
+}
+
+/// Arguments of `taskrepair export`.
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// The spec to read (`.slugsin` or `.structuredslugs`).
+    pub spec: PathBuf,
+    /// The format to write.
+    #[arg(long = "to", value_enum, value_name = "FORMAT")]
+    pub to: Format,
+    /// Write here (atomically) instead of stdout.
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// Runs `export`; returns 0.
+pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
+    let spec = Spec::read_file(&args.spec)?;
+    let text = match args.to {
+        Format::Slugsin => to_slugsin(&spec),
+        Format::Structuredslugs => to_structuredslugs(&spec),
+    };
+    write_or_stdout(args.output.as_deref(), &text)?;
+    Ok(0)
+}

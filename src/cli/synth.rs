@@ -1,0 +1,138 @@
+//! `taskrepair synth`: read a spec, solve it, print the answer, write the strategy or
+//! counter-strategy files asked for.
+
+use super::output::write_atomic;
+use super::{semantics, semantics_name, CliError, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
+use crate::game::{self, SolveOptions, DEFAULT_MAX_STATES};
+use crate::spec::Spec;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `taskrepair synth`.
+#[derive(clap::Args, Debug)]
+pub struct SynthArgs {
+    /// The spec: `.slugsin` (Slugs' prefix format) or `.structuredslugs` (anything else).
+    pub spec: PathBuf,
+    /// Slugs' `--sysInitRoboticsSemantics`: every initial state allowed by both ENV_INIT
+    /// and SYS_INIT must be winning.
+    #[arg(long)]
+    pub robotics_init: bool,
+    /// Write the strategy (Slugs-style JSON) here when realizable.
+    #[arg(long, value_name = "FILE")]
+    pub strategy: Option<PathBuf>,
+    /// Write the counter-strategy (JSON) here when unrealizable.
+    #[arg(long, value_name = "FILE")]
+    pub counter_strategy: Option<PathBuf>,
+    /// Write the strategy or counter-strategy, whichever exists, as Graphviz DOT here.
+    #[arg(long, value_name = "FILE")]
+    pub dot: Option<PathBuf>,
+    /// Print one JSON object (answer, semantics, stats) instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Stop with an error beyond this many explored states.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
+    pub max_states: usize,
+}
+
+/// Runs `synth`; returns 10 (realizable) or 20 (unrealizable).
+pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
+    let start = Instant::now();
+    let spec = Spec::read_file(&args.spec)?;
+    let parse_seconds = start.elapsed().as_secs_f64();
+    let opts = SolveOptions {
+        semantics: semantics(args.robotics_init),
+        max_states: args.max_states,
+        strategy: args.strategy.is_some() || args.dot.is_some(),
+        counter_strategy: args.counter_strategy.is_some() || args.dot.is_some(),
+    };
+    let solution = game::solve(&spec, &opts)?;
+    let seconds = start.elapsed().as_secs_f64();
+
+    let mut written: Vec<String> = Vec::new();
+    let missing = |what: &str| CliError::Other(format!("the solver returned no {what}"));
+    if solution.realizable {
+        if let Some(path) = &args.strategy {
+            let s = solution
+                .strategy
+                .as_ref()
+                .ok_or_else(|| missing("strategy"))?;
+            write_atomic(path, s.to_json().as_bytes())?;
+            written.push(path.display().to_string());
+        }
+        if let Some(path) = &args.dot {
+            let s = solution
+                .strategy
+                .as_ref()
+                .ok_or_else(|| missing("strategy"))?;
+            write_atomic(path, s.to_dot().as_bytes())?;
+            written.push(path.display().to_string());
+        }
+        if let Some(path) = &args.counter_strategy {
+            eprintln!(
+                "note: the spec is realizable; no counter-strategy written to {}",
+                path.display()
+            );
+        }
+    } else {
+        if let Some(path) = &args.counter_strategy {
+            let c = solution
+                .counter_strategy
+                .as_ref()
+                .ok_or_else(|| missing("counter-strategy"))?;
+            write_atomic(path, c.to_json().as_bytes())?;
+            written.push(path.display().to_string());
+        }
+        if let Some(path) = &args.dot {
+            let c = solution
+                .counter_strategy
+                .as_ref()
+                .ok_or_else(|| missing("counter-strategy"))?;
+            write_atomic(path, c.to_dot().as_bytes())?;
+            written.push(path.display().to_string());
+        }
+        if let Some(path) = &args.strategy {
+            eprintln!(
+                "note: the spec is unrealizable; no strategy written to {}",
+                path.display()
+            );
+        }
+    }
+
+    let answer = if solution.realizable {
+        "realizable"
+    } else {
+        "unrealizable"
+    };
+    let st = &solution.stats;
+    if args.json {
+        let doc = serde_json::json!({
+            "file": args.spec.display().to_string(),
+            "answer": answer,
+            "realizable": solution.realizable,
+            "semantics": semantics_name(opts.semantics),
+            "stats": st,
+            "parse_seconds": parse_seconds,
+            "seconds": seconds,
+            "written": written,
+        });
+        println!("{doc}");
+    } else {
+        println!("{answer}");
+        println!(
+            "{} states, {} choice nodes, {} edges, {} winning; {:.3} s (parse {:.3}, build {:.3}, solve {:.3})",
+            st.states,
+            st.choice_nodes,
+            st.edges,
+            st.winning_states,
+            seconds,
+            parse_seconds,
+            st.build_seconds,
+            st.solve_seconds
+        );
+    }
+    Ok(if solution.realizable {
+        EXIT_REALIZABLE
+    } else {
+        EXIT_UNREALIZABLE
+    })
+}
