@@ -1,0 +1,251 @@
+//! End-to-end tests of the `taskrepair` binary on the bundled examples and tiny specs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_taskrepair"))
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("datasets/examples")
+        .join(name)
+}
+
+/// A fresh empty folder for one test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("taskrepair-cli-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("run taskrepair")
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exited normally")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Realizable: the system copies `a` into `b`, and the environment makes `a` true
+/// infinitely often.
+const TINY_REALIZABLE: &str = "[INPUT]\na\n\n[OUTPUT]\nb\n\n[SYS_TRANS]\nb' <-> a'\n\n[ENV_LIVENESS]\na\n\n[SYS_LIVENESS]\nb\n";
+/// Unrealizable: the same without the assumption; the environment keeps `a` false.
+const TINY_UNREALIZABLE: &str =
+    "[INPUT]\na\n\n[OUTPUT]\nb\n\n[SYS_TRANS]\nb' <-> a'\n\n[SYS_LIVENESS]\nb\n";
+
+#[test]
+fn bundled_examples_are_realizable() {
+    for name in ["patrol.structuredslugs", "pickplace_2x3.structuredslugs"] {
+        let p = example(name);
+        for extra in [None, Some("--robotics-init")] {
+            let mut args = vec!["synth", p.to_str().unwrap()];
+            args.extend(extra);
+            let o = run(&args);
+            assert_eq!(code(&o), 10, "{name} {extra:?}: {}", text(&o.stderr));
+            let out = text(&o.stdout);
+            assert_eq!(out.lines().next(), Some("realizable"), "{out}");
+            assert!(out.contains("states"), "{out}");
+        }
+    }
+}
+
+#[test]
+fn tiny_specs_give_exit_codes_10_and_20() {
+    let dir = scratch("tiny");
+    let r = dir.join("r.structuredslugs");
+    let u = dir.join("u.structuredslugs");
+    std::fs::write(&r, TINY_REALIZABLE).unwrap();
+    std::fs::write(&u, TINY_UNREALIZABLE).unwrap();
+    let o = run(&["synth", r.to_str().unwrap()]);
+    assert_eq!(code(&o), 10, "{}", text(&o.stderr));
+    let o = run(&["synth", u.to_str().unwrap()]);
+    assert_eq!(code(&o), 20, "{}", text(&o.stderr));
+    assert_eq!(text(&o.stdout).lines().next(), Some("unrealizable"));
+}
+
+#[test]
+fn json_output_parses() {
+    let p = example("patrol.structuredslugs");
+    let o = run(&["synth", p.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 10, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(v["answer"], "realizable");
+    assert_eq!(v["semantics"], "slugs");
+    assert!(v["stats"]["states"].as_u64().unwrap() > 0);
+
+    let o = run(&["synth", p.to_str().unwrap(), "--json", "--robotics-init"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(v["semantics"], "robotics");
+}
+
+#[test]
+fn strategy_and_dot_files_are_written() {
+    let dir = scratch("strategy");
+    let s = dir.join("strategy.json");
+    let d = dir.join("strategy.dot");
+    let p = example("patrol.structuredslugs");
+    let o = run(&[
+        "synth",
+        p.to_str().unwrap(),
+        "--strategy",
+        s.to_str().unwrap(),
+        "--dot",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 10, "{}", text(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&s).unwrap()).expect("valid JSON");
+    assert!(json["variables"].is_array());
+    assert!(!json["nodes"].as_object().unwrap().is_empty());
+    let strategy = taskrepair::game::Strategy::from_json(&std::fs::read_to_string(&s).unwrap())
+        .expect("re-reads as a Strategy");
+    assert!(!strategy.initial.is_empty());
+    assert!(std::fs::read_to_string(&d).unwrap().starts_with("digraph"));
+    // Only the two output files: no temporary file left behind.
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+}
+
+#[test]
+fn counter_strategy_file_is_written() {
+    let dir = scratch("counter");
+    let spec = dir.join("u.structuredslugs");
+    std::fs::write(&spec, TINY_UNREALIZABLE).unwrap();
+    let c = dir.join("counter.json");
+    let s = dir.join("strategy.json");
+    let o = run(&[
+        "synth",
+        spec.to_str().unwrap(),
+        "--counter-strategy",
+        c.to_str().unwrap(),
+        "--strategy",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 20, "{}", text(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&c).unwrap()).expect("valid JSON");
+    assert!(json["n_env"].is_u64());
+    assert!(!s.exists(), "no strategy for an unrealizable spec");
+}
+
+#[test]
+fn malformed_spec_fails_with_position() {
+    let dir = scratch("malformed");
+    let bad = dir.join("bad.structuredslugs");
+    // Line 8 has a dangling operator.
+    std::fs::write(&bad, "[INPUT]\na\n\n[OUTPUT]\nb\n\n[SYS_TRANS]\nb' & & a\n").unwrap();
+    let o = run(&["synth", bad.to_str().unwrap()]);
+    assert_eq!(code(&o), 1);
+    let err = text(&o.stderr);
+    let prefix = format!("error: {}:", bad.display());
+    assert!(err.starts_with(&prefix), "{err}");
+    // file:line:col: message
+    let rest = &err[prefix.len()..];
+    let mut parts = rest.splitn(3, ':');
+    let line: u32 = parts.next().unwrap().parse().expect("a line number");
+    let col: u32 = parts.next().unwrap().parse().expect("a column number");
+    assert_eq!(line, 8, "{err}");
+    assert!(col >= 1);
+    assert!(o.stdout.is_empty());
+}
+
+#[test]
+fn missing_file_and_bad_arguments_exit_1() {
+    let o = run(&["synth", "/nonexistent/spec.structuredslugs"]);
+    assert_eq!(code(&o), 1);
+    assert!(text(&o.stderr).starts_with("error: "));
+    let o = run(&["synth"]);
+    assert_eq!(code(&o), 1);
+    let o = run(&["frobnicate"]);
+    assert_eq!(code(&o), 1);
+    let o = run(&["--help"]);
+    assert_eq!(code(&o), 0);
+}
+
+#[test]
+fn state_limit_is_an_error() {
+    let p = example("pickplace_2x3.structuredslugs");
+    let o = run(&["synth", p.to_str().unwrap(), "--max-states", "2"]);
+    assert_eq!(code(&o), 1);
+    assert!(
+        text(&o.stderr).contains("state limit"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn export_output_reads_back() {
+    let dir = scratch("export");
+    for name in ["patrol.structuredslugs", "pickplace_2x3.structuredslugs"] {
+        let p = example(name);
+        // To a file with -o.
+        let out = dir.join(format!("{name}.slugsin"));
+        let o = run(&[
+            "export",
+            p.to_str().unwrap(),
+            "--to",
+            "slugsin",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        let o = run(&["synth", out.to_str().unwrap()]);
+        assert_eq!(code(&o), 10, "{name} as slugsin: {}", text(&o.stderr));
+
+        // To stdout.
+        let o = run(&["export", p.to_str().unwrap(), "--to", "structuredslugs"]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        let again = dir.join(format!("again_{name}"));
+        std::fs::write(&again, &o.stdout).unwrap();
+        let o = run(&["synth", again.to_str().unwrap()]);
+        assert_eq!(code(&o), 10, "{name} re-exported: {}", text(&o.stderr));
+    }
+}
+
+#[test]
+fn bench_reports_rows_and_agreement() {
+    let dir = scratch("bench");
+    std::fs::write(dir.join("r.structuredslugs"), TINY_REALIZABLE).unwrap();
+    std::fs::write(dir.join("u.structuredslugs"), TINY_UNREALIZABLE).unwrap();
+    std::fs::write(
+        dir.join("expected.tsv"),
+        "file\tslugs\tslugs_robotics\tslugs_seconds\nr.structuredslugs\trealizable\trealizable\t0.01\nu.structuredslugs\tunrealizable-by-construction\tunrealizable\t0.01\n",
+    )
+    .unwrap();
+    let o = bin()
+        .args(["bench", "--json", dir.to_str().unwrap()])
+        .env_remove("SLUGS")
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let rows: Vec<serde_json::Value> = text(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON line"))
+        .collect();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["spec"], "r.structuredslugs");
+    assert_eq!(rows[0]["answer"], "realizable");
+    assert_eq!(rows[1]["answer"], "unrealizable");
+    assert!(rows.iter().all(|r| r["agree"] == "yes"));
+
+    // A wrong expectation makes the run fail.
+    std::fs::write(
+        dir.join("expected.tsv"),
+        "file\tslugs\tslugs_robotics\tslugs_seconds\nr.structuredslugs\tunrealizable\tunrealizable\t0.01\n",
+    )
+    .unwrap();
+    let o = bin()
+        .args(["bench", dir.to_str().unwrap()])
+        .env_remove("SLUGS")
+        .output()
+        .unwrap();
+    assert_ne!(code(&o), 0);
+    assert!(text(&o.stdout).contains("NO"));
+}
