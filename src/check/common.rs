@@ -1,0 +1,293 @@
+//! Shared machinery of the checkers: the spec's formulas compiled once, packing of
+//! `0/1` state vectors into words, readable rendering of valuations, and a small
+//! allocation-free set of packed keys.
+
+use super::CheckError;
+use crate::game::InitSemantics;
+use crate::logic::enumerate::{Enumerator, Target, Workspace};
+use crate::logic::{get_bit, set_bit, NodeId, Program, VarId, Vocabulary};
+use crate::spec::Spec;
+
+/// Name of a semantics for messages.
+pub(crate) fn semantics_name(s: InitSemantics) -> &'static str {
+    match s {
+        InitSemantics::Slugs => "Slugs",
+        InitSemantics::Robotics => "robotics",
+    }
+}
+
+/// The spec compiled for checking.
+pub(crate) struct Prepared<'a> {
+    pub spec: &'a Spec,
+    /// Packed state width.
+    pub words: usize,
+    /// Number of environment variables.
+    pub n_env: usize,
+    /// Number of variables.
+    pub n_vars: usize,
+    /// Mask of the environment bits in a packed state.
+    pub env_mask: Vec<u64>,
+    pub env_init: Vec<Program>,
+    pub sys_init: Vec<Program>,
+    pub env_safety: Vec<Program>,
+    pub sys_safety: Vec<Program>,
+    pub assumptions: Vec<Program>,
+    pub guarantees: Vec<Program>,
+    /// Environment moves x' from a state.
+    pub env_moves: Enumerator,
+    /// System replies y' after a state and an environment move.
+    pub sys_replies: Enumerator,
+    pub scratch: Vec<u8>,
+    pub ws: Workspace,
+}
+
+fn compile(spec: &Spec, fs: &[NodeId]) -> Vec<Program> {
+    fs.iter().map(|f| Program::compile(&spec.arena, *f)).collect()
+}
+
+impl<'a> Prepared<'a> {
+    /// Compiles the spec and rejects the shapes the checker does not handle.
+    pub fn new(spec: &'a Spec, semantics: InitSemantics) -> Result<Prepared<'a>, CheckError> {
+        let vocab = &spec.vocab;
+        let n_env = vocab.n_env();
+        let n_vars = vocab.len();
+        let words = vocab.words();
+        let env_init: Vec<NodeId> = spec.env_init.iter().map(|l| l.formula).collect();
+        let sys_init: Vec<NodeId> = spec.sys_init.iter().map(|l| l.formula).collect();
+        let env_safety = spec.env_safety();
+        let sys_safety = spec.sys_safety();
+        let assumptions = spec.assumptions();
+        let guarantees = spec.guarantees();
+        let all = env_init
+            .iter()
+            .chain(&sys_init)
+            .chain(&env_safety)
+            .chain(&sys_safety)
+            .chain(&assumptions)
+            .chain(&guarantees);
+        for f in all {
+            if let Some((v, _)) = spec
+                .arena
+                .support(*f)
+                .into_iter()
+                .find(|(v, _)| v.index() >= n_vars)
+            {
+                return Err(CheckError::Unsupported(format!(
+                    "a formula mentions variable id {} but the vocabulary has {n_vars} variables",
+                    v.0
+                )));
+            }
+        }
+        for (name, fs) in [("ENV_INIT", &env_init), ("SYS_INIT", &sys_init)] {
+            for f in fs {
+                for (v, primed) in spec.arena.support(*f) {
+                    if primed {
+                        return Err(CheckError::Unsupported(format!(
+                            "{name} mentions the primed variable {}'",
+                            vocab.name(v)
+                        )));
+                    }
+                    if name == "ENV_INIT"
+                        && semantics == InitSemantics::Slugs
+                        && v.index() >= n_env
+                    {
+                        return Err(CheckError::Unsupported(format!(
+                            "ENV_INIT mentions the system variable {} (Slugs semantics needs θe over inputs)",
+                            vocab.name(v)
+                        )));
+                    }
+                }
+            }
+        }
+        for f in &env_safety {
+            for (v, primed) in spec.arena.support(*f) {
+                if primed && v.index() >= n_env {
+                    return Err(CheckError::Unsupported(format!(
+                        "ENV_TRANS mentions the primed system variable {}'",
+                        vocab.name(v)
+                    )));
+                }
+            }
+        }
+        let mut env_mask = vec![0u64; words];
+        for i in 0..n_env {
+            set_bit(&mut env_mask, i, true);
+        }
+        let env_vars: Vec<VarId> = vocab.env_vars().collect();
+        let sys_vars: Vec<VarId> = vocab.sys_vars().collect();
+        Ok(Prepared {
+            spec,
+            words,
+            n_env,
+            n_vars,
+            env_mask,
+            env_init: compile(spec, &env_init),
+            sys_init: compile(spec, &sys_init),
+            env_safety: compile(spec, &env_safety),
+            sys_safety: compile(spec, &sys_safety),
+            assumptions: compile(spec, &assumptions),
+            guarantees: compile(spec, &guarantees),
+            env_moves: Enumerator::new(&spec.arena, &env_safety, env_vars, Target::Next, words),
+            sys_replies: Enumerator::new(&spec.arena, &sys_safety, sys_vars, Target::Next, words),
+            scratch: Vec::new(),
+            ws: Workspace::default(),
+        })
+    }
+
+    /// The vocabulary.
+    pub fn vocab(&self) -> &Vocabulary {
+        &self.spec.vocab
+    }
+
+    /// Renders all variables of a packed state.
+    pub fn show(&self, words: &[u64]) -> String {
+        render(self.vocab(), words, 0..self.n_vars)
+    }
+
+    /// Renders the environment variables of a packed state.
+    pub fn show_env(&self, words: &[u64]) -> String {
+        render(self.vocab(), words, 0..self.n_env)
+    }
+
+    /// Renders the system variables of a packed state.
+    pub fn show_sys(&self, words: &[u64]) -> String {
+        render(self.vocab(), words, self.n_env..self.n_vars)
+    }
+
+    /// The packed state with its system bits cleared.
+    pub fn env_part(&self, words: &[u64], out: &mut Vec<u64>) {
+        out.clear();
+        out.extend(words.iter().zip(&self.env_mask).map(|(w, m)| w & m));
+    }
+}
+
+/// Index of the first program that is false on (cur, next), if any.
+pub(crate) fn first_false(
+    progs: &[Program],
+    cur: &[u64],
+    next: &[u64],
+    scratch: &mut Vec<u8>,
+) -> Option<usize> {
+    progs.iter().position(|p| !p.eval(cur, next, scratch))
+}
+
+/// `name=value` for the variables in `range`, space separated.
+pub(crate) fn render(vocab: &Vocabulary, words: &[u64], range: std::ops::Range<usize>) -> String {
+    if range.is_empty() {
+        return "(no variables)".to_string();
+    }
+    let mut s = String::new();
+    for i in range {
+        if !s.is_empty() {
+            s.push(' ');
+        }
+        s.push_str(vocab.name(VarId(i as u32)));
+        s.push('=');
+        s.push(if get_bit(words, i) { '1' } else { '0' });
+    }
+    s
+}
+
+/// Packs a `0/1` vector into `out` (bits `offset..`); returns the position of the first
+/// entry that is neither 0 nor 1.
+pub(crate) fn pack(bits: &[u8], out: &mut [u64]) -> Result<(), usize> {
+    for (i, b) in bits.iter().enumerate() {
+        match b {
+            0 => set_bit(out, i, false),
+            1 => set_bit(out, i, true),
+            _ => return Err(i),
+        }
+    }
+    Ok(())
+}
+
+/// Compares a strategy's variable list with the vocabulary.
+pub(crate) fn check_variables(vocab: &Vocabulary, names: &[String]) -> Result<(), CheckError> {
+    for (i, (id, var)) in vocab.iter().enumerate() {
+        match names.get(i) {
+            None => {
+                return Err(CheckError::VariableMismatch {
+                    detail: format!(
+                        "the strategy has {} variables, the spec {}; first missing is {}",
+                        names.len(),
+                        vocab.len(),
+                        vocab.name(id)
+                    ),
+                })
+            }
+            Some(n) if *n != var.name => {
+                return Err(CheckError::VariableMismatch {
+                    detail: format!(
+                        "variable {i} is '{n}' in the strategy but '{}' in the spec",
+                        var.name
+                    ),
+                })
+            }
+            Some(_) => {}
+        }
+    }
+    if names.len() > vocab.len() {
+        return Err(CheckError::VariableMismatch {
+            detail: format!(
+                "the strategy has {} variables, the spec {}; first extra is '{}'",
+                names.len(),
+                vocab.len(),
+                names[vocab.len()]
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// A set of fixed-width packed keys, filled, sorted once, then queried; reusable without
+/// reallocating.
+pub(crate) struct KeySet {
+    stride: usize,
+    flat: Vec<u64>,
+    order: Vec<u32>,
+}
+
+impl KeySet {
+    /// An empty set of keys `stride` words wide.
+    pub fn new(stride: usize) -> KeySet {
+        KeySet {
+            stride,
+            flat: Vec::new(),
+            order: Vec::new(),
+        }
+    }
+
+    /// Empties the set.
+    pub fn clear(&mut self) {
+        self.flat.clear();
+        self.order.clear();
+    }
+
+    /// Adds a key (call [`KeySet::finish`] before querying).
+    pub fn push(&mut self, key: &[u64]) {
+        debug_assert_eq!(key.len(), self.stride);
+        self.flat.extend_from_slice(key);
+    }
+
+    fn key(&self, i: u32) -> &[u64] {
+        let s = i as usize * self.stride;
+        &self.flat[s..s + self.stride]
+    }
+
+    /// Sorts the keys for lookup.
+    pub fn finish(&mut self) {
+        let n = self.flat.len() / self.stride;
+        let mut order: Vec<u32> = std::mem::take(&mut self.order);
+        order.clear();
+        order.extend(0..n as u32);
+        order.sort_unstable_by(|a, b| self.key(*a).cmp(self.key(*b)));
+        self.order = order;
+    }
+
+    /// Whether `key` was pushed (after [`KeySet::finish`]).
+    pub fn contains(&self, key: &[u64]) -> bool {
+        self.order
+            .binary_search_by(|i| self.key(*i).cmp(key))
+            .is_ok()
+    }
+}
