@@ -42,7 +42,9 @@ pub(crate) struct Prepared<'a> {
 }
 
 fn compile(spec: &Spec, fs: &[NodeId]) -> Vec<Program> {
-    fs.iter().map(|f| Program::compile(&spec.arena, *f)).collect()
+    fs.iter()
+        .map(|f| Program::compile(&spec.arena, *f))
+        .collect()
 }
 
 impl<'a> Prepared<'a> {
@@ -87,9 +89,7 @@ impl<'a> Prepared<'a> {
                             vocab.name(v)
                         )));
                     }
-                    if name == "ENV_INIT"
-                        && semantics == InitSemantics::Slugs
-                        && v.index() >= n_env
+                    if name == "ENV_INIT" && semantics == InitSemantics::Slugs && v.index() >= n_env
                     {
                         return Err(CheckError::Unsupported(format!(
                             "ENV_INIT mentions the system variable {} (Slugs semantics needs θe over inputs)",

@@ -179,7 +179,17 @@ mod tests {
 
     #[test]
     fn components_of_two_cycles_and_a_bridge() {
-        let g = graph(5, &[(0, 1, 0), (1, 0, 0), (1, 2, 0), (2, 3, 0), (3, 2, 0), (3, 4, 0)]);
+        let g = graph(
+            5,
+            &[
+                (0, 1, 0),
+                (1, 0, 0),
+                (1, 2, 0),
+                (2, 3, 0),
+                (3, 2, 0),
+                (3, 4, 0),
+            ],
+        );
         let (comp, n) = g.tarjan(&|_| true);
         assert_eq!(n, 3);
         assert_eq!(comp[0], comp[1]);

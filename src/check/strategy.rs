@@ -46,7 +46,10 @@ pub fn check_strategy(
         pack(&node.state, &mut states[i * w..(i + 1) * w]).map_err(|k| {
             CheckError::MalformedNode {
                 node: i,
-                reason: format!("value {} of variable {} is not 0 or 1", node.state[k], s.variables[k]),
+                reason: format!(
+                    "value {} of variable {} is not 0 or 1",
+                    node.state[k], s.variables[k]
+                ),
             }
         })?;
         if let Some(t) = node.trans.iter().find(|t| **t as usize >= n) {

@@ -89,8 +89,11 @@ impl SpecError {
         let bytes = e.as_bytes();
         let before = &bytes[..offset];
         let line = before.iter().filter(|&&b| b == b'\n').count() as u32 + 1;
-        let col = (offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1))
-            as u32
+        let col = (offset
+            - before
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |p| p + 1)) as u32
             + 1;
         SpecError {
             file: path.display().to_string(),
