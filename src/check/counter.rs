@@ -241,8 +241,8 @@ pub fn check_counter_strategy(
     };
     let mut keys = KeySet::new(w);
     let mut buf = Vec::with_capacity(w);
-    for u in 0..n {
-        if !reached[u] {
+    for (u, &is_reached) in reached.iter().enumerate() {
+        if !is_reached {
             graph.end_node();
             continue;
         }

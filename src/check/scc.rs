@@ -203,7 +203,7 @@ mod tests {
         // 0 <-> 1 with label 0 on 0->1, label 1 on 1->0; self loop 2->2 with label 0.
         let g = graph(3, &[(0, 1, 1), (1, 0, 2), (2, 2, 1)]);
         assert!(g.find_component(&|_| true, &[0, 1]).is_some());
-        assert!(matches!(g.find_component(&|_| true, &[1]), Some(0 | 1 | 2)));
+        assert!(matches!(g.find_component(&|_| true, &[1]), Some(0..=1)));
         assert_eq!(g.find_component(&|_| true, &[2]), None);
         // Dropping edges labelled 1 breaks the 0<->1 cycle; the self loop remains.
         let keep = |e: usize| !g.label(e, 1);

@@ -167,8 +167,8 @@ pub fn check_strategy(
         initial_nodes: s.initial.len(),
         ..CheckReport::default()
     };
-    for u in 0..n {
-        if !reached[u] {
+    for (u, &is_reached) in reached.iter().enumerate() {
+        if !is_reached {
             graph.end_node();
             continue;
         }
