@@ -227,3 +227,74 @@ mod tests {
         assert!(g.find_component(&|_| true, &[]).is_some());
     }
 }
+
+#[cfg(test)]
+mod oracle {
+    //! The SCC test against brute force: a kept edge set forming a closed walk that covers
+    //! the required labels exists iff some subset of kept edges is strongly connected
+    //! (on its own endpoints) and covers them.
+    use super::Graph;
+    use proptest::prelude::*;
+
+    fn strongly_connected(n: usize, edges: &[(usize, usize)]) -> bool {
+        let mut reach = vec![vec![false; n]; n];
+        for &(a, b) in edges {
+            reach[a][b] = true;
+        }
+        for k in 0..n {
+            for i in 0..n {
+                for j in 0..n {
+                    if reach[i][k] && reach[k][j] {
+                        reach[i][j] = true;
+                    }
+                }
+            }
+        }
+        let mut used = vec![false; n];
+        for &(a, b) in edges {
+            used[a] = true;
+            used[b] = true;
+        }
+        (0..n).all(|i| !used[i] || (0..n).all(|j| !used[j] || reach[i][j]))
+    }
+
+    fn brute(n: usize, edges: &[(usize, usize, u64)], keep: u64, required: u64) -> bool {
+        let kept: Vec<_> = edges.iter().filter(|e| e.2 & keep == 0).collect();
+        (1u32..(1 << kept.len())).any(|set| {
+            let chosen: Vec<_> = (0..kept.len())
+                .filter(|i| set >> i & 1 == 1)
+                .map(|i| kept[i])
+                .collect();
+            let labels = chosen.iter().fold(0, |acc, e| acc | e.2);
+            labels & required == required
+                && strongly_connected(n, &chosen.iter().map(|e| (e.0, e.1)).collect::<Vec<_>>())
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn find_component_matches_brute_force(
+            n in 1usize..5,
+            raw in proptest::collection::vec((0usize..5, 0usize..5, 0u64..8), 0..9),
+            keep in 0u64..8,
+            required in 0u64..8,
+        ) {
+            let edges: Vec<(usize, usize, u64)> =
+                raw.into_iter().map(|(a, b, l)| (a % n, b % n, l)).collect();
+            let mut g = Graph::new(3);
+            for u in 0..n {
+                for &(a, b, l) in &edges {
+                    if a == u {
+                        let e = g.push_edge(b as u32);
+                        g.labels[e] = l;
+                    }
+                }
+                g.end_node();
+            }
+            let req: Vec<usize> = (0..3).filter(|k| required >> k & 1 == 1).collect();
+            let filter = |e: usize| g.labels[e] & keep == 0;
+            let found = g.find_component(&filter, &req);
+            prop_assert_eq!(found.is_some(), brute(n, &edges, keep, required));
+        }
+    }
+}
