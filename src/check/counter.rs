@@ -114,6 +114,14 @@ pub fn check_counter_strategy(
     for &i in &c.initial {
         let i = i as usize;
         let v = state(i);
+        if dead(i) && semantics == InitSemantics::Robotics {
+            return Err(CheckError::NoInitialWitness {
+                semantics: sem,
+                reason: format!(
+                    "initial node {i} is a dead end, but under robotics semantics initial states are full valuations with θe ∧ θs"
+                ),
+            });
+        }
         if let Some(k) = first_false(&p.env_init, v, v, &mut p.scratch) {
             return Err(CheckError::InitialViolation {
                 node: i,
@@ -122,14 +130,6 @@ pub fn check_counter_strategy(
             });
         }
         if dead(i) {
-            if semantics == InitSemantics::Robotics {
-                return Err(CheckError::NoInitialWitness {
-                    semantics: sem,
-                    reason: format!(
-                        "initial node {i} is a dead end, but under robotics semantics initial states are full valuations with θe ∧ θs"
-                    ),
-                });
-            }
             let mut reply: Option<Vec<u64>> = None;
             sys_init_enum.for_each(&zeros, v, &mut p.ws, &mut |y| {
                 reply = Some(y.to_vec());

@@ -726,3 +726,29 @@ fn large_chain_strategy_is_checked_without_recursion() {
         Err(CheckError::LosingCycle { .. })
     ));
 }
+
+#[test]
+fn unsupported_spec_shapes_are_rejected() {
+    // ENV_TRANS over a primed system variable.
+    let spec = spec_from(&["r"], &["g"], |b| {
+        let mut parts = Parts::default();
+        let gp = b.p("g");
+        parts.env_trans.push(gp);
+        parts
+    });
+    assert!(matches!(
+        check_strategy(&spec, &good_strategy(), SLUGS),
+        Err(CheckError::Unsupported(_))
+    ));
+    // ENV_INIT over a system variable, under Slugs semantics.
+    let spec = spec_from(&["r"], &["g"], |b| {
+        let mut parts = Parts::default();
+        let g = b.v("g");
+        parts.env_init.push(g);
+        parts
+    });
+    assert!(matches!(
+        check_counter_strategy(&spec, &never_request(), SLUGS),
+        Err(CheckError::Unsupported(_))
+    ));
+}
