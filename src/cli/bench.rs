@@ -189,6 +189,7 @@ fn solve_one(path: &Path, opts: &SolveOptions) -> (Ours, Option<SolveStats>, f64
         Ok(Ok((Err(GameError::StateLimit { .. }), parse))) => {
             (Ours::StateLimit, None, seconds, parse)
         }
+        Ok(Ok((Err(e), parse))) => (Ours::Error(e.to_string()), None, seconds, parse),
         Ok(Err(e)) => (Ours::Error(e.to_string()), None, seconds, seconds),
         Err(p) => {
             let msg = p
