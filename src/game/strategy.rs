@@ -181,8 +181,7 @@ impl CounterStrategy {
 
     /// Graphviz DOT; dead ends are drawn red and octagonal.
     pub fn to_dot(&self) -> String {
-        let mut s =
-            String::from("digraph counterstrategy {\n  node [shape=box, fontsize=10];\n");
+        let mut s = String::from("digraph counterstrategy {\n  node [shape=box, fontsize=10];\n");
         for (i, n) in self.nodes.iter().enumerate() {
             let mut style = String::new();
             if n.dead_end {

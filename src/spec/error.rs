@@ -48,6 +48,13 @@ pub enum SpecErrorKind {
     /// A formula nested deeper than the parser allows.
     #[error("formula nested deeper than {0} levels")]
     TooDeep(usize),
+    /// A temporal operator (`G`, `F`, `U`, `W`, `[]`, `<>`; `X` is `next` as in Slugs).
+    #[error("temporal operator '{0}' is not supported: only GR(1) sections are supported (write safety in [ENV_TRANS]/[SYS_TRANS] and liveness in [ENV_LIVENESS]/[SYS_LIVENESS])")]
+    TemporalOperator(String),
+    /// A variable that Slugs does not allow in this section (e.g. an output in
+    /// `[ENV_INIT]`, a primed output in `[ENV_TRANS]`).
+    #[error("{0} is not allowed in {1}")]
+    NotAllowed(String, String),
     /// A `?N` memo reference to a slot that does not exist.
     #[error("memo reference ?{0} refers to no earlier '$' entry")]
     BadMemoReference(usize),
@@ -89,8 +96,11 @@ impl SpecError {
         let bytes = e.as_bytes();
         let before = &bytes[..offset];
         let line = before.iter().filter(|&&b| b == b'\n').count() as u32 + 1;
-        let col = (offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1))
-            as u32
+        let col = (offset
+            - before
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |p| p + 1)) as u32
             + 1;
         SpecError {
             file: path.display().to_string(),

@@ -7,6 +7,7 @@
 //! `value - min` least significant bit first, with the range constraints the compiler
 //! adds (to `*_INIT` for the current copy and `*_TRANS` for the next copy).
 
+mod common;
 mod error;
 pub mod slugsin;
 pub mod structured;
@@ -143,6 +144,17 @@ impl Section {
     }
 }
 
+/// A section of the repair fork that Slugs does not know (`[CHANGE_CONS]`,
+/// `[NOT_ALLOWED_REPAIR]`): read and written back in `.structuredslugs`, left out of
+/// `.slugsin` output. Its formulas may use any variable, primed or not.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExtraSection {
+    /// The header as written, e.g. `[CHANGE_CONS]`.
+    pub header: String,
+    /// Its formulas.
+    pub lines: Vec<Line>,
+}
+
 /// A GR(1) specification: variables, initial conditions, safety (soft and hard) and
 /// liveness for both players. Formulas live in `arena`.
 #[derive(Clone, Debug, Default)]
@@ -169,6 +181,8 @@ pub struct Spec {
     pub env_liveness: Vec<Line>,
     /// Guarantees Js_j.
     pub sys_liveness: Vec<Line>,
+    /// Sections of the repair fork that Slugs does not know, in file order.
+    pub extra: Vec<ExtraSection>,
 }
 
 impl Spec {
@@ -246,6 +260,31 @@ impl Spec {
         }
     }
 
+    /// Writes this spec as `.structuredslugs` (see [`write::to_structuredslugs`]).
+    pub fn write_structured(&self) -> String {
+        write::to_structuredslugs(self)
+    }
+
+    /// Writes this spec as `.slugsin` (see [`write::to_slugsin`]).
+    pub fn write_slugsin(&self) -> String {
+        write::to_slugsin(self)
+    }
+
+    /// The spec as Slugs sees it once written to `.slugsin`: `_HARD` lines appended to the
+    /// soft `*_TRANS` sections, extra sections and integer declarations dropped (the bits
+    /// stay as plain booleans). `slugsin::parse(&write::to_slugsin(s))` is
+    /// [`spec_equal`] to `s.to_plain()`.
+    pub fn to_plain(&self) -> Spec {
+        let mut s = self.clone();
+        let eh = std::mem::take(&mut s.env_trans_hard);
+        s.env_trans.extend(eh);
+        let sh = std::mem::take(&mut s.sys_trans_hard);
+        s.sys_trans.extend(sh);
+        s.extra.clear();
+        s.ints.clear();
+        s
+    }
+
     /// Reads a spec file, choosing the format by extension (`.slugsin` is prefix, anything
     /// else structured).
     pub fn read_file(path: &Path) -> Result<Spec, SpecError> {
@@ -258,4 +297,90 @@ impl Spec {
             structured::parse(&text, &name)
         }
     }
+}
+
+/// Copies `root` of `from` into `to` in a normal form that the prefix format can express
+/// exactly: nested `And`/`Or` flattened, `a -> b` as `!a | b`, `a <-> b` as `!(a ^ b)`.
+fn normalise(
+    to: &mut FormulaArena,
+    from: &FormulaArena,
+    root: NodeId,
+    map_var: &dyn Fn(VarId) -> Option<VarId>,
+) -> Option<NodeId> {
+    use crate::logic::Node;
+    let mut map: hashbrown::HashMap<NodeId, NodeId> = hashbrown::HashMap::new();
+    for n in from.reachable(root) {
+        let m = |c: &NodeId| map[c];
+        let flat = |to: &FormulaArena, kids: Vec<NodeId>, and: bool| -> Vec<NodeId> {
+            let mut out = Vec::with_capacity(kids.len());
+            for k in kids {
+                match to.node(k) {
+                    Node::And(cs) if and => out.extend(cs.iter().copied()),
+                    Node::Or(cs) if !and => out.extend(cs.iter().copied()),
+                    _ => out.push(k),
+                }
+            }
+            out
+        };
+        let new = match from.node(n) {
+            Node::Const(b) => to.constant(*b),
+            Node::Var { var, primed } => {
+                let v = map_var(*var)?;
+                to.var(v, *primed)
+            }
+            Node::Not(a) => to.not(m(a)),
+            Node::And(cs) => {
+                let k = flat(to, cs.iter().map(m).collect(), true);
+                to.and(k)
+            }
+            Node::Or(cs) => {
+                let k = flat(to, cs.iter().map(m).collect(), false);
+                to.or(k)
+            }
+            Node::Xor(a, b) => to.xor(m(a), m(b)),
+            Node::Iff(a, b) => {
+                let x = to.xor(m(a), m(b));
+                to.not(x)
+            }
+            Node::Implies(a, b) => {
+                let na = to.not(m(a));
+                let k = flat(to, vec![na, m(b)], false);
+                to.or(k)
+            }
+        };
+        map.insert(n, new);
+    }
+    Some(map[&root])
+}
+
+/// Whether two specs are the same up to what the file formats cannot keep apart: same
+/// variables (names, players, order), same integer declarations, and in every section
+/// (and extra section) the same formulas in the same order, compared structurally across
+/// the two arenas after flattening nested `&`/`|` and rewriting `->`/`<->` (see
+/// `normalise`). Origins and positions are ignored.
+pub fn spec_equal(a: &Spec, b: &Spec) -> bool {
+    let va: Vec<_> = a.vocab.iter().map(|(_, v)| v).collect();
+    let vb: Vec<_> = b.vocab.iter().map(|(_, v)| v).collect();
+    if va != vb || a.vocab.n_env() != b.vocab.n_env() || a.ints != b.ints {
+        return false;
+    }
+    let mut arena = FormulaArena::new();
+    let same = |arena: &mut FormulaArena, x: &[Line], y: &[Line]| -> bool {
+        x.len() == y.len()
+            && x.iter().zip(y).all(|(p, q)| {
+                let id = |v: VarId| Some(v);
+                normalise(arena, &a.arena, p.formula, &id)
+                    == normalise(arena, &b.arena, q.formula, &id)
+            })
+    };
+    for s in Section::FORMULAS {
+        if !same(&mut arena, a.section(s), b.section(s)) {
+            return false;
+        }
+    }
+    a.extra.len() == b.extra.len()
+        && a.extra
+            .iter()
+            .zip(&b.extra)
+            .all(|(x, y)| x.header == y.header && same(&mut arena, &x.lines, &y.lines))
 }

@@ -1,0 +1,56 @@
+//! File-format tests of the spec readers and writers against the conformance data.
+
+use std::path::{Path, PathBuf};
+use taskrepair::spec::{slugsin, spec_equal, structured, write, Spec};
+
+fn conformance() -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/conformance"
+    ))
+}
+
+fn spec_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            spec_files(&p, out);
+        } else if matches!(
+            p.extension().and_then(|e| e.to_str()),
+            Some("slugsin" | "structuredslugs")
+        ) {
+            out.push(p);
+        }
+    }
+}
+
+fn all_specs() -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    spec_files(&conformance(), &mut v);
+    assert!(v.len() >= 60, "found only {} spec files", v.len());
+    v
+}
+
+#[test]
+fn spec_conformance_files_parse_and_round_trip() {
+    for p in all_specs() {
+        let spec = Spec::read_file(&p).unwrap_or_else(|e| panic!("{e}"));
+        let name = p.display().to_string();
+        let s = write::to_structuredslugs(&spec);
+        let back = structured::parse(&s, &name).unwrap_or_else(|e| panic!("{e}\n{s}"));
+        assert!(
+            spec_equal(&spec, &back),
+            "structured round trip differs: {name}"
+        );
+        let t = write::to_slugsin(&spec);
+        let back = slugsin::parse(&t, &name).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            spec_equal(&spec.to_plain(), &back),
+            "slugsin round trip differs: {name}"
+        );
+    }
+}
