@@ -54,3 +54,22 @@ fn spec_conformance_files_parse_and_round_trip() {
         );
     }
 }
+
+/// Writes both formats of every conformance spec to `$SPEC_DUMP_DIR` (for checking them
+/// with Slugs by hand); does nothing when the variable is unset.
+#[test]
+fn spec_dump_for_slugs() {
+    let Ok(dir) = std::env::var("SPEC_DUMP_DIR") else {
+        return;
+    };
+    for p in all_specs() {
+        let spec = Spec::read_file(&p).unwrap();
+        let stem = p.file_stem().unwrap().to_string_lossy().to_string();
+        std::fs::write(format!("{dir}/{stem}.slugsin"), write::to_slugsin(&spec)).unwrap();
+        std::fs::write(
+            format!("{dir}/{stem}.structuredslugs"),
+            write::to_structuredslugs(&spec),
+        )
+        .unwrap();
+    }
+}

@@ -131,7 +131,8 @@ fn level(arena: &FormulaArena, n: NodeId) -> u8 {
     match arena.node(n) {
         Node::Iff(..) => 1,
         Node::Implies(..) => 2,
-        Node::Xor(..) => 3,
+        // printed as `!(a <-> b)`, since Slugs' compiler has no `^`
+        Node::Xor(..) => 6,
         Node::Or(_) => 4,
         Node::And(_) => 5,
         Node::Not(_) => 6,
@@ -174,9 +175,15 @@ fn infix_rec(arena: &FormulaArena, vocab: &Vocabulary, n: NodeId, out: &mut Stri
                 child(c, level(arena, c) <= lv, out);
             }
         }
-        Node::Xor(a, b) | Node::Iff(a, b) | Node::Implies(a, b) => {
+        Node::Xor(a, b) => {
+            out.push_str("!(");
+            infix_rec(arena, vocab, *a, out);
+            out.push_str(" <-> ");
+            child(*b, level(arena, *b) <= 1, out);
+            out.push(')');
+        }
+        Node::Iff(a, b) | Node::Implies(a, b) => {
             let (op, lv) = match arena.node(n) {
-                Node::Xor(..) => (" ^ ", 3),
                 Node::Implies(..) => (" -> ", 2),
                 _ => (" <-> ", 1),
             };
@@ -188,7 +195,8 @@ fn infix_rec(arena: &FormulaArena, vocab: &Vocabulary, n: NodeId, out: &mut Stri
 }
 
 /// Writes one formula infix with minimal parentheses (all binary operators read
-/// left-associatively, as in Slugs' grammar). Recursive: use on small formulas only.
+/// left-associatively, as in Slugs' grammar); `a ^ b` is written `!(a <-> b)` since
+/// Slugs' compiler does not translate `^`. Recursive: use on small formulas only.
 pub fn infix_formula(arena: &FormulaArena, vocab: &Vocabulary, root: NodeId) -> String {
     let mut out = String::new();
     infix_rec(arena, vocab, root, &mut out);
@@ -203,8 +211,10 @@ fn infix_ok(arena: &FormulaArena, vocab: &Vocabulary, root: NodeId) -> bool {
     }
     let mut depth: HashMap<NodeId, usize> = HashMap::new();
     for n in arena.reachable(root) {
-        if let Node::Var { var, .. } = arena.node(n) {
-            if !is_infix_name(vocab.name(*var)) {
+        if let Node::Var { var, primed } = arena.node(n) {
+            let name = vocab.name(*var);
+            // Slugs' compiler knows integer bits only unprimed.
+            if !is_infix_name(name) || (*primed && name.contains('@')) {
                 return false;
             }
         }
