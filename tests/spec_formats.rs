@@ -73,3 +73,18 @@ fn spec_dump_for_slugs() {
         .unwrap();
     }
 }
+
+/// Parses every `.slugsin` in `$SPEC_CHECK_DIR` (e.g. output of Slugs' compiler); does
+/// nothing when the variable is unset.
+#[test]
+fn spec_check_external_slugsin() {
+    let Ok(dir) = std::env::var("SPEC_CHECK_DIR") else {
+        return;
+    };
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().and_then(|e| e.to_str()) == Some("slugsin") {
+            Spec::read_file(&p).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}

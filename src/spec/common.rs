@@ -122,8 +122,7 @@ pub(crate) struct Tok<'a> {
 pub(crate) fn split_tokens(text: &str, col0: u32) -> Vec<Tok<'_>> {
     let mut out = Vec::new();
     let mut start: Option<(usize, u32)> = None;
-    let mut col = col0;
-    for (b, c) in text.char_indices() {
+    for (col, (b, c)) in (col0..).zip(text.char_indices()) {
         if c.is_whitespace() {
             if let Some((s, sc)) = start.take() {
                 out.push(Tok {
@@ -134,7 +133,6 @@ pub(crate) fn split_tokens(text: &str, col0: u32) -> Vec<Tok<'_>> {
         } else if start.is_none() {
             start = Some((b, col));
         }
-        col += 1;
     }
     if let Some((s, sc)) = start {
         out.push(Tok {

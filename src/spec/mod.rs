@@ -384,3 +384,6 @@ pub fn spec_equal(a: &Spec, b: &Spec) -> bool {
             .zip(&b.extra)
             .all(|(x, y)| x.header == y.header && same(&mut arena, &x.lines, &y.lines))
 }
+
+#[cfg(test)]
+mod tests;

@@ -155,8 +155,28 @@ fn parse_decl(l: &RawLine, file: &str) -> Result<Decl, SpecError> {
     })
 }
 
+/// Stack for the parsing thread: enough for [`MAX_DEPTH`] nested levels of the recursive
+/// descent parser (about fifteen frames per level).
+const PARSE_STACK: usize = 256 << 20;
+
 /// Parses `.structuredslugs` text; `file` names it in errors.
+///
+/// Runs on a helper thread with a large stack so that formulas nested up to
+/// [`MAX_DEPTH`] levels parse on any caller's thread; deeper nesting is an error.
 pub fn parse(text: &str, file: &str) -> Result<Spec, SpecError> {
+    std::thread::scope(|sc| {
+        match std::thread::Builder::new()
+            .name("structuredslugs-parser".into())
+            .stack_size(PARSE_STACK)
+            .spawn_scoped(sc, || parse_here(text, file))
+        {
+            Ok(h) => h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
+            Err(_) => parse_here(text, file),
+        }
+    })
+}
+
+fn parse_here(text: &str, file: &str) -> Result<Spec, SpecError> {
     let sections = scan(text, file)?;
     // Declarations: all of [INPUT] first, then [OUTPUT], as the compiler processes them.
     let mut decls: [Vec<Decl>; 2] = [Vec::new(), Vec::new()];
@@ -788,13 +808,6 @@ impl Infix<'_> {
     }
 
     fn term(&mut self) -> R<(Val, u32)> {
-        self.enter()?;
-        let r = self.term_inner();
-        self.depth -= 1;
-        r
-    }
-
-    fn term_inner(&mut self) -> R<(Val, u32)> {
         let col = self.col();
         let Some(tok) = self.peek().cloned() else {
             return Err(self.unexpected("a variable, constant, number or '('"));

@@ -206,7 +206,7 @@ pub fn infix_formula(arena: &FormulaArena, vocab: &Vocabulary, root: NodeId) -> 
 /// Whether a formula is small, shallow and over infix-friendly names, so it can be
 /// printed infix and read back.
 fn infix_ok(arena: &FormulaArena, vocab: &Vocabulary, root: NodeId) -> bool {
-    if arena.tree_size(root) > INFIX_MAX_TREE_SIZE as u64 {
+    if arena.tree_size(root) > INFIX_MAX_TREE_SIZE {
         return false;
     }
     let mut depth: HashMap<NodeId, usize> = HashMap::new();
