@@ -88,3 +88,54 @@ fn spec_check_external_slugsin() {
         }
     }
 }
+
+/// For every `X.structuredslugs` in `$SPEC_COMPARE_DIR` with a `X.slugsin` beside it
+/// (Slugs' compiler's output), checks that our reading of the structured file and our
+/// reading of the compiled file agree line by line on random valuations. Does nothing when
+/// the variable is unset.
+#[test]
+fn spec_compare_with_slugs_compiler() {
+    use taskrepair::logic::Program;
+    let Ok(dir) = std::env::var("SPEC_COMPARE_DIR") else {
+        return;
+    };
+    let mut seed = 0x9e3779b97f4a7c15u64;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().and_then(|e| e.to_str()) != Some("structuredslugs") {
+            continue;
+        }
+        let c = p.with_extension("slugsin");
+        let ours = Spec::read_file(&p).unwrap();
+        let theirs = Spec::read_file(&c).unwrap();
+        let ours = ours.to_plain();
+        assert_eq!(ours.vocab.len(), theirs.vocab.len());
+        for s in taskrepair::spec::Section::FORMULAS {
+            let (a, b) = (ours.formulas(s), theirs.formulas(s));
+            assert_eq!(a.len(), b.len(), "{} {:?}", p.display(), s);
+            for (x, y) in a.iter().zip(&b) {
+                let px = Program::compile(&ours.arena, *x);
+                let py = Program::compile(&theirs.arena, *y);
+                let mut sc = Vec::new();
+                for _ in 0..300 {
+                    let w = ours.vocab.words();
+                    let cur: Vec<u64> = (0..w).map(|_| rnd()).collect();
+                    let next: Vec<u64> = (0..w).map(|_| rnd()).collect();
+                    assert_eq!(
+                        px.eval(&cur, &next, &mut sc),
+                        py.eval(&cur, &next, &mut sc),
+                        "{} {:?}",
+                        p.display(),
+                        s
+                    );
+                }
+            }
+        }
+    }
+}
