@@ -8,7 +8,6 @@ pub mod export;
 pub mod output;
 pub mod slugs;
 pub mod synth;
-mod write_stub;
 
 use crate::game::{GameError, InitSemantics};
 use crate::spec::SpecError;
