@@ -66,12 +66,17 @@ fn run_one(spec: &Spec, file: &str, sem: InitSemantics, expected: bool) -> Resul
     let opts = SolveOptions {
         semantics: sem,
         max_states: CI_MAX_STATES,
+        max_graph_bytes: taskrepair::game::DEFAULT_MAX_GRAPH_BYTES,
         strategy: true,
         counter_strategy: true,
     };
     let sol = match solve(spec, &opts) {
         Ok(s) => s,
-        Err(GameError::StateLimit { .. }) if NEEDS_SYMBOLIC.contains(&file) => return Ok(()),
+        Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
+            if NEEDS_SYMBOLIC.contains(&file) =>
+        {
+            return Ok(())
+        }
         Err(e) => return Err(format!("{file} ({sem:?}): {e}")),
     };
     if NEEDS_SYMBOLIC.contains(&file) {

@@ -4,7 +4,9 @@
 
 use super::slugs::{SlugsOutcome, SlugsRun, SlugsRunner};
 use super::{semantics, semantics_name, CliError, EXIT_ERROR};
-use crate::game::{self, GameError, SolveOptions, SolveStats, DEFAULT_MAX_STATES};
+use crate::game::{
+    self, GameError, SolveOptions, SolveStats, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES,
+};
 use crate::spec::Spec;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -28,6 +30,10 @@ pub struct BenchArgs {
     /// State limit of our solver; specs over it are reported as `state limit`.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
     pub max_states: usize,
+    /// Memory budget of the game graph in MiB; exploration stops with a clear error
+    /// beyond it instead of being killed for running out of memory.
+    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
+    pub max_memory: usize,
     /// Seconds after which a Slugs run (and Slugs' compiler) is killed.
     #[arg(long, value_name = "SECS", default_value_t = 120.0)]
     pub timeout: f64,
@@ -186,7 +192,7 @@ fn solve_one(path: &Path, opts: &SolveOptions) -> (Ours, Option<SolveStats>, f64
             seconds,
             parse,
         ),
-        Ok(Ok((Err(GameError::StateLimit { .. }), parse))) => {
+        Ok(Ok((Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }), parse))) => {
             (Ours::StateLimit, None, seconds, parse)
         }
         Ok(Ok((Err(e), parse))) => (Ours::Error(e.to_string()), None, seconds, parse),
@@ -243,6 +249,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
         max_states: args.max_states,
+        max_graph_bytes: args.max_memory.saturating_mul(1 << 20),
         strategy: false,
         counter_strategy: false,
     };

@@ -1,8 +1,8 @@
 //! `taskrepair export`: read a spec and write it in one of Slugs' formats.
 
 use super::output::write_or_stdout;
-use crate::spec::write::{to_slugsin, to_structuredslugs};
 use super::CliError;
+use crate::spec::write::{to_slugsin, to_structuredslugs};
 use crate::spec::Spec;
 use std::path::PathBuf;
 

@@ -45,6 +45,24 @@ impl BitSet {
         self.len == 0
     }
 
+    /// Appends one element position to the universe, a member when `v`; used to build
+    /// edge labels while edges are discovered.
+    #[inline]
+    pub fn push(&mut self, v: bool) {
+        if self.len.is_multiple_of(64) {
+            self.words.push(0);
+        }
+        if v {
+            self.words[self.len >> 6] |= 1u64 << (self.len & 63);
+        }
+        self.len += 1;
+    }
+
+    /// Heap bytes used.
+    pub fn heap_bytes(&self) -> usize {
+        self.words.capacity() * 8
+    }
+
     /// Membership.
     #[inline]
     pub fn contains(&self, i: usize) -> bool {

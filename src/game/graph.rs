@@ -108,7 +108,12 @@ impl Graph {
             + v32(&self.edge_choice)
             + v32(&self.rev_start)
             + v32(&self.rev_edges)
-            + (self.assumption_edges.len() + self.guarantee_edges.len()) * self.n_edges() / 8
+            + self
+                .assumption_edges
+                .iter()
+                .chain(&self.guarantee_edges)
+                .map(BitSet::heap_bytes)
+                .sum::<usize>()
     }
 }
 
@@ -136,7 +141,7 @@ fn mentions(arena: &FormulaArena, spec: &Spec, f: NodeId, player: Player, primed
 }
 
 /// Explores the reachable game of `spec` from its initial states.
-pub fn explore(spec: &Spec, max_states: usize) -> Result<Graph, GameError> {
+pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph, GameError> {
     let start = Instant::now();
     let arena = &spec.arena;
     let words = spec.vocab.words();
@@ -183,8 +188,13 @@ pub fn explore(spec: &Spec, max_states: usize) -> Result<Graph, GameError> {
         .iter()
         .map(|&f| Goal::new(arena, f))
         .collect();
-    let mut a_bits: Vec<Vec<bool>> = vec![Vec::new(); assumptions.len()];
-    let mut g_bits: Vec<Vec<bool>> = vec![Vec::new(); guarantees.len()];
+    let mut a_bits: Vec<BitSet> = vec![BitSet::new(0); assumptions.len()];
+    let mut g_bits: Vec<BitSet> = vec![BitSet::new(0); guarantees.len()];
+    // Bytes per state, choice node and edge of the finished graph (see `heap_bytes`),
+    // so exploration can stop before the graph outgrows its memory budget.
+    let per_state = words * 8 + 16;
+    let per_choice = words * 8 + 12;
+    let per_edge = 12 + (assumptions.len() + guarantees.len()).div_ceil(8);
 
     let mut state_choices = vec![0u32];
     let mut choice_state = Vec::new();
@@ -225,7 +235,12 @@ pub fn explore(spec: &Spec, max_states: usize) -> Result<Graph, GameError> {
                     let v = g_here[k].unwrap_or_else(|| g.program.eval(&cur, next, &mut scratch));
                     g_bits[k].push(v);
                 }
-                if states.len() > max_states {
+                if states.len() > max_states
+                    || states.len() * per_state
+                        + choice_state.len() * per_choice
+                        + edge_target.len() * per_edge
+                        > max_bytes
+                {
                     overflow = true;
                     return false;
                 }
@@ -235,10 +250,18 @@ pub fn explore(spec: &Spec, max_states: usize) -> Result<Graph, GameError> {
             !overflow
         });
         if overflow {
-            return Err(GameError::StateLimit {
-                states: states.len(),
-                edges: edge_target.len(),
-                limit: max_states,
+            return Err(if states.len() > max_states {
+                GameError::StateLimit {
+                    states: states.len(),
+                    edges: edge_target.len(),
+                    limit: max_states,
+                }
+            } else {
+                GameError::MemoryLimit {
+                    states: states.len(),
+                    edges: edge_target.len(),
+                    limit_bytes: max_bytes,
+                }
             });
         }
         state_choices.push(choice_state.len() as u32);
@@ -267,15 +290,6 @@ pub fn explore(spec: &Spec, max_states: usize) -> Result<Graph, GameError> {
         rev_edges[fill[t as usize] as usize] = e as u32;
         fill[t as usize] += 1;
     }
-    let to_set = |bits: Vec<bool>| {
-        let mut b = BitSet::new(n_edges);
-        for (e, v) in bits.into_iter().enumerate() {
-            if v {
-                b.insert(e);
-            }
-        }
-        b
-    };
     Ok(Graph {
         n_env: spec.vocab.n_env(),
         n_vars: spec.vocab.len(),
@@ -288,8 +302,8 @@ pub fn explore(spec: &Spec, max_states: usize) -> Result<Graph, GameError> {
         edge_choice,
         rev_start,
         rev_edges,
-        assumption_edges: a_bits.into_iter().map(to_set).collect(),
-        guarantee_edges: g_bits.into_iter().map(to_set).collect(),
+        assumption_edges: a_bits,
+        guarantee_edges: g_bits,
         init,
         build_seconds: start.elapsed().as_secs_f64(),
     })

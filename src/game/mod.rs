@@ -33,6 +33,9 @@ pub struct SolveOptions {
     pub semantics: InitSemantics,
     /// Stop exploring (with [`GameError::StateLimit`]) beyond this many states.
     pub max_states: usize,
+    /// Stop exploring (with [`GameError::MemoryLimit`]) when the graph would take more
+    /// than this many bytes.
+    pub max_graph_bytes: usize,
     /// Build a strategy when realizable.
     pub strategy: bool,
     /// Build a counter-strategy when unrealizable.
@@ -44,6 +47,7 @@ impl Default for SolveOptions {
         SolveOptions {
             semantics: InitSemantics::Slugs,
             max_states: DEFAULT_MAX_STATES,
+            max_graph_bytes: DEFAULT_MAX_GRAPH_BYTES,
             strategy: false,
             counter_strategy: false,
         }
@@ -53,6 +57,10 @@ impl Default for SolveOptions {
 /// Default state limit: well below what 24 GiB can hold for specs with a few hundred
 /// variables and a few dozen successors per state.
 pub const DEFAULT_MAX_STATES: usize = 20_000_000;
+
+/// Default memory budget of the game graph: 12 GiB, half of this machine kind's memory,
+/// leaving room for the fixpoint's working sets and strategy extraction.
+pub const DEFAULT_MAX_GRAPH_BYTES: usize = 12 << 30;
 
 /// Sizes and times of one solve.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
@@ -97,6 +105,16 @@ pub enum GameError {
         /// The limit in force.
         limit: usize,
     },
+    /// Exploration reached the memory budget.
+    #[error("memory limit reached: explored {states} states and {edges} edges, the graph would exceed {} MiB; use a symbolic backend", limit_bytes >> 20)]
+    MemoryLimit {
+        /// States explored when stopped.
+        states: usize,
+        /// Edges explored when stopped.
+        edges: usize,
+        /// The budget in force.
+        limit_bytes: usize,
+    },
     /// A construct the explicit solver does not handle.
     #[error("not supported by the explicit solver: {0}")]
     Unsupported(String),
@@ -104,7 +122,7 @@ pub enum GameError {
 
 /// Solves a spec explicitly.
 pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
-    let g = graph::explore(spec, opts.max_states)?;
+    let g = graph::explore(spec, opts.max_states, opts.max_graph_bytes)?;
     let t = std::time::Instant::now();
     let win = fixpoint::winning(&g);
     let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
