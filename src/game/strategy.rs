@@ -65,7 +65,35 @@ struct SlugsJson<'a, N: Serialize> {
     initial: &'a [u32],
     #[serde(skip_serializing_if = "Option::is_none")]
     n_env: Option<usize>,
-    nodes: std::collections::BTreeMap<String, &'a N>,
+    nodes: NodeMap<'a, N>,
+}
+
+/// The `nodes` object keyed by node id, in id order (as Slugs writes it).
+struct NodeMap<'a, N>(&'a [N]);
+
+impl<N: Serialize> Serialize for NodeMap<'_, N> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_map(self.0.iter().enumerate().map(|(i, n)| (i.to_string(), n)))
+    }
+}
+
+/// Writes a strategy-shaped document as pretty JSON.
+fn slugs_json<N: Serialize>(
+    variables: &[String],
+    initial: &[u32],
+    n_env: Option<usize>,
+    nodes: &[N],
+) -> String {
+    let doc = SlugsJson {
+        version: 0,
+        slugs: "0.0.1",
+        variables,
+        initial,
+        n_env,
+        nodes: NodeMap(nodes),
+    };
+    // Serializing plain structs of strings and integers into a String cannot fail.
+    serde_json::to_string_pretty(&doc).unwrap_or_default()
 }
 
 /// Renders `[0,1]`-style state vectors as `a=1 b=0` for labels.
@@ -93,20 +121,7 @@ impl Strategy {
     /// JSON in Slugs' `--explicitStrategy --jsonOutput` shape (`version`, `slugs`,
     /// `variables`, `nodes` keyed by id with `rank`, `state`, `trans`), plus `initial`.
     pub fn to_json(&self) -> String {
-        let doc = SlugsJson {
-            version: 0,
-            slugs: "0.0.1",
-            variables: &self.variables,
-            initial: &self.initial,
-            n_env: None,
-            nodes: self
-                .nodes
-                .iter()
-                .enumerate()
-                .map(|(i, n)| (i.to_string(), n))
-                .collect(),
-        };
-        serde_json::to_string_pretty(&doc).unwrap_or_default()
+        slugs_json(&self.variables, &self.initial, None, &self.nodes)
     }
 
     /// Reads the JSON written by [`Strategy::to_json`] (or by Slugs, whose files have no
@@ -163,20 +178,7 @@ impl CounterStrategy {
     /// JSON: like the strategy's, with `assumption`, `guarantee`, `dead_end` and
     /// `env_move` per node and `n_env` at the top.
     pub fn to_json(&self) -> String {
-        let doc = SlugsJson {
-            version: 0,
-            slugs: "0.0.1",
-            variables: &self.variables,
-            initial: &self.initial,
-            n_env: Some(self.n_env),
-            nodes: self
-                .nodes
-                .iter()
-                .enumerate()
-                .map(|(i, n)| (i.to_string(), n))
-                .collect(),
-        };
-        serde_json::to_string_pretty(&doc).unwrap_or_default()
+        slugs_json(&self.variables, &self.initial, Some(self.n_env), &self.nodes)
     }
 
     /// Graphviz DOT; dead ends are drawn red and octagonal.
