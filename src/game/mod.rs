@@ -8,6 +8,7 @@ pub mod fixpoint;
 pub mod graph;
 mod states;
 pub mod strategy;
+pub mod succ;
 
 pub use bitset::BitSet;
 pub use graph::Graph;

@@ -1,0 +1,397 @@
+//! Differential tests of [`FastEnumerator`] against the reference enumerator, and a
+//! skill-game-shaped stress test.
+
+use super::*;
+use crate::logic::enumerate::{Enumerator, Target, Workspace};
+use proptest::prelude::*;
+use std::time::Instant;
+
+/// All solutions of the reference, sorted.
+fn reference(
+    arena: &FormulaArena,
+    conj: &[NodeId],
+    order: &[VarId],
+    words: usize,
+    fixed: &[u64],
+    base: &[u64],
+) -> Vec<Vec<u64>> {
+    let e = Enumerator::new(arena, conj, order.to_vec(), Target::Next, words);
+    let mut out = Vec::new();
+    e.for_each(fixed, base, &mut Workspace::default(), &mut |s| {
+        out.push(s.to_vec());
+        true
+    });
+    out.sort();
+    out
+}
+
+/// All solutions of the fast enumerator, in production order.
+fn fast(e: &FastEnumerator, ws: &mut FastWorkspace, fixed: &[u64], base: &[u64]) -> Vec<Vec<u64>> {
+    let mut out = Vec::new();
+    e.for_each(fixed, base, ws, &mut |s| {
+        out.push(s.to_vec());
+        true
+    });
+    out
+}
+
+/// A random formula over `n` variables (current and next).
+#[derive(Clone, Debug)]
+enum Expr {
+    Const(bool),
+    Var(u32, bool),
+    Not(Box<Expr>),
+    And(Vec<Expr>),
+    Or(Vec<Expr>),
+    Xor(Box<Expr>, Box<Expr>),
+    Iff(Box<Expr>, Box<Expr>),
+    Implies(Box<Expr>, Box<Expr>),
+}
+
+fn expr(n: u32) -> impl Strategy<Value = Expr> {
+    let leaf = prop_oneof![
+        1 => any::<bool>().prop_map(Expr::Const),
+        8 => (0..n, any::<bool>()).prop_map(|(v, p)| Expr::Var(v, p)),
+    ];
+    leaf.prop_recursive(4, 24, 4, |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|e| Expr::Not(Box::new(e))),
+            prop::collection::vec(inner.clone(), 2..4).prop_map(Expr::And),
+            prop::collection::vec(inner.clone(), 2..4).prop_map(Expr::Or),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Expr::Xor(Box::new(a), Box::new(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Expr::Iff(Box::new(a), Box::new(b))),
+            (inner.clone(), inner).prop_map(|(a, b)| Expr::Implies(Box::new(a), Box::new(b))),
+        ]
+    })
+}
+
+fn build(a: &mut FormulaArena, e: &Expr) -> NodeId {
+    match e {
+        Expr::Const(b) => a.constant(*b),
+        Expr::Var(v, p) => a.var(VarId(*v), *p),
+        Expr::Not(x) => {
+            let x = build(a, x);
+            a.not(x)
+        }
+        Expr::And(xs) => {
+            let xs: Vec<_> = xs.iter().map(|x| build(a, x)).collect();
+            a.and(xs)
+        }
+        Expr::Or(xs) => {
+            let xs: Vec<_> = xs.iter().map(|x| build(a, x)).collect();
+            a.or(xs)
+        }
+        Expr::Xor(x, y) => {
+            let (x, y) = (build(a, x), build(a, y));
+            a.xor(x, y)
+        }
+        Expr::Iff(x, y) => {
+            let (x, y) = (build(a, x), build(a, y));
+            a.iff(x, y)
+        }
+        Expr::Implies(x, y) => {
+            let (x, y) = (build(a, x), build(a, y));
+            a.implies(x, y)
+        }
+    }
+}
+
+const N: u32 = 7;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(600))]
+
+    #[test]
+    fn succ_matches_reference(
+        exprs in prop::collection::vec(expr(N), 0..6),
+        fixed in any::<u64>(),
+        base in any::<u64>(),
+        in_order in prop::collection::vec(any::<bool>(), N as usize),
+        keys in prop::collection::vec(any::<u32>(), N as usize),
+    ) {
+        let mut arena = FormulaArena::new();
+        let conj: Vec<NodeId> = exprs.iter().map(|e| build(&mut arena, e)).collect();
+        let mut order: Vec<VarId> = (0..N).filter(|&v| in_order[v as usize]).map(VarId).collect();
+        order.sort_by_key(|v| keys[v.index()]);
+        let mask = (1u64 << N) - 1;
+        let (fixed, base) = ([fixed & mask], [base & mask]);
+        let want = reference(&arena, &conj, &order, 1, &fixed, &base);
+        let e = FastEnumerator::new(&arena, &conj, order.clone(), 1, N as usize);
+        let mut ws = FastWorkspace::default();
+        let mut got = fast(&e, &mut ws, &fixed, &base);
+        let n = got.len();
+        got.sort();
+        got.dedup();
+        prop_assert_eq!(n, got.len(), "duplicate solutions");
+        prop_assert_eq!(&got, &want);
+        // The workspace is reusable: a second call gives the same answer.
+        let mut again = fast(&e, &mut ws, &fixed, &base);
+        again.sort();
+        prop_assert_eq!(&again, &want);
+        // Early stop after the first solution.
+        let mut calls = 0;
+        let done = e.for_each(&fixed, &base, &mut ws, &mut |_| { calls += 1; false });
+        prop_assert_eq!(done, want.is_empty());
+        prop_assert_eq!(calls, want.len().min(1));
+    }
+}
+
+#[test]
+fn succ_empty_and_constant_sets() {
+    let mut arena = FormulaArena::new();
+    let order = vec![VarId(0), VarId(1)];
+    let e = FastEnumerator::new(&arena, &[], order.clone(), 1, 2);
+    let mut ws = FastWorkspace::default();
+    assert_eq!(fast(&e, &mut ws, &[0], &[0]).len(), 4);
+    let f = arena.ff();
+    let e = FastEnumerator::new(&arena, &[f], order.clone(), 1, 2);
+    assert!(fast(&e, &mut ws, &[0], &[0]).is_empty());
+    let e = FastEnumerator::new(&arena, &[], Vec::new(), 1, 2);
+    assert_eq!(fast(&e, &mut ws, &[0], &[3]), vec![vec![3]]);
+}
+
+/// Every formula of a skill-game-shaped spec, plus its variables.
+struct Skill {
+    arena: FormulaArena,
+    env_trans: Vec<NodeId>,
+    sys_trans: Vec<NodeId>,
+    env_vars: Vec<VarId>,
+    sys_vars: Vec<VarId>,
+    words: usize,
+    n_vars: usize,
+    /// Location variable of object `o` at location `l`.
+    loc: Vec<Vec<VarId>>,
+    /// (object, from, to) of each skill, in the order of `sys_vars`.
+    skills: Vec<(usize, usize, usize)>,
+}
+
+/// `objects` objects on `locs` locations, one skill per (object, from, to): env vars are
+/// the locations, sys vars the skills (`objects * locs * (locs - 1)` of them).
+fn skill_game(objects: usize, locs: usize) -> Skill {
+    let mut arena = FormulaArena::new();
+    let mut loc = Vec::new();
+    let mut next = 0u32;
+    for _ in 0..objects {
+        loc.push(
+            (0..locs)
+                .map(|_| {
+                    next += 1;
+                    VarId(next - 1)
+                })
+                .collect::<Vec<_>>(),
+        );
+    }
+    let env_vars: Vec<VarId> = (0..next).map(VarId).collect();
+    let mut skills = Vec::new();
+    for o in 0..objects {
+        for a in 0..locs {
+            for b in 0..locs {
+                if a != b {
+                    skills.push((o, a, b));
+                }
+            }
+        }
+    }
+    let sys_vars: Vec<VarId> = (0..skills.len() as u32).map(|i| VarId(next + i)).collect();
+    let n_vars = env_vars.len() + sys_vars.len();
+    let words = n_vars.div_ceil(64).max(1);
+    let mut env_trans = Vec::new();
+    // Exactly one location per object.
+    for row in &loc {
+        let vs: Vec<_> = row.iter().map(|&v| arena.var(v, true)).collect();
+        env_trans.push(arena.or(vs.clone()));
+        for i in 0..locs {
+            for j in i + 1..locs {
+                let both = arena.and2(vs[i], vs[j]);
+                env_trans.push(arena.not(both));
+            }
+        }
+    }
+    // Effects: a skill moves its object and keeps the others in place.
+    let keep = |arena: &mut FormulaArena, v: VarId| {
+        let (c, n) = (arena.var(v, false), arena.var(v, true));
+        arena.iff(c, n)
+    };
+    for (k, &(o, a, b)) in skills.iter().enumerate() {
+        let m = arena.var(sys_vars[k], false);
+        let to = arena.var(loc[o][b], true);
+        let from = arena.var(loc[o][a], true);
+        let nfrom = arena.not(from);
+        let mut parts = vec![to, nfrom];
+        for (p, row) in loc.iter().enumerate() {
+            if p != o {
+                for &v in row {
+                    parts.push(keep(&mut arena, v));
+                }
+            }
+        }
+        let effect = arena.and(parts);
+        env_trans.push(arena.implies(m, effect));
+    }
+    // Frame axiom: no skill, nothing moves.
+    let idle: Vec<_> = sys_vars
+        .iter()
+        .map(|&m| {
+            let v = arena.var(m, false);
+            arena.not(v)
+        })
+        .collect();
+    let idle = arena.and(idle);
+    let all_keep: Vec<_> = env_vars.iter().map(|&v| keep(&mut arena, v)).collect();
+    let all_keep = arena.and(all_keep);
+    env_trans.push(arena.implies(idle, all_keep));
+
+    let mut sys_trans = Vec::new();
+    // Preconditions: the object is at `from` and `to` is free.
+    for (k, &(o, a, b)) in skills.iter().enumerate() {
+        let mut pre = vec![arena.var(loc[o][a], true)];
+        for (p, row) in loc.iter().enumerate() {
+            if p != o {
+                let v = arena.var(row[b], true);
+                pre.push(arena.not(v));
+            }
+        }
+        let pre = arena.and(pre);
+        let npre = arena.not(pre);
+        let m = arena.var(sys_vars[k], true);
+        let nm = arena.not(m);
+        sys_trans.push(arena.implies(npre, nm));
+    }
+    // At most one skill: m_k' -> !(m_{k+1}' | ... | m_n').
+    for k in 0..sys_vars.len().saturating_sub(1) {
+        let m = arena.var(sys_vars[k], true);
+        let rest: Vec<_> = sys_vars[k + 1..]
+            .iter()
+            .map(|&v| arena.var(v, true))
+            .collect();
+        let any = arena.or(rest);
+        let none = arena.not(any);
+        sys_trans.push(arena.implies(m, none));
+    }
+    Skill {
+        arena,
+        env_trans,
+        sys_trans,
+        env_vars,
+        sys_vars,
+        words,
+        n_vars,
+        loc,
+        skills,
+    }
+}
+
+/// A state with object `o` at location `o`, skill `active` on (if any).
+fn skill_state(g: &Skill, active: Option<usize>) -> Vec<u64> {
+    let mut s = vec![0u64; g.words];
+    for (o, row) in g.loc.iter().enumerate() {
+        set_bit(&mut s, row[o].index(), true);
+    }
+    if let Some(k) = active {
+        set_bit(&mut s, g.sys_vars[k].index(), true);
+    }
+    s
+}
+
+#[test]
+fn succ_skill_game_matches_reference_and_is_fast() {
+    // 5 objects on 10 locations: 50 env and 450 sys variables, as pickplace_5x10.
+    let g = skill_game(5, 10);
+    assert_eq!(g.sys_vars.len(), 450);
+    let env_fast = FastEnumerator::new(
+        &g.arena,
+        &g.env_trans,
+        g.env_vars.clone(),
+        g.words,
+        g.n_vars,
+    );
+    let sys_fast = FastEnumerator::new(
+        &g.arena,
+        &g.sys_trans,
+        g.sys_vars.clone(),
+        g.words,
+        g.n_vars,
+    );
+    eprintln!("env stats {:?}", env_fast.stats());
+    eprintln!("sys stats {:?}", sys_fast.stats());
+    assert_eq!(env_fast.stats().general, 0);
+    assert_eq!(sys_fast.stats().general, 0);
+    let env_ref = Enumerator::new(
+        &g.arena,
+        &g.env_trans,
+        g.env_vars.clone(),
+        Target::Next,
+        g.words,
+    );
+    let sys_ref = Enumerator::new(
+        &g.arena,
+        &g.sys_trans,
+        g.sys_vars.clone(),
+        Target::Next,
+        g.words,
+    );
+    let mut ws = FastWorkspace::default();
+    let mut rws = Workspace::default();
+
+    // Idle state and a state with a skill moving object 0 from 0 to 1 (legal: 1 is free).
+    let moving = g.skills.iter().position(|&s| s == (0, 0, 1)).unwrap();
+    for active in [None, Some(moving)] {
+        let cur = skill_state(&g, active);
+        let zero = vec![0u64; g.words];
+        let want_env = reference(&g.arena, &g.env_trans, &g.env_vars, g.words, &cur, &zero);
+        let mut got_env = fast(&env_fast, &mut ws, &cur, &zero);
+        got_env.sort();
+        assert_eq!(got_env, want_env);
+        assert_eq!(want_env.len(), 1);
+        let xn = &want_env[0];
+        let want_sys = reference(&g.arena, &g.sys_trans, &g.sys_vars, g.words, &cur, xn);
+        let mut got_sys = fast(&sys_fast, &mut ws, &cur, xn);
+        got_sys.sort();
+        assert_eq!(got_sys, want_sys);
+        // Each object can go to any free location (5 when idle, 6 once object 0 left
+        // location 0), or no skill at all.
+        let free = if active.is_none() { 5 } else { 6 };
+        assert_eq!(want_sys.len(), 5 * free + 1);
+    }
+
+    // Timings on the idle state: one environment move, then every system reply.
+    let cur = skill_state(&g, None);
+    let zero = vec![0u64; g.words];
+    let reps = 200;
+    let time = |label: &str, run: &mut dyn FnMut() -> usize| {
+        let t = Instant::now();
+        let mut n = 0;
+        for _ in 0..reps {
+            n += run();
+        }
+        let per = t.elapsed().as_secs_f64() / reps as f64;
+        eprintln!(
+            "{label}: {:.1} us per call, {} solutions",
+            per * 1e6,
+            n / reps
+        );
+        per
+    };
+    let xn = reference(&g.arena, &g.env_trans, &g.env_vars, g.words, &cur, &zero).remove(0);
+    let count_fast = |e: &FastEnumerator, ws: &mut FastWorkspace, b: &[u64]| {
+        let mut n = 0;
+        e.for_each(&cur, b, ws, &mut |_| {
+            n += 1;
+            true
+        });
+        n
+    };
+    let count_ref = |e: &Enumerator, ws: &mut Workspace, b: &[u64]| {
+        let mut n = 0;
+        e.for_each(&cur, b, ws, &mut |_| {
+            n += 1;
+            true
+        });
+        n
+    };
+    let fe = time("fast env", &mut || count_fast(&env_fast, &mut ws, &zero));
+    let fs = time("fast sys", &mut || count_fast(&sys_fast, &mut ws, &xn));
+    let re = time("ref env", &mut || count_ref(&env_ref, &mut rws, &zero));
+    let rs = time("ref sys", &mut || count_ref(&sys_ref, &mut rws, &xn));
+    eprintln!("speedup env {:.0}x, sys {:.0}x", re / fe, rs / fs);
+}
