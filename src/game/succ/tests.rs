@@ -357,8 +357,7 @@ fn succ_skill_game_matches_reference_and_is_fast() {
     // Timings on the idle state: one environment move, then every system reply.
     let cur = skill_state(&g, None);
     let zero = vec![0u64; g.words];
-    let reps = 200;
-    let time = |label: &str, run: &mut dyn FnMut() -> usize| {
+    let time = |label: &str, reps: usize, run: &mut dyn FnMut() -> usize| {
         let t = Instant::now();
         let mut n = 0;
         for _ in 0..reps {
@@ -389,9 +388,169 @@ fn succ_skill_game_matches_reference_and_is_fast() {
         });
         n
     };
-    let fe = time("fast env", &mut || count_fast(&env_fast, &mut ws, &zero));
-    let fs = time("fast sys", &mut || count_fast(&sys_fast, &mut ws, &xn));
-    let re = time("ref env", &mut || count_ref(&env_ref, &mut rws, &zero));
-    let rs = time("ref sys", &mut || count_ref(&sys_ref, &mut rws, &xn));
+    let fe = time("fast env", 5000, &mut || {
+        count_fast(&env_fast, &mut ws, &zero)
+    });
+    let fs = time("fast sys", 2000, &mut || {
+        count_fast(&sys_fast, &mut ws, &xn)
+    });
+    let re = time("ref env", 100, &mut || count_ref(&env_ref, &mut rws, &zero));
+    let rs = time("ref sys", 20, &mut || count_ref(&sys_ref, &mut rws, &xn));
     eprintln!("speedup env {:.0}x, sys {:.0}x", re / fe, rs / fs);
+}
+
+/// Fast enumerator only, many calls: `cargo test --release --lib succ_profile -- --ignored`
+/// under a profiler.
+#[test]
+#[ignore]
+fn succ_profile_skill_game() {
+    let g = skill_game(5, 10);
+    let env_fast = FastEnumerator::new(
+        &g.arena,
+        &g.env_trans,
+        g.env_vars.clone(),
+        g.words,
+        g.n_vars,
+    );
+    let sys_fast = FastEnumerator::new(
+        &g.arena,
+        &g.sys_trans,
+        g.sys_vars.clone(),
+        g.words,
+        g.n_vars,
+    );
+    let mut ws = FastWorkspace::default();
+    let cur = skill_state(&g, None);
+    let zero = vec![0u64; g.words];
+    let xn = fast(&env_fast, &mut ws, &cur, &zero).remove(0);
+    let t = Instant::now();
+    let mut n = 0usize;
+    for _ in 0..20_000 {
+        env_fast.for_each(&cur, &zero, &mut ws, &mut |_| {
+            n += 1;
+            true
+        });
+        sys_fast.for_each(&cur, &xn, &mut ws, &mut |_| {
+            n += 1;
+            true
+        });
+    }
+    eprintln!("{n} solutions in {:?}", t.elapsed());
+}
+
+/// Explores the reachable states of a conformance skill spec breadth-first (at most
+/// `cap` states) and checks at every state and environment move that the fast
+/// enumerator produces exactly the reference's successors. Prints the time each took.
+fn check_family(name: &str, cap: usize) {
+    use crate::spec::{Section, Spec};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/conformance/skill-families")
+        .join(name);
+    if !path.exists() {
+        eprintln!("skipping {name}: {} missing", path.display());
+        return;
+    }
+    let spec = Spec::read_file(&path).expect("parses");
+    let (arena, words, n) = (&spec.arena, spec.vocab.words(), spec.vocab.len());
+    let env: Vec<VarId> = spec.vocab.env_vars().collect();
+    let sys: Vec<VarId> = spec.vocab.sys_vars().collect();
+    let t = Instant::now();
+    let env_fast = FastEnumerator::new(arena, &spec.env_safety(), env.clone(), words, n);
+    let sys_fast = FastEnumerator::new(arena, &spec.sys_safety(), sys.clone(), words, n);
+    let compile = t.elapsed();
+    let env_ref = Enumerator::new(arena, &spec.env_safety(), env.clone(), Target::Next, words);
+    let sys_ref = Enumerator::new(arena, &spec.sys_safety(), sys.clone(), Target::Next, words);
+
+    // Initial states (these families fix them completely in ENV_INIT / SYS_INIT).
+    let zero = vec![0u64; words];
+    let mut rws = Workspace::default();
+    let mut init = Vec::new();
+    let xi = Enumerator::new(
+        arena,
+        &spec.formulas(Section::EnvInit),
+        env,
+        Target::Current,
+        words,
+    );
+    let yi = Enumerator::new(
+        arena,
+        &spec.formulas(Section::SysInit),
+        sys,
+        Target::Current,
+        words,
+    );
+    let mut yws = Workspace::default();
+    xi.for_each(&zero, &zero, &mut rws, &mut |x| {
+        yi.for_each(&zero, x, &mut yws, &mut |xy| {
+            init.push(xy.to_vec());
+            true
+        });
+        true
+    });
+    assert!(!init.is_empty());
+
+    let mut seen: HashSet<Vec<u64>> = init.iter().cloned().collect();
+    let mut queue = std::collections::VecDeque::from(init);
+    let mut ws = FastWorkspace::default();
+    let (mut t_fast, mut t_ref) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
+    let (mut states, mut edges) = (0usize, 0usize);
+    while let Some(cur) = queue.pop_front() {
+        states += 1;
+        let t = Instant::now();
+        let mut moves = fast(&env_fast, &mut ws, &cur, &zero);
+        let mut replies = Vec::new();
+        for x in &moves {
+            let mut r = fast(&sys_fast, &mut ws, &cur, x);
+            r.sort();
+            replies.push(r);
+        }
+        t_fast += t.elapsed();
+        let t = Instant::now();
+        let mut want = Vec::new();
+        env_ref.for_each(&cur, &zero, &mut rws, &mut |x| {
+            want.push(x.to_vec());
+            true
+        });
+        want.sort();
+        let mut want_replies = Vec::new();
+        for x in &want {
+            let mut r = Vec::new();
+            sys_ref.for_each(&cur, x, &mut rws, &mut |y| {
+                r.push(y.to_vec());
+                true
+            });
+            r.sort();
+            want_replies.push(r);
+        }
+        t_ref += t.elapsed();
+        // Same moves, and per move the same replies.
+        let mut paired: Vec<(Vec<u64>, Vec<Vec<u64>>)> = moves.drain(..).zip(replies).collect();
+        paired.sort();
+        let want_paired: Vec<(Vec<u64>, Vec<Vec<u64>>)> =
+            want.into_iter().zip(want_replies).collect();
+        assert_eq!(
+            paired, want_paired,
+            "{name}: successors differ at state {cur:?}"
+        );
+        for (_, rs) in paired {
+            for y in rs {
+                edges += 1;
+                if seen.len() < cap && seen.insert(y.clone()) {
+                    queue.push_back(y);
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{name}: {states} states, {edges} edges; compile {compile:?}; fast {t_fast:?}, reference {t_ref:?} ({:.0}x)",
+        t_ref.as_secs_f64() / t_fast.as_secs_f64().max(1e-9)
+    );
+}
+
+#[test]
+fn succ_conformance_skill_families() {
+    check_family("pickplace_3x5.structuredslugs", 3000);
+    check_family("pickplace_3x5_unreal.structuredslugs", 3000);
+    check_family("pickplace_4x8.structuredslugs", 300);
+    check_family("pickplace_5x10.structuredslugs", 60);
 }
