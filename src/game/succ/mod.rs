@@ -106,6 +106,15 @@ pub struct FastEnumerator {
     gen_watch: Vec<u32>,
 }
 
+/// Compile-time choices of [`FastEnumerator::build`].
+#[derive(Clone, Copy, Debug)]
+struct Tuning {
+    /// Keyed clauses with more other fixed literals than this use word masks.
+    small_fixed: usize,
+    /// Convert to CNF at all (else every part is general).
+    use_cnf: bool,
+}
+
 /// A decision of the search: where the trail stood before it, and which branch is on.
 #[derive(Clone, Copy, Debug)]
 struct Decision {
@@ -173,6 +182,28 @@ impl FastEnumerator {
         words: usize,
         n_vars: usize,
     ) -> FastEnumerator {
+        Self::build(
+            arena,
+            conjuncts,
+            order,
+            words,
+            n_vars,
+            Tuning {
+                small_fixed: SMALL_FIXED,
+                use_cnf: true,
+            },
+        )
+    }
+
+    /// [`FastEnumerator::new`] with explicit tuning (tests force the rarer paths).
+    fn build(
+        arena: &FormulaArena,
+        conjuncts: &[NodeId],
+        order: Vec<VarId>,
+        words: usize,
+        n_vars: usize,
+        tuning: Tuning,
+    ) -> FastEnumerator {
         let off = (words * 64) as u32;
         let n_free = order.len();
         let mut position = vec![u32::MAX; (words * 64).max(n_vars)];
@@ -231,7 +262,12 @@ impl FastEnumerator {
         };
 
         for (n, pol) in parts {
-            let Some(clauses) = conv.convert(n, pol) else {
+            let converted = if tuning.use_cnf {
+                conv.convert(n, pol)
+            } else {
+                None
+            };
+            let Some(clauses) = converted else {
                 let gi = general.len() as u32;
                 general.push(General {
                     program: Program::compile(arena, n),
@@ -288,7 +324,7 @@ impl FastEnumerator {
                 let fs = keyed_free.len() as u32;
                 keyed_free.extend_from_slice(&free);
                 let free_r = (fs, keyed_free.len() as u32);
-                if fixed.len() > SMALL_FIXED {
+                if fixed.len() > tuning.small_fixed {
                     let w2 = 2 * words;
                     let m = (masks.len() / (2 * w2)) as u32;
                     let base = masks.len();

@@ -118,6 +118,14 @@ proptest! {
         let want = reference(&arena, &conj, &order, 1, &fixed, &base);
         let e = FastEnumerator::new(&arena, &conj, order.clone(), 1, N as usize);
         let mut ws = FastWorkspace::default();
+        // The rarer compiled forms give the same answer: masks everywhere, and no CNF.
+        for (small_fixed, use_cnf) in [(0, true), (SMALL_FIXED, false)] {
+            let t = Tuning { small_fixed, use_cnf };
+            let other = FastEnumerator::build(&arena, &conj, order.clone(), 1, N as usize, t);
+            let mut got = fast(&other, &mut ws, &fixed, &base);
+            got.sort();
+            prop_assert_eq!(&got, &want, "with {:?}", t);
+        }
         let mut got = fast(&e, &mut ws, &fixed, &base);
         let n = got.len();
         got.sort();
@@ -133,6 +141,79 @@ proptest! {
         let done = e.for_each(&fixed, &base, &mut ws, &mut |_| { calls += 1; false });
         prop_assert_eq!(done, want.is_empty());
         prop_assert_eq!(calls, want.len().min(1));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Variables spread over three words (slot offsets, masks across word boundaries).
+    #[test]
+    fn succ_matches_reference_multiword(
+        exprs in prop::collection::vec(expr(N), 0..6),
+        fixed in prop::collection::vec(any::<u64>(), 3),
+        base in prop::collection::vec(any::<u64>(), 3),
+        in_order in prop::collection::vec(any::<bool>(), N as usize),
+        small_fixed in 0usize..3,
+    ) {
+        const STRIDE: u32 = 29;
+        let n_vars = ((N - 1) * STRIDE + 1) as usize;
+        let words = n_vars.div_ceil(64);
+        let mut arena = FormulaArena::new();
+        let spread: Vec<Expr> = exprs.iter().map(|e| respace(e, STRIDE)).collect();
+        let conj: Vec<NodeId> = spread.iter().map(|e| build(&mut arena, e)).collect();
+        let order: Vec<VarId> =
+            (0..N).filter(|&v| in_order[v as usize]).map(|v| VarId(v * STRIDE)).collect();
+        let mut fixed = fixed;
+        let mut base = base;
+        fixed[words - 1] &= (1u64 << (n_vars % 64)) - 1;
+        base[words - 1] &= (1u64 << (n_vars % 64)) - 1;
+        let want = reference(&arena, &conj, &order, words, &fixed, &base);
+        let t = Tuning { small_fixed, use_cnf: true };
+        let e = FastEnumerator::build(&arena, &conj, order, words, n_vars, t);
+        let mut got = fast(&e, &mut FastWorkspace::default(), &fixed, &base);
+        got.sort();
+        prop_assert_eq!(got, want);
+    }
+}
+
+/// The same formula with variable `v` renamed to `v * stride`.
+fn respace(e: &Expr, stride: u32) -> Expr {
+    let r = |x: &Expr| Box::new(respace(x, stride));
+    match e {
+        Expr::Const(b) => Expr::Const(*b),
+        Expr::Var(v, p) => Expr::Var(v * stride, *p),
+        Expr::Not(x) => Expr::Not(r(x)),
+        Expr::And(xs) => Expr::And(xs.iter().map(|x| respace(x, stride)).collect()),
+        Expr::Or(xs) => Expr::Or(xs.iter().map(|x| respace(x, stride)).collect()),
+        Expr::Xor(x, y) => Expr::Xor(r(x), r(y)),
+        Expr::Iff(x, y) => Expr::Iff(r(x), r(y)),
+        Expr::Implies(x, y) => Expr::Implies(r(x), r(y)),
+    }
+}
+
+#[test]
+fn succ_large_xor_falls_back_to_general() {
+    // A parity over 16 next variables has 2^15 CNF clauses: over budget, so general.
+    let mut arena = FormulaArena::new();
+    let vs: Vec<NodeId> = (0..16).map(|v| arena.var(VarId(v), true)).collect();
+    let mut parity = vs[0];
+    for &v in &vs[1..] {
+        parity = arena.xor(parity, v);
+    }
+    let c0 = arena.var(VarId(16), false);
+    let clause = arena.or2(c0, vs[3]);
+    let conj = [parity, clause];
+    let order: Vec<VarId> = (0..16).map(VarId).collect();
+    let e = FastEnumerator::new(&arena, &conj, order.clone(), 1, 17);
+    assert_eq!(e.stats().general, 1);
+    let mut ws = FastWorkspace::default();
+    for cur in [0u64, 1 << 16] {
+        let want = reference(&arena, &conj, &order, 1, &[cur], &[0]);
+        let mut got = fast(&e, &mut ws, &[cur], &[0]);
+        got.sort();
+        assert_eq!(got, want);
+        assert_eq!(want.len(), if cur == 0 { 1 << 14 } else { 1 << 15 });
     }
 }
 
