@@ -40,6 +40,9 @@ use hashbrown::HashSet;
 /// Keyed clauses with more remaining fixed literals than this test them with word masks.
 const SMALL_FIXED: usize = 6;
 
+/// Cliques of `!a | !b` clauses at least this large are handled as at-most-one groups.
+const MIN_AMO: usize = 8;
+
 /// Per-assignment state of a free variable.
 const UNASSIGNED: u8 = 0;
 const FALSE: u8 = 1;
@@ -82,6 +85,11 @@ pub struct FastEnumerator {
     words: usize,
     /// Some part is constant false: no solutions ever.
     always_false: bool,
+    /// At-most-one group of each order position (`u32::MAX`: none). The pairwise
+    /// clauses `!a | !b` of a group are not stored: a second true member is a conflict,
+    /// and members are not forced false eagerly (that would cost the group's size on
+    /// every true member, the quadratic part of skill games' mutual exclusion).
+    amo: Vec<u32>,
     /// Static unit clauses (free literals `position * 2 + negated`).
     units: Vec<u32>,
     /// CSR by free literal: the literals a true literal forces (binary clauses).
@@ -113,6 +121,8 @@ struct Tuning {
     small_fixed: usize,
     /// Convert to CNF at all (else every part is general).
     use_cnf: bool,
+    /// Cliques of negative binary clauses at least this large become at-most-one groups.
+    min_amo: usize,
 }
 
 /// A decision of the search: where the trail stood before it, and which branch is on.
@@ -138,6 +148,8 @@ pub struct FastWorkspace {
     trail: Vec<u32>,
     qhead: usize,
     nfalse: Vec<u32>,
+    /// True members per at-most-one group (processed literals only).
+    amo_true: Vec<u32>,
     /// Temporary clauses of this call (counter scheme, like long static clauses).
     tstart: Vec<u32>,
     tlits: Vec<u32>,
@@ -191,6 +203,7 @@ impl FastEnumerator {
             Tuning {
                 small_fixed: SMALL_FIXED,
                 use_cnf: true,
+                min_amo: MIN_AMO,
             },
         )
     }
@@ -240,7 +253,7 @@ impl FastEnumerator {
         let mut conv = cnf::Converter::new(arena, slot_of);
         let mut seen: HashSet<Vec<u32>> = HashSet::new();
         let mut units = Vec::new();
-        let mut bin_pairs = Vec::new();
+        let mut binaries: Vec<(u32, u32)> = Vec::new();
         let mut long_start = vec![0u32];
         let mut long_lits = Vec::new();
         let mut occ_pairs = Vec::new();
@@ -302,8 +315,7 @@ impl FastEnumerator {
                         1 => units.push(free[0]),
                         2 => {
                             // (a | b): a false forces b, b false forces a.
-                            bin_pairs.push((free[0] ^ 1, free[1]));
-                            bin_pairs.push((free[1] ^ 1, free[0]));
+                            binaries.push((free[0], free[1]));
                         }
                         _ => {
                             let id = (long_start.len() - 1) as u32;
@@ -382,6 +394,13 @@ impl FastEnumerator {
             key_slots.push(ks);
         }
 
+        let (amo, binaries) = at_most_one_groups(n_free, binaries, tuning.min_amo);
+        let mut bin_pairs = Vec::with_capacity(2 * binaries.len());
+        for (a, b) in binaries {
+            // (a | b): a false forces b, b false forces a.
+            bin_pairs.push((a ^ 1, b));
+            bin_pairs.push((b ^ 1, a));
+        }
         let (bin_start, bin) = csr(2 * n_free, bin_pairs);
         let (occ_start, occ) = csr(2 * n_free, occ_pairs);
         let (gen_start, gen_watch) = csr(n_free, gen_pairs);
@@ -389,6 +408,7 @@ impl FastEnumerator {
             order,
             words,
             always_false,
+            amo,
             units,
             bin_start,
             bin,
@@ -408,6 +428,16 @@ impl FastEnumerator {
         }
     }
 
+    /// Number of at-most-one groups.
+    fn n_amo(&self) -> usize {
+        self.amo
+            .iter()
+            .filter(|&&g| g != u32::MAX)
+            .map(|&g| g as usize + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
     /// The variables assigned, in order.
     pub fn order(&self) -> &[VarId] {
         &self.order
@@ -421,6 +451,7 @@ impl FastEnumerator {
             long: self.long_start.len() - 1,
             keyed: self.keyed.len(),
             general: self.general.len(),
+            amo_groups: self.n_amo(),
         }
     }
 
@@ -500,6 +531,8 @@ impl FastEnumerator {
         ws.qhead = 0;
         ws.nfalse.clear();
         ws.nfalse.resize(self.long_start.len() - 1, 0);
+        ws.amo_true.clear();
+        ws.amo_true.resize(self.n_amo(), 0);
         ws.tstart.clear();
         ws.tstart.push(0);
         ws.tlits.clear();
@@ -655,6 +688,13 @@ impl FastEnumerator {
                 }
             }
             ws.tocc[nl] = tl;
+            if l & 1 == 0 {
+                let g = self.amo[(l >> 1) as usize];
+                if g != u32::MAX {
+                    ws.amo_true[g as usize] += 1;
+                    ok &= ws.amo_true[g as usize] == 1;
+                }
+            }
             ws.qhead += 1;
             if !ok {
                 return false;
@@ -729,6 +769,12 @@ impl FastEnumerator {
                 for &c in &ws.tocc[nl] {
                     ws.tnfalse[c as usize] -= 1;
                 }
+                if l & 1 == 0 {
+                    let g = self.amo[(l >> 1) as usize];
+                    if g != u32::MAX {
+                        ws.amo_true[g as usize] -= 1;
+                    }
+                }
             }
             let p = (l >> 1) as usize;
             ws.assign[p] = UNASSIGNED;
@@ -776,4 +822,65 @@ pub struct FastStats {
     pub keyed: usize,
     /// Conjunct parts evaluated three-valued (CNF too large).
     pub general: usize,
+    /// At-most-one groups found among the binary clauses.
+    pub amo_groups: usize,
+}
+
+/// Finds cliques of at least `min` variables in the graph of clauses `!a | !b` (free
+/// literals), greedily, each variable in at most one clique. Returns the group of each
+/// position and the binary clauses not covered by a group.
+fn at_most_one_groups(
+    n: usize,
+    binaries: Vec<(u32, u32)>,
+    min: usize,
+) -> (Vec<u32>, Vec<(u32, u32)>) {
+    let mut group = vec![u32::MAX; n];
+    let edge = |a: u32, b: u32| (a.min(b), a.max(b));
+    let mut edges: HashSet<(u32, u32)> = HashSet::new();
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for &(a, b) in &binaries {
+        if a & 1 == 1 && b & 1 == 1 && edges.insert(edge(a >> 1, b >> 1)) {
+            adj[(a >> 1) as usize].push(b >> 1);
+            adj[(b >> 1) as usize].push(a >> 1);
+        }
+    }
+    if min < 2 || edges.is_empty() {
+        return (group, binaries);
+    }
+    let mut by_degree: Vec<u32> = (0..n as u32)
+        .filter(|&v| adj[v as usize].len() + 1 >= min)
+        .collect();
+    by_degree.sort_by_key(|&v| std::cmp::Reverse(adj[v as usize].len()));
+    let mut n_groups = 0u32;
+    for &v in &by_degree {
+        if group[v as usize] != u32::MAX {
+            continue;
+        }
+        let mut cands: Vec<u32> = adj[v as usize]
+            .iter()
+            .copied()
+            .filter(|&c| group[c as usize] == u32::MAX)
+            .collect();
+        cands.sort_by_key(|&c| std::cmp::Reverse(adj[c as usize].len()));
+        let mut clique = vec![v];
+        for c in cands {
+            if clique.iter().all(|&m| edges.contains(&edge(m, c))) {
+                clique.push(c);
+            }
+        }
+        if clique.len() >= min {
+            for &m in &clique {
+                group[m as usize] = n_groups;
+            }
+            n_groups += 1;
+        }
+    }
+    let rest = binaries
+        .into_iter()
+        .filter(|&(a, b)| {
+            let (ga, gb) = (group[(a >> 1) as usize], group[(b >> 1) as usize]);
+            !(a & 1 == 1 && b & 1 == 1 && ga != u32::MAX && ga == gb)
+        })
+        .collect();
+    (group, rest)
 }

@@ -119,8 +119,8 @@ proptest! {
         let e = FastEnumerator::new(&arena, &conj, order.clone(), 1, N as usize);
         let mut ws = FastWorkspace::default();
         // The rarer compiled forms give the same answer: masks everywhere, and no CNF.
-        for (small_fixed, use_cnf) in [(0, true), (SMALL_FIXED, false)] {
-            let t = Tuning { small_fixed, use_cnf };
+        for (small_fixed, use_cnf, min_amo) in [(0, true, 2), (SMALL_FIXED, true, 3), (SMALL_FIXED, false, 2)] {
+            let t = Tuning { small_fixed, use_cnf, min_amo };
             let other = FastEnumerator::build(&arena, &conj, order.clone(), 1, N as usize, t);
             let mut got = fast(&other, &mut ws, &fixed, &base);
             got.sort();
@@ -155,6 +155,7 @@ proptest! {
         base in prop::collection::vec(any::<u64>(), 3),
         in_order in prop::collection::vec(any::<bool>(), N as usize),
         small_fixed in 0usize..3,
+        min_amo in 2usize..4,
     ) {
         const STRIDE: u32 = 29;
         let n_vars = ((N - 1) * STRIDE + 1) as usize;
@@ -169,7 +170,7 @@ proptest! {
         fixed[words - 1] &= (1u64 << (n_vars % 64)) - 1;
         base[words - 1] &= (1u64 << (n_vars % 64)) - 1;
         let want = reference(&arena, &conj, &order, words, &fixed, &base);
-        let t = Tuning { small_fixed, use_cnf: true };
+        let t = Tuning { small_fixed, use_cnf: true, min_amo };
         let e = FastEnumerator::build(&arena, &conj, order, words, n_vars, t);
         let mut got = fast(&e, &mut FastWorkspace::default(), &fixed, &base);
         got.sort();
