@@ -130,7 +130,10 @@ struct Tuning {
 struct Decision {
     trail_mark: u32,
     sat_mark: u32,
+    /// The order position decided.
     pos: u32,
+    /// Its index in the open positions.
+    idx: u32,
     flipped: bool,
 }
 
@@ -160,6 +163,7 @@ pub struct FastWorkspace {
     sat: Vec<bool>,
     sat_trail: Vec<u32>,
     decisions: Vec<Decision>,
+    open: Vec<u32>,
     scratch: Vec<u8>,
 }
 
@@ -473,31 +477,37 @@ impl FastEnumerator {
         if !self.setup(fixed, base, ws) {
             return true;
         }
-        let n = self.order.len();
-        let mut pos = 0usize;
+        // Positions still open after the root propagation: the root is never undone, so
+        // the search walks only these (skill games force most variables at the root).
+        ws.open.clear();
+        ws.open
+            .extend((0..self.order.len() as u32).filter(|&p| ws.assign[p as usize] == UNASSIGNED));
+        let n = ws.open.len();
+        let mut i = 0usize;
         loop {
-            while pos < n && ws.assign[pos] != UNASSIGNED {
-                pos += 1;
+            while i < n && ws.assign[ws.open[i] as usize] != UNASSIGNED {
+                i += 1;
             }
-            if pos == n {
+            if i == n {
                 if !f(&ws.value[..self.words]) {
                     return false;
                 }
                 match self.backtrack(fixed, ws) {
-                    Some(p) => pos = p,
+                    Some(p) => i = p,
                     None => return true,
                 }
             } else {
                 ws.decisions.push(Decision {
                     trail_mark: ws.trail.len() as u32,
                     sat_mark: ws.sat_trail.len() as u32,
-                    pos: pos as u32,
+                    pos: ws.open[i],
+                    idx: i as u32,
                     flipped: false,
                 });
-                self.assign(ws, (pos as u32) * 2 + 1);
+                self.assign(ws, ws.open[i] * 2 + 1);
                 if !self.propagate(fixed, ws) {
                     match self.backtrack(fixed, ws) {
-                        Some(p) => pos = p,
+                        Some(p) => i = p,
                         None => return true,
                     }
                 }
@@ -787,7 +797,7 @@ impl FastEnumerator {
     }
 
     /// Backtracks to the latest decision still on its false branch and takes the true
-    /// branch; returns the position to continue from, or `None` when the search is over.
+    /// branch; returns the index in the open positions to continue from, or `None` when the search is over.
     fn backtrack(&self, fixed: &[u64], ws: &mut FastWorkspace) -> Option<usize> {
         loop {
             let d = ws.decisions.pop()?;
@@ -803,7 +813,7 @@ impl FastEnumerator {
             ws.decisions.push(Decision { flipped: true, ..d });
             self.assign(ws, d.pos * 2);
             if self.propagate(fixed, ws) {
-                return Some(d.pos as usize);
+                return Some(d.idx as usize);
             }
         }
     }
