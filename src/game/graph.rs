@@ -8,6 +8,7 @@
 
 use super::bitset::BitSet;
 use super::states::StateStore;
+use super::succ::{FastEnumerator, FastWorkspace};
 use super::GameError;
 use crate::logic::enumerate::{Enumerator, Target, Workspace};
 use crate::logic::{FormulaArena, NodeId, Player, Program, VarId};
@@ -165,14 +166,9 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
             spec.vocab.name(v)
         )));
     }
-    let env_enum = Enumerator::new(arena, &env_safety, env_vars.clone(), Target::Next, words);
-    let sys_enum = Enumerator::new(
-        arena,
-        &spec.sys_safety(),
-        sys_vars.clone(),
-        Target::Next,
-        words,
-    );
+    let n_vars = spec.vocab.len();
+    let env_enum = FastEnumerator::new(arena, &env_safety, env_vars, words, n_vars);
+    let sys_enum = FastEnumerator::new(arena, &spec.sys_safety(), sys_vars, words, n_vars);
 
     let mut states = StateStore::new(words);
     let mut init = Vec::new();
@@ -201,8 +197,8 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
     let mut choice_move = Vec::new();
     let mut choice_edges = vec![0u32];
     let mut edge_target: Vec<u32> = Vec::new();
-    let mut env_ws = Workspace::default();
-    let mut sys_ws = Workspace::default();
+    let mut env_ws = FastWorkspace::default();
+    let mut sys_ws = FastWorkspace::default();
     let mut scratch = Vec::new();
     let zero = vec![0u64; words];
     let mut overflow = false;
