@@ -2,21 +2,55 @@
 //! initial-state semantics, and every strategy and counter-strategy we produce passes
 //! the independent checker.
 //!
-//! Specs whose reachable state space is too large for the explicit solver within a
-//! CI-friendly time are listed in `NEEDS_SYMBOLIC` and asserted to stop with the state
-//! limit (never silently skipped); they are answered by the BDD backend (a later issue).
+//! Specs whose reachable game graph is too large for a CI-friendly run are listed
+//! explicitly, never silently skipped: in CI they are asserted to stop cleanly at the
+//! CI memory budget. `SLOW_EXPLICIT` ones are solved by the explicit solver in a minute
+//! or two each (run `cargo test --release --test conformance -- --ignored`);
+//! `NEEDS_SYMBOLIC` ones have tens of millions of reachable states (free integer
+//! outputs, grids) and wait for the BDD backend (a later issue).
 
 use std::path::{Path, PathBuf};
 use taskrepair::check::{check_counter_strategy, check_strategy};
 use taskrepair::game::{solve, GameError, InitSemantics, SolveOptions};
 use taskrepair::spec::Spec;
 
-/// State limit for the conformance run: keeps every instance within seconds.
-const CI_MAX_STATES: usize = 2_000_000;
+/// Graph memory budget of the CI run: every instance under it is solved in seconds.
+const CI_MAX_GRAPH_BYTES: usize = 128 << 20;
 
-/// Instances beyond `CI_MAX_STATES` reachable states (explicit enumeration cannot hold
-/// them in CI time; the symbolic backend of a later issue answers them).
-const NEEDS_SYMBOLIC: &[&str] = &[];
+/// Solved by the explicit solver, but with 50-110 million edges each they take
+/// 15-100 s: checked by the ignored test `large_instances_agree_with_slugs`.
+const SLOW_EXPLICIT: &[&str] = &[
+    "pickplace_5x10.structuredslugs",
+    "pickplace_5x10_unreal.structuredslugs",
+    "factory_assembly_5x3_1_0errors.structuredslugs",
+    "moving_obstacle_12x12_1glitches.structuredslugs",
+    "moving_obstacle_12x12_2glitches.structuredslugs",
+];
+
+/// More than 3 million reachable states (over 100 million edges): beyond the explicit
+/// solver on this machine in reasonable time; the BDD backend (a later issue) answers them.
+const NEEDS_SYMBOLIC: &[&str] = &[
+    "factory_assembly_5x3_1_4errors.structuredslugs",
+    "factory_assembly_5x3_1_5errors.structuredslugs",
+    "factory_assembly_7x3_1_0errors.structuredslugs",
+    "factory_assembly_9x3_1_0errors.structuredslugs",
+    "factory_assembly_11x3_1_0errors.structuredslugs",
+    "factory_assembly_13x3_1_0errors.structuredslugs",
+    "moving_obstacle_16x16_3glitches.structuredslugs",
+    "moving_obstacle_16x16_4glitches.structuredslugs",
+    "moving_obstacle_20x20_5glitches.structuredslugs",
+    "moving_obstacle_20x20_6glitches.structuredslugs",
+    "moving_obstacle_24x24_7glitches.structuredslugs",
+    "moving_obstacle_24x24_8glitches.structuredslugs",
+    "moving_obstacle_28x28_9glitches.structuredslugs",
+    "moving_obstacle_28x28_10glitches.structuredslugs",
+    "moving_obstacle_32x32_11glitches.structuredslugs",
+    "moving_obstacle_32x32_12glitches.structuredslugs",
+];
+
+fn beyond_ci(file: &str) -> bool {
+    SLOW_EXPLICIT.contains(&file) || NEEDS_SYMBOLIC.contains(&file)
+}
 
 fn conformance() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance");
@@ -62,28 +96,21 @@ fn expect_realizable(answer: &str) -> bool {
 
 /// Solves one spec in one semantics, checks the answer and the certificate; returns a
 /// description of the problem, if any.
-fn run_one(spec: &Spec, file: &str, sem: InitSemantics, expected: bool) -> Result<(), String> {
+fn run_one(
+    spec: &Spec,
+    file: &str,
+    sem: InitSemantics,
+    expected: bool,
+    max_graph_bytes: usize,
+) -> Result<(), String> {
     let opts = SolveOptions {
         semantics: sem,
-        max_states: CI_MAX_STATES,
-        max_graph_bytes: taskrepair::game::DEFAULT_MAX_GRAPH_BYTES,
+        max_graph_bytes,
         strategy: true,
         counter_strategy: true,
+        ..SolveOptions::default()
     };
-    let sol = match solve(spec, &opts) {
-        Ok(s) => s,
-        Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
-            if NEEDS_SYMBOLIC.contains(&file) =>
-        {
-            return Ok(())
-        }
-        Err(e) => return Err(format!("{file} ({sem:?}): {e}")),
-    };
-    if NEEDS_SYMBOLIC.contains(&file) {
-        return Err(format!(
-            "{file} is listed as needing the symbolic backend but was solved: remove it from NEEDS_SYMBOLIC"
-        ));
-    }
+    let sol = solve(spec, &opts).map_err(|e| format!("{file} ({sem:?}): {e}"))?;
     if sol.realizable != expected {
         return Err(format!(
             "{file} ({sem:?}): we say {}, Slugs says {}",
@@ -110,11 +137,29 @@ fn run_one(spec: &Spec, file: &str, sem: InitSemantics, expected: bool) -> Resul
     Ok(())
 }
 
-fn run_folder(dir: &Path, tsv: &Path) {
+/// In CI, an instance listed as too large must stop cleanly at the CI budget (and is
+/// then not solved further); being solved means the lists are out of date.
+fn stops_at_ci_budget(spec: &Spec, file: &str) -> Result<(), String> {
+    let opts = SolveOptions {
+        max_graph_bytes: CI_MAX_GRAPH_BYTES,
+        ..SolveOptions::default()
+    };
+    match solve(spec, &opts) {
+        Err(GameError::MemoryLimit { .. } | GameError::StateLimit { .. }) => Ok(()),
+        Err(e) => Err(format!("{file}: {e}")),
+        Ok(_) => Err(format!(
+            "{file} is listed as beyond CI but fits the CI budget: take it off the list"
+        )),
+    }
+}
+
+/// Runs the rows of a folder's expected.tsv selected by `pick`; in CI mode the listed
+/// large instances only have to stop cleanly at the CI budget.
+fn run_folder(dir: &Path, tsv: &Path, ci: bool, pick: &dyn Fn(&str) -> bool) {
     let rows = rows(tsv);
     assert!(!rows.is_empty(), "no rows in {}", tsv.display());
     let mut failures = Vec::new();
-    for row in &rows {
+    for row in rows.iter().filter(|r| pick(&r.file)) {
         let path = dir.join(&row.file);
         let spec = match Spec::read_file(&path) {
             Ok(s) => s,
@@ -123,14 +168,32 @@ fn run_folder(dir: &Path, tsv: &Path) {
                 continue;
             }
         };
+        let started = std::time::Instant::now();
+        if ci && beyond_ci(&row.file) {
+            if let Err(e) = stops_at_ci_budget(&spec, &row.file) {
+                failures.push(e);
+            }
+            eprintln!(
+                "{}: stopped at the CI budget in {:.2} s",
+                row.file,
+                started.elapsed().as_secs_f64()
+            );
+            continue;
+        }
+        let budget = if ci {
+            CI_MAX_GRAPH_BYTES
+        } else {
+            taskrepair::game::DEFAULT_MAX_GRAPH_BYTES
+        };
         for (sem, ans) in [
             (InitSemantics::Slugs, &row.slugs),
             (InitSemantics::Robotics, &row.robotics),
         ] {
-            if let Err(e) = run_one(&spec, &row.file, sem, expect_realizable(ans)) {
+            if let Err(e) = run_one(&spec, &row.file, sem, expect_realizable(ans), budget) {
                 failures.push(e);
             }
         }
+        eprintln!("{}: {:.2} s", row.file, started.elapsed().as_secs_f64());
     }
     assert!(
         failures.is_empty(),
@@ -146,13 +209,20 @@ fn slugs_examples_agree_with_slugs() {
     run_folder(
         &c.join("slugs-examples"),
         &c.join("slugs-examples.expected.tsv"),
+        true,
+        &|_| true,
     );
 }
 
 #[test]
 fn benchmark_families_agree_with_slugs() {
     let c = conformance();
-    run_folder(&c.join("families"), &c.join("families/expected.tsv"));
+    run_folder(
+        &c.join("families"),
+        &c.join("families/expected.tsv"),
+        true,
+        &|_| true,
+    );
 }
 
 #[test]
@@ -161,5 +231,28 @@ fn skill_families_agree_with_slugs() {
     run_folder(
         &c.join("skill-families"),
         &c.join("skill-families/expected.tsv"),
+        true,
+        &|_| true,
+    );
+}
+
+/// The instances too large for CI that the explicit solver does answer (15-100 s each,
+/// up to 1.5 GB): run with `cargo test --release --test conformance -- --ignored`.
+#[test]
+#[ignore = "minutes of CPU and over a GB of memory: run locally"]
+fn large_instances_agree_with_slugs() {
+    let c = conformance();
+    let slow = |f: &str| SLOW_EXPLICIT.contains(&f);
+    run_folder(
+        &c.join("families"),
+        &c.join("families/expected.tsv"),
+        false,
+        &slow,
+    );
+    run_folder(
+        &c.join("skill-families"),
+        &c.join("skill-families/expected.tsv"),
+        false,
+        &slow,
     );
 }

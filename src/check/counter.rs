@@ -261,7 +261,7 @@ pub fn check_counter_strategy(
         }
         let x = &moves[u * w..(u + 1) * w];
         report.env_moves += 1;
-        if let Some(k) = first_false(&p.env_safety, v, x, &mut p.scratch) {
+        if let Some(k) = p.env_violation(v, x) {
             return Err(CheckError::EnvSafetyViolation {
                 node: u,
                 succ: None,
@@ -280,7 +280,7 @@ pub fn check_counter_strategy(
         keys.finish();
         let mut replies = 0usize;
         let mut missing: Option<Vec<u64>> = None;
-        p.sys_replies.for_each(v, x, &mut p.ws, &mut |y| {
+        p.sys_replies.for_each(v, x, &mut p.fast_ws, &mut |y| {
             replies += 1;
             if keys.contains(y) {
                 true
@@ -329,7 +329,7 @@ pub fn check_counter_strategy(
                     found: p.show_env(vt),
                 });
             }
-            if let Some(k) = first_false(&p.sys_safety, v, vt, &mut p.scratch) {
+            if let Some(k) = p.sys_violation(v, vt) {
                 return Err(CheckError::SysSafetyViolation {
                     node: u,
                     succ: t,

@@ -178,7 +178,7 @@ pub fn check_strategy(
         for &t in &s.nodes[u].trans {
             let t = t as usize;
             let vt = state(t);
-            if let Some(k) = first_false(&p.env_safety, v, vt, &mut p.scratch) {
+            if let Some(k) = p.env_violation(v, vt) {
                 return Err(CheckError::EnvSafetyViolation {
                     node: u,
                     succ: Some(t),
@@ -187,7 +187,7 @@ pub fn check_strategy(
                     conjunct: k,
                 });
             }
-            if let Some(k) = first_false(&p.sys_safety, v, vt, &mut p.scratch) {
+            if let Some(k) = p.sys_violation(v, vt) {
                 return Err(CheckError::SysSafetyViolation {
                     node: u,
                     succ: t,
@@ -214,7 +214,7 @@ pub fn check_strategy(
         keys.finish();
         let mut missing: Option<Vec<u64>> = None;
         let mut moves = 0usize;
-        p.env_moves.for_each(v, &zeros, &mut p.ws, &mut |x| {
+        p.env_moves.for_each(v, &zeros, &mut p.fast_ws, &mut |x| {
             moves += 1;
             if keys.contains(x) {
                 true

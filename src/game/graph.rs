@@ -8,9 +8,9 @@
 
 use super::bitset::BitSet;
 use super::states::StateStore;
-use super::succ::{FastEnumerator, FastWorkspace};
 use super::GameError;
 use crate::logic::enumerate::{Enumerator, Target, Workspace};
+use crate::logic::succ::{FastEnumerator, FastWorkspace};
 use crate::logic::{FormulaArena, NodeId, Player, Program, VarId};
 use crate::spec::Spec;
 use std::time::Instant;

@@ -8,7 +8,6 @@ pub mod fixpoint;
 pub mod graph;
 mod states;
 pub mod strategy;
-pub mod succ;
 
 pub use bitset::BitSet;
 pub use graph::Graph;

@@ -178,7 +178,12 @@ impl CounterStrategy {
     /// JSON: like the strategy's, with `assumption`, `guarantee`, `dead_end` and
     /// `env_move` per node and `n_env` at the top.
     pub fn to_json(&self) -> String {
-        slugs_json(&self.variables, &self.initial, Some(self.n_env), &self.nodes)
+        slugs_json(
+            &self.variables,
+            &self.initial,
+            Some(self.n_env),
+            &self.nodes,
+        )
     }
 
     /// Graphviz DOT; dead ends are drawn red and octagonal.

@@ -5,6 +5,7 @@
 pub mod enumerate;
 pub mod eval;
 pub mod formula;
+pub mod succ;
 pub mod vocab;
 
 pub use eval::{get_bit, set_bit, Partial, Program, Tri};
