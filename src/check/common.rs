@@ -331,3 +331,28 @@ impl KeySet {
             .is_ok()
     }
 }
+
+/// Which nodes are reachable from `initial` along `succ` (iterative, no recursion).
+pub(crate) fn reachable<'a>(
+    n: usize,
+    initial: &[u32],
+    succ: impl Fn(usize) -> &'a [u32],
+) -> Vec<bool> {
+    let mut reached = vec![false; n];
+    let mut queue: Vec<u32> = Vec::new();
+    for &i in initial {
+        if !reached[i as usize] {
+            reached[i as usize] = true;
+            queue.push(i);
+        }
+    }
+    while let Some(u) = queue.pop() {
+        for &t in succ(u as usize) {
+            if !reached[t as usize] {
+                reached[t as usize] = true;
+                queue.push(t);
+            }
+        }
+    }
+    reached
+}

@@ -2,7 +2,9 @@
 //! the initial condition, every reachable move is legal and answered by every legal
 //! system reply, dead ends are real, and no reachable cycle is won by the system.
 
-use super::common::{check_variables, first_false, pack, semantics_name, KeySet, Prepared};
+use super::common::{
+    check_variables, first_false, pack, reachable, semantics_name, KeySet, Prepared,
+};
 use super::scc::Graph;
 use super::{CheckError, CheckReport};
 use crate::game::{CounterStrategy, InitSemantics};
@@ -212,23 +214,7 @@ pub fn check_counter_strategy(
         });
     }
 
-    // Reachability.
-    let mut reached = vec![false; n];
-    let mut queue: Vec<u32> = Vec::new();
-    for &i in &c.initial {
-        if !reached[i as usize] {
-            reached[i as usize] = true;
-            queue.push(i);
-        }
-    }
-    while let Some(u) = queue.pop() {
-        for &t in &c.nodes[u as usize].trans {
-            if !reached[t as usize] {
-                reached[t as usize] = true;
-                queue.push(t);
-            }
-        }
-    }
+    let reached = reachable(n, &c.initial, |u| &c.nodes[u].trans);
 
     // Moves, replies, dead ends and liveness labels.
     let na = p.assumptions.len();

@@ -1,7 +1,9 @@
 //! Checking a system strategy: initial coverage, safety of every reachable edge, one
 //! successor per allowed environment move, and no reachable cycle the system loses.
 
-use super::common::{check_variables, first_false, pack, semantics_name, KeySet, Prepared};
+use super::common::{
+    check_variables, first_false, pack, reachable, semantics_name, KeySet, Prepared,
+};
 use super::scc::Graph;
 use super::{CheckError, CheckReport};
 use crate::game::{InitSemantics, Strategy};
@@ -140,23 +142,7 @@ pub fn check_strategy(
         });
     }
 
-    // Reachability.
-    let mut reached = vec![false; n];
-    let mut queue: Vec<u32> = Vec::new();
-    for &i in &s.initial {
-        if !reached[i as usize] {
-            reached[i as usize] = true;
-            queue.push(i);
-        }
-    }
-    while let Some(u) = queue.pop() {
-        for &t in &s.nodes[u as usize].trans {
-            if !reached[t as usize] {
-                reached[t as usize] = true;
-                queue.push(t);
-            }
-        }
-    }
+    let reached = reachable(n, &s.initial, |u| &s.nodes[u].trans);
 
     // Edges: safety, env-move coverage, liveness labels.
     let na = p.assumptions.len();

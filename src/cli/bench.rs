@@ -3,10 +3,8 @@
 //! on the same file, and print a table or JSON lines.
 
 use super::slugs::{SlugsOutcome, SlugsRun, SlugsRunner};
-use super::{semantics, semantics_name, CliError, EXIT_ERROR};
-use crate::game::{
-    self, GameError, SolveOptions, SolveStats, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES,
-};
+use super::{semantics, semantics_name, CliError, Limits, EXIT_ERROR};
+use crate::game::{self, GameError, SolveOptions, SolveStats};
 use crate::spec::Spec;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -27,13 +25,9 @@ pub struct BenchArgs {
     /// Print one JSON object per spec (JSON lines) instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// State limit of our solver; specs over it are reported as `state limit`.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
-    pub max_states: usize,
-    /// Memory budget of the game graph in MiB; exploration stops with a clear error
-    /// beyond it instead of being killed for running out of memory.
-    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
-    pub max_memory: usize,
+    /// Solver limits.
+    #[command(flatten)]
+    pub limits: Limits,
     /// Seconds after which a Slugs run (and Slugs' compiler) is killed.
     #[arg(long, value_name = "SECS", default_value_t = 120.0)]
     pub timeout: f64,
@@ -246,13 +240,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     let timeout = Duration::from_secs_f64(args.timeout);
     let jobs = collect(args)?;
     let runner = SlugsRunner::from_env();
-    let opts = SolveOptions {
-        semantics: semantics(args.robotics_init),
-        max_states: args.max_states,
-        max_graph_bytes: args.max_memory.saturating_mul(1 << 20),
-        strategy: false,
-        counter_strategy: false,
-    };
+    let opts = args.limits.options(semantics(args.robotics_init));
 
     let mut header: Vec<String> = [
         "spec", "answer", "expected", "agree", "ours_s", "states", "edges",

@@ -75,6 +75,33 @@ impl CliError {
     }
 }
 
+/// The solver's limits, shared by every command that solves (`--max-states`,
+/// `--max-memory`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct Limits {
+    /// Stop with an error beyond this many explored states (`bench`: reported as
+    /// `state limit`).
+    #[arg(long, value_name = "N", default_value_t = crate::game::DEFAULT_MAX_STATES)]
+    pub max_states: usize,
+    /// Memory budget of the game graph in MiB; exploration stops with a clear error
+    /// beyond it instead of being killed for running out of memory.
+    #[arg(long, value_name = "MIB", default_value_t = crate::game::DEFAULT_MAX_GRAPH_BYTES >> 20)]
+    pub max_memory: usize,
+}
+
+impl Limits {
+    /// Solve options with these limits and `semantics`, no certificates asked.
+    pub fn options(&self, semantics: InitSemantics) -> crate::game::SolveOptions {
+        crate::game::SolveOptions {
+            semantics,
+            max_states: self.max_states,
+            max_graph_bytes: self.max_memory.saturating_mul(1 << 20),
+            strategy: false,
+            counter_strategy: false,
+        }
+    }
+}
+
 /// The solver semantics selected by `--robotics-init`.
 pub fn semantics(robotics_init: bool) -> InitSemantics {
     if robotics_init {

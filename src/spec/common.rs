@@ -2,7 +2,7 @@
 //! syntax (with `$`/`?` memo blocks, parsed without recursion), the section rules Slugs
 //! enforces, and the bit-level integer circuits (adders, comparators).
 
-use super::{Pos, Section, SpecError, SpecErrorKind};
+use super::{ExtraSection, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind};
 use crate::logic::{FormulaArena, NodeId, Player, FALSE, TRUE};
 
 /// The extra sections of the repair fork that are read and kept (not sent to Slugs).
@@ -15,6 +15,26 @@ pub(crate) enum Key {
     Std(Section),
     /// One of [`EXTRA_HEADERS`].
     Extra(String),
+}
+
+impl Key {
+    /// Appends formulas read from source lines to this section of `spec`.
+    pub(crate) fn store(&self, spec: &mut Spec, formulas: Vec<(NodeId, Pos)>) {
+        let lines: Vec<Line> = formulas
+            .into_iter()
+            .map(|(formula, pos)| Line {
+                formula,
+                origin: Origin::Source(pos),
+            })
+            .collect();
+        match self {
+            Key::Std(s) => spec.section_mut(*s).extend(lines),
+            Key::Extra(h) => spec.extra.push(ExtraSection {
+                header: h.clone(),
+                lines,
+            }),
+        }
+    }
 }
 
 /// One non-blank, non-comment line: its number, the column of its first character and its

@@ -9,7 +9,7 @@
 //! primes, `[ENV_TRANS]` no primed outputs.
 
 use super::common::{check_use, parse_prefix, scan, split_tokens, Key};
-use super::{ExtraSection, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind};
+use super::{Pos, Section, Spec, SpecError, SpecErrorKind};
 use crate::logic::{FormulaArena, NodeId, Vocabulary};
 
 fn check_name(name: &str) -> Result<(), String> {
@@ -86,21 +86,15 @@ pub fn parse(text: &str, file: &str) -> Result<Spec, SpecError> {
                     Ok(arena.var(v, primed))
                 };
             let f = parse_prefix(&toks, end_col, &mut spec.arena, &mut resolve, file, l.line)?;
-            out.push(Line {
-                formula: f,
-                origin: Origin::Source(Pos {
+            out.push((
+                f,
+                Pos {
                     line: l.line,
                     col: l.col,
-                }),
-            });
+                },
+            ));
         }
-        match key {
-            Key::Std(s) => spec.section_mut(*s).extend(out),
-            Key::Extra(h) => spec.extra.push(ExtraSection {
-                header: h.clone(),
-                lines: out,
-            }),
-        }
+        key.store(&mut spec, out);
     }
     Ok(spec)
 }

@@ -19,7 +19,7 @@ use super::common::{
     add, bit_count, bit_names, check_use, compare, const_bits, parse_prefix, range_limit, scan,
     split_tokens, Cmp, Key, RawLine,
 };
-use super::{ExtraSection, IntVar, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind};
+use super::{IntVar, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind};
 use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary, FALSE, TRUE};
 use hashbrown::HashMap;
 
@@ -251,21 +251,15 @@ fn parse_here(text: &str, file: &str) -> Result<Spec, SpecError> {
         let mut out = Vec::with_capacity(lines.len());
         for l in lines {
             let f = formula_line(&mut spec, &syms, key, l, file)?;
-            out.push(Line {
-                formula: f,
-                origin: Origin::Source(Pos {
+            out.push((
+                f,
+                Pos {
                     line: l.line,
                     col: l.col,
-                }),
-            });
+                },
+            ));
         }
-        match key {
-            Key::Std(s) => spec.section_mut(*s).extend(out),
-            Key::Extra(h) => spec.extra.push(ExtraSection {
-                header: h.clone(),
-                lines: out,
-            }),
-        }
+        key.store(&mut spec, out);
     }
     // Range constraints, in declaration order, at the end of the sections.
     for i in 0..spec.ints.len() {
