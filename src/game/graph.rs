@@ -7,6 +7,7 @@
 //! CSR arrays indexed by dense ids.
 
 use super::bitset::BitSet;
+use super::replies::ReplyCache;
 use super::states::StateStore;
 use super::GameError;
 use crate::logic::enumerate::{Enumerator, Target, Workspace};
@@ -168,7 +169,9 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
     }
     let n_vars = spec.vocab.len();
     let env_enum = FastEnumerator::new(arena, &env_safety, env_vars, words, n_vars);
-    let sys_enum = FastEnumerator::new(arena, &spec.sys_safety(), sys_vars, words, n_vars);
+    let sys_safety = spec.sys_safety();
+    let sys_enum = FastEnumerator::new(arena, &sys_safety, sys_vars, words, n_vars);
+    let mut replies = ReplyCache::new(arena, &sys_safety, &spec.vocab);
 
     let mut states = StateStore::new(words);
     let mut init = Vec::new();
@@ -216,11 +219,9 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
             .map(|g| (!g.primed).then(|| g.program.eval(&cur, &zero, &mut scratch)))
             .collect();
         env_enum.for_each(&cur, &zero, &mut env_ws, &mut |xn: &[u64]| {
-            let c = choice_state.len() as u32;
-            let _ = c;
             choice_state.push(s);
             choice_move.extend_from_slice(xn);
-            sys_enum.for_each(&cur, xn, &mut sys_ws, &mut |next: &[u64]| {
+            replies.for_each(&sys_enum, &mut sys_ws, &cur, xn, &mut |next: &[u64]| {
                 let (t, _) = states.intern(next);
                 edge_target.push(t);
                 for (k, g) in assumptions.iter().enumerate() {

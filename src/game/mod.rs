@@ -6,6 +6,7 @@ mod bitset;
 pub mod extract;
 pub mod fixpoint;
 pub mod graph;
+mod replies;
 mod states;
 pub mod strategy;
 
