@@ -236,6 +236,13 @@ fn skill_families_agree_with_slugs() {
     );
 }
 
+#[test]
+fn repair_specs_agree_with_slugs() {
+    let c = conformance();
+    let tsv = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/repair-specs.expected.tsv");
+    run_folder(&c.join("repair-specs"), &tsv, true, &|_| true);
+}
+
 /// The instances too large for CI that the explicit solver does answer (15-100 s each,
 /// up to 1.5 GB): run with `cargo test --release --test conformance -- --ignored`.
 #[test]
