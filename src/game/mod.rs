@@ -74,6 +74,8 @@ pub struct SolveStats {
     pub edges: usize,
     /// States in the winning region.
     pub winning_states: usize,
+    /// Approximate heap bytes of the game graph (states, choice nodes, edges, labels).
+    pub graph_bytes: usize,
     /// Seconds spent building the graph.
     pub build_seconds: f64,
     /// Seconds spent in the fixpoint and extraction.
@@ -164,6 +166,7 @@ pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
         choice_nodes: g.n_choices(),
         edges: g.n_choices() + g.n_edges(),
         winning_states: win.z.count(),
+        graph_bytes: g.heap_bytes(),
         build_seconds: g.build_seconds,
         solve_seconds: t.elapsed().as_secs_f64(),
     };
