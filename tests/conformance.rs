@@ -18,7 +18,8 @@ use taskrepair::spec::Spec;
 const CI_MAX_GRAPH_BYTES: usize = 128 << 20;
 
 /// Solved by the explicit solver, but with 50-110 million edges each they take
-/// 15-100 s: checked by the ignored test `large_instances_agree_with_slugs`.
+/// 15-100 s to solve and minutes more to certify: checked by the ignored test
+/// `large_instances_agree_with_slugs` (about 16 minutes for all five, both semantics).
 const SLOW_EXPLICIT: &[&str] = &[
     "pickplace_5x10.structuredslugs",
     "pickplace_5x10_unreal.structuredslugs",
@@ -243,8 +244,9 @@ fn repair_specs_agree_with_slugs() {
     run_folder(&c.join("repair-specs"), &tsv, true, &|_| true);
 }
 
-/// The instances too large for CI that the explicit solver does answer (15-100 s each,
-/// up to 1.5 GB): run with `cargo test --release --test conformance -- --ignored`.
+/// The instances too large for CI that the explicit solver does answer (about 16
+/// minutes in all, up to a few GB): run with
+/// `cargo test --release --test conformance -- --ignored`.
 #[test]
 #[ignore = "minutes of CPU and over a GB of memory: run locally"]
 fn large_instances_agree_with_slugs() {
