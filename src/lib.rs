@@ -8,4 +8,5 @@ pub mod check;
 pub mod cli;
 pub mod game;
 pub mod logic;
+pub mod skills;
 pub mod spec;

@@ -4,6 +4,7 @@
 //! pieces are the atomic file writer ([`output`]) and the Slugs runner ([`slugs`]).
 
 pub mod bench;
+pub mod encode;
 pub mod export;
 pub mod output;
 pub mod slugs;
@@ -39,6 +40,8 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Write a spec in another format (Slugs' .slugsin or .structuredslugs).
     Export(export::ExportArgs),
+    /// Encode a skill model (skills.json) and a task as a GR(1) spec (.structuredslugs).
+    Encode(encode::EncodeArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
 }
@@ -144,6 +147,7 @@ where
     let result = match cli.command {
         Command::Synth(a) => synth::run(&a),
         Command::Export(a) => export::run(&a),
+        Command::Encode(a) => encode::run(&a),
         Command::Bench(a) => bench::run(&a),
     };
     match result {

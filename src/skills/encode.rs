@@ -1,0 +1,288 @@
+//! The skills-based specification φ_skills (paper section 5.1, eqs. 2–5) and the full
+//! specification φ_full (eq. 6) as a [`Spec`].
+//!
+//! Variables: every symbol is an environment variable (input), every skill partition a
+//! system variable (output), in model order; the task's own inputs and outputs follow.
+//! Sections:
+//! * `[SYS_TRANS]`, eq. 2 (φ^s_t,pre), one line per skill a:
+//!   `!(∨_{σp ∈ σ_pre(a)} ∧_{σ∈σp} σ') -> !a'`. Soft: synthesis-based repair may relax
+//!   preconditions.
+//! * `[ENV_TRANS]`, eq. 4 (φ^e_t,eff), one line per skill:
+//!   `a -> ∨_j (∧ True_j' ∧ ∧ !False_j' ∧ ∧_{σ∈stay_j} (σ <-> σ'))`; then eq. 5
+//!   (φ^e_t,no_act): `(∧_a !a) -> ∧_σ (σ <-> σ')`.
+//! * `[ENV_TRANS_HARD]`, φ^e_t,mx_syms: at most one symbol of each factor holds, now and
+//!   next, as `s_i -> !(s_{i+1} | ... | s_n)` per symbol.
+//! * `[SYS_TRANS_HARD]`, φ^s_t,mx_skills: at most one skill runs, now and next, in the
+//!   same form.
+//! * The task's sections are appended to the same sections, except its `[SYS_TRANS]`,
+//!   which goes to `[SYS_TRANS_HARD]`: the paper treats φ^s_t,task as hard (section 5.2).
+
+use super::{EncodeError, SkillModel};
+use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary};
+use crate::spec::{ExtraSection, IntVar, Line, Origin, Section, Spec};
+use hashbrown::HashMap;
+
+fn generated(formula: NodeId) -> Line {
+    Line {
+        formula,
+        origin: Origin::Generated,
+    }
+}
+
+/// `v_0 -> !(v_1 | ... | v_n)`, `v_1 -> !(v_2 | ...)`, ...: pairwise mutual exclusion in
+/// n − 1 lines (the solver reads them as one at-most-one group).
+fn at_most_one(arena: &mut FormulaArena, vars: &[VarId], primed: bool) -> Vec<NodeId> {
+    let mut out = Vec::new();
+    for i in 0..vars.len().saturating_sub(1) {
+        let head = arena.var(vars[i], primed);
+        let rest: Vec<NodeId> = vars[i + 1..]
+            .iter()
+            .map(|&v| arena.var(v, primed))
+            .collect();
+        let any = arena.or(rest);
+        let none = arena.not(any);
+        out.push(arena.implies(head, none));
+    }
+    out
+}
+
+/// The names a task file declares in `[INPUT]` and `[OUTPUT]` (a light scan: the full
+/// parse comes after the model's variables have been added to the text).
+fn task_declarations(text: &str) -> (Vec<String>, Vec<String>) {
+    let (mut ins, mut outs) = (Vec::new(), Vec::new());
+    let mut current: Option<bool> = None;
+    for raw in text.lines() {
+        let body = raw.split('#').next().unwrap_or("").trim();
+        if body.is_empty() {
+            continue;
+        }
+        if body.starts_with('[') {
+            current = match body {
+                "[INPUT]" => Some(true),
+                "[OUTPUT]" => Some(false),
+                _ => None,
+            };
+            continue;
+        }
+        let name = body.split(':').next().unwrap_or("").trim().to_string();
+        match current {
+            Some(true) => ins.push(name),
+            Some(false) => outs.push(name),
+            None => {}
+        }
+    }
+    (ins, outs)
+}
+
+/// φ_skills alone (no task): eqs. 2–5 and both mutual exclusions.
+pub fn encode_skills(model: &SkillModel) -> Result<Spec, EncodeError> {
+    encode(model, "", "<no task>")
+}
+
+/// φ_full (eq. 6): the model's φ_skills plus the task, given as `.structuredslugs` text
+/// over symbol and skill names and the task's own variables (`file` names it in errors).
+/// The task need not declare symbols or skills; if it does, symbols must be inputs and
+/// skills outputs.
+pub fn encode(model: &SkillModel, task: &str, file: &str) -> Result<Spec, EncodeError> {
+    model.validate()?;
+    let symbols: Vec<String> = model.symbols.iter().map(|s| s.name.clone()).collect();
+    let skills: Vec<String> = model.skill_vars().into_iter().map(|v| v.name).collect();
+
+    // Declare the model's variables in the task text so that it parses; they go at the
+    // end so that the task's own line numbers stay right in errors.
+    let (ins, outs) = task_declarations(task);
+    for n in &outs {
+        if symbols.contains(n) {
+            return Err(EncodeError::WrongPlayer {
+                name: n.clone(),
+                declared: "an output",
+                expected: "an input (a symbol)",
+            });
+        }
+    }
+    for n in &ins {
+        if skills.contains(n) {
+            return Err(EncodeError::WrongPlayer {
+                name: n.clone(),
+                declared: "an input",
+                expected: "an output (a skill)",
+            });
+        }
+    }
+    let mut text = task.to_string();
+    text.push_str("\n[INPUT]\n");
+    for n in symbols.iter().filter(|n| !ins.contains(n)) {
+        text.push_str(n);
+        text.push('\n');
+    }
+    text.push_str("\n[OUTPUT]\n");
+    for n in skills.iter().filter(|n| !outs.contains(n)) {
+        text.push_str(n);
+        text.push('\n');
+    }
+    let t = crate::spec::structured::parse(&text, file)?;
+
+    // The final order: symbols, task inputs, skills, task outputs.
+    let mut env = symbols.clone();
+    let mut sys = skills.clone();
+    for (_, v) in t.vocab.iter() {
+        match v.player {
+            Player::Env if !symbols.contains(&v.name) => env.push(v.name.clone()),
+            Player::Sys if !skills.contains(&v.name) => sys.push(v.name.clone()),
+            _ => {}
+        }
+    }
+    let vocab = Vocabulary::new(env, sys).map_err(EncodeError::Duplicate)?;
+    let mut remap: HashMap<VarId, VarId> = HashMap::new();
+    for (id, v) in t.vocab.iter() {
+        // Every task name is in the new vocabulary by construction.
+        if let Some(new) = vocab.get(&v.name) {
+            remap.insert(id, new);
+        }
+    }
+    let mut spec = Spec {
+        vocab,
+        ..Spec::default()
+    };
+    spec.ints = t
+        .ints
+        .iter()
+        .map(|iv| IntVar {
+            bits: iv.bits.iter().map(|b| remap[b]).collect(),
+            ..iv.clone()
+        })
+        .collect();
+
+    let sym_var: Vec<VarId> = (0..symbols.len()).map(|i| VarId(i as u32)).collect();
+    let n_env = spec.vocab.n_env();
+    let skill_var: Vec<VarId> = (0..skills.len())
+        .map(|i| VarId((n_env + i) as u32))
+        .collect();
+    let sym = |name: &str| -> VarId {
+        // Validation proved every name in the model resolves.
+        sym_var[model.symbol_index(name).unwrap_or(0)]
+    };
+    let a = &mut spec.arena;
+
+    let mut env_trans = Vec::new();
+    let mut sys_trans = Vec::new();
+    for (k, v) in model.skill_vars().iter().enumerate() {
+        let part = &model.skills[v.skill].partitions[v.partition];
+        // Eq. 2.
+        let combos: Vec<NodeId> = part
+            .precondition
+            .iter()
+            .map(|c| {
+                let lits: Vec<NodeId> = c.iter().map(|n| a.var(sym(n), true)).collect();
+                a.and(lits)
+            })
+            .collect();
+        let any = a.or(combos);
+        let none = a.not(any);
+        let run_next = a.var(skill_var[k], true);
+        let not_run = a.not(run_next);
+        sys_trans.push(a.implies(none, not_run));
+        // Eq. 4.
+        let outcomes: Vec<NodeId> = part
+            .outcomes
+            .iter()
+            .map(|o| {
+                let mut conj: Vec<NodeId> = Vec::new();
+                conj.extend(o.becomes_true.iter().map(|n| a.var(sym(n), true)));
+                for n in &o.becomes_false {
+                    let x = a.var(sym(n), true);
+                    conj.push(a.not(x));
+                }
+                for n in &o.stay {
+                    let now = a.var(sym(n), false);
+                    let next = a.var(sym(n), true);
+                    conj.push(a.iff(now, next));
+                }
+                a.and(conj)
+            })
+            .collect();
+        let effect = a.or(outcomes);
+        let running = a.var(skill_var[k], false);
+        env_trans.push(a.implies(running, effect));
+    }
+    // Eq. 5.
+    let idle: Vec<NodeId> = skill_var
+        .iter()
+        .map(|&s| {
+            let x = a.var(s, false);
+            a.not(x)
+        })
+        .collect();
+    let idle = a.and(idle);
+    let keep: Vec<NodeId> = sym_var
+        .iter()
+        .map(|&s| {
+            let now = a.var(s, false);
+            let next = a.var(s, true);
+            a.iff(now, next)
+        })
+        .collect();
+    let keep = a.and(keep);
+    env_trans.push(a.implies(idle, keep));
+
+    let mut env_hard = Vec::new();
+    for f in 0..model.factors.len() {
+        let vars: Vec<VarId> = model
+            .symbols_of(f)
+            .into_iter()
+            .map(|i| sym_var[i])
+            .collect();
+        env_hard.extend(at_most_one(a, &vars, false));
+        env_hard.extend(at_most_one(a, &vars, true));
+    }
+    let mut sys_hard = at_most_one(a, &skill_var, false);
+    sys_hard.extend(at_most_one(a, &skill_var, true));
+
+    spec.env_trans = env_trans.into_iter().map(generated).collect();
+    spec.sys_trans = sys_trans.into_iter().map(generated).collect();
+    spec.env_trans_hard = env_hard.into_iter().map(generated).collect();
+    spec.sys_trans_hard = sys_hard.into_iter().map(generated).collect();
+
+    // The task's sections, with its variables renumbered.
+    let mut map = |v: VarId| remap[&v];
+    for (from, to) in [
+        (Section::EnvInit, Section::EnvInit),
+        (Section::SysInit, Section::SysInit),
+        (Section::EnvTrans, Section::EnvTrans),
+        (Section::EnvTransHard, Section::EnvTransHard),
+        (Section::SysTrans, Section::SysTransHard),
+        (Section::SysTransHard, Section::SysTransHard),
+        (Section::EnvLiveness, Section::EnvLiveness),
+        (Section::SysLiveness, Section::SysLiveness),
+    ] {
+        for l in t.section(from) {
+            let formula = spec.arena.import(&t.arena, l.formula, &mut map);
+            // Range lines of integers stay where the reader puts them, so that the
+            // written file reads back the same.
+            let to = if matches!(l.origin, Origin::RangeLimit(_)) {
+                from
+            } else {
+                to
+            };
+            spec.section_mut(to).push(Line {
+                formula,
+                origin: l.origin,
+            });
+        }
+    }
+    for x in &t.extra {
+        let lines = x
+            .lines
+            .iter()
+            .map(|l| Line {
+                formula: spec.arena.import(&t.arena, l.formula, &mut map),
+                origin: l.origin,
+            })
+            .collect();
+        spec.extra.push(ExtraSection {
+            header: x.header.clone(),
+            lines,
+        });
+    }
+    Ok(spec)
+}

@@ -1,0 +1,478 @@
+use super::encode::{encode, encode_skills};
+use super::grounding::seeded;
+use super::*;
+use crate::check::{check_counter_strategy, check_strategy};
+use crate::game::{solve, InitSemantics, SolveOptions};
+use crate::spec::{spec_equal, structured, write::to_structuredslugs, Section};
+
+/// Two factors (a 2-D one over x, z and a 1-D one over y), four symbols (one a KDE),
+/// three skills, one of which (`flip_y`) may fail and leave everything as it was.
+const MODEL: &str = r#"{
+  "state_variables": ["x", "z", "y"],
+  "factors": [
+    {"name": "fx", "variables": ["x", "z"]},
+    {"name": "fy", "variables": ["y"]}
+  ],
+  "symbols": [
+    {"name": "x0", "factor": "fx",
+     "grounding": {"kind": "gaussian", "mean": [0.0, 0.0],
+                   "covariance": [[0.0004, 0.0002], [0.0002, 0.0004]]}},
+    {"name": "x1", "factor": "fx",
+     "grounding": {"kind": "gaussian", "mean": [1.0, 0.0],
+                   "covariance": [[0.0004, 0.0], [0.0, 0.0004]]}},
+    {"name": "y0", "factor": "fy",
+     "grounding": {"kind": "gaussian", "mean": [0.0], "covariance": [[0.0025]]}},
+    {"name": "y1", "factor": "fy",
+     "grounding": {"kind": "kde", "samples": [[0.98], [1.0], [1.02]], "bandwidth": 0.01}}
+  ],
+  "skills": [
+    {"name": "move_x01", "partitions": [{"precondition": [["x0"]], "outcomes": [
+      {"frequency": 1.0, "true": ["x1"], "false": ["x0"], "stay": ["y0", "y1"]}]}]},
+    {"name": "move_x10", "partitions": [{"precondition": [["x1"]], "outcomes": [
+      {"frequency": 1.0, "true": ["x0"], "false": ["x1"], "stay": ["y0", "y1"]}]}]},
+    {"name": "flip_y", "partitions": [{"precondition": [["x1", "y0"]], "outcomes": [
+      {"frequency": 0.8, "true": ["y1"], "false": ["y0"], "stay": ["x0", "x1"]},
+      {"frequency": 0.2, "true": [], "false": [], "stay": ["x0", "x1", "y0", "y1"]}]}]}
+  ]
+}"#;
+
+const TASK: &str = "\
+[INPUT]
+go
+
+[OUTPUT]
+lamp
+
+[ENV_INIT]
+x0
+!x1
+y0
+!y1
+
+[SYS_INIT]
+!move_x01
+!move_x10
+!flip_y
+
+[SYS_TRANS]
+lamp' <-> x1'
+
+[ENV_LIVENESS]
+go
+
+[SYS_LIVENESS]
+x1
+x0
+";
+
+/// The same task asking for `y1` infinitely often: `flip_y` may fail every time.
+fn unreal_task() -> String {
+    TASK.replace("x1\nx0\n", "y1\n")
+}
+
+/// Eqs. 2–6 for `MODEL` + `TASK`, written out by hand in the encoder's line order.
+const EXPECTED: &str = "\
+[INPUT]
+x0
+x1
+y0
+y1
+go
+
+[OUTPUT]
+move_x01
+move_x10
+flip_y
+lamp
+
+[ENV_INIT]
+x0
+!x1
+y0
+!y1
+
+[SYS_INIT]
+!move_x01
+!move_x10
+!flip_y
+
+[ENV_TRANS]
+move_x01 -> (x1' & !x0' & (y0 <-> y0') & (y1 <-> y1'))
+move_x10 -> (x0' & !x1' & (y0 <-> y0') & (y1 <-> y1'))
+flip_y -> ((y1' & !y0' & (x0 <-> x0') & (x1 <-> x1')) | ((x0 <-> x0') & (x1 <-> x1') & (y0 <-> y0') & (y1 <-> y1')))
+(!move_x01 & !move_x10 & !flip_y) -> ((x0 <-> x0') & (x1 <-> x1') & (y0 <-> y0') & (y1 <-> y1'))
+
+[ENV_TRANS_HARD]
+x0 -> !x1
+x0' -> !x1'
+y0 -> !y1
+y0' -> !y1'
+
+[SYS_TRANS]
+!x0' -> !move_x01'
+!x1' -> !move_x10'
+!(x1' & y0') -> !flip_y'
+
+[SYS_TRANS_HARD]
+move_x01 -> !(move_x10 | flip_y)
+move_x10 -> !flip_y
+move_x01' -> !(move_x10' | flip_y')
+move_x10' -> !flip_y'
+lamp' <-> x1'
+
+[ENV_LIVENESS]
+go
+
+[SYS_LIVENESS]
+x1
+x0
+";
+
+fn model() -> SkillModel {
+    SkillModel::from_json(MODEL).expect("the test model is valid")
+}
+
+fn kind_of(text: &str) -> ModelError {
+    SkillModel::from_json(text).expect_err("malformed")
+}
+
+fn modified(f: impl FnOnce(&mut SkillModel)) -> ModelError {
+    let mut m = model();
+    f(&mut m);
+    m.validate().expect_err("invalid")
+}
+
+#[test]
+fn skills_json_round_trip() {
+    let m = model();
+    let text = m.to_json();
+    assert_eq!(SkillModel::from_json(&text).expect("reads back"), m);
+    // Stable, readable field names.
+    for field in [
+        "\"state_variables\"",
+        "\"factors\"",
+        "\"grounding\"",
+        "\"kind\": \"kde\"",
+        "\"covariance\"",
+        "\"precondition\"",
+        "\"outcomes\"",
+        "\"frequency\"",
+        "\"true\"",
+        "\"false\"",
+        "\"stay\"",
+    ] {
+        assert!(text.contains(field), "{field} missing in\n{text}");
+    }
+    // A stored box survives too.
+    let mut m2 = m.clone();
+    m2.symbols[0].bounds = Some(Bounds {
+        low: vec![-0.1, -0.1],
+        high: vec![0.1, 0.1],
+    });
+    assert!(m2.to_json().contains("\"box\""));
+    assert_eq!(SkillModel::from_json(&m2.to_json()).expect("reads"), m2);
+}
+
+#[test]
+fn skills_serde_errors_have_positions() {
+    let e = kind_of("{\"state_variables\": [");
+    assert!(matches!(e.kind, ModelErrorKind::Syntax(_)), "{e}");
+    assert!(e.pos.is_some());
+
+    let e = kind_of(&MODEL.replace(",\n  \"skills\"", ",\n  \"skillz\""));
+    assert!(matches!(e.kind, ModelErrorKind::WrongType(_)), "{e}");
+
+    let cut = MODEL.find(",\n  \"skills\"").expect("skills key");
+    let e = kind_of(&format!("{}\n}}", &MODEL[..cut]));
+    assert_eq!(e.kind, ModelErrorKind::MissingField("skills".into()), "{e}");
+    assert!(e.pos.is_some());
+
+    let e = kind_of(&MODEL.replace("\"frequency\": 0.8", "\"frequency\": \"often\""));
+    assert!(matches!(e.kind, ModelErrorKind::WrongType(_)), "{e}");
+    let (line, _) = e.pos.expect("position");
+    let want = MODEL.lines().position(|l| l.contains("0.8")).expect("line") + 1;
+    assert_eq!(line, want, "{e}");
+
+    for bad in ["NaN", "Infinity", "-Infinity", "1e999"] {
+        let e = kind_of(&MODEL.replace("\"mean\": [0.0]", &format!("\"mean\": [{bad}]")));
+        assert_eq!(e.kind, ModelErrorKind::NonFinite, "{bad}: {e}");
+        assert!(e.pos.is_some());
+    }
+    let shown = kind_of("{").to_string();
+    assert!(shown.starts_with("1:"), "{shown}");
+}
+
+#[test]
+fn skills_validation_errors_name_the_json_path() {
+    use ModelErrorKind as K;
+    let e = modified(|m| m.symbols[2].factor = "fz".into());
+    assert_eq!(
+        (e.path.as_str(), e.kind),
+        ("symbols[2].factor", K::UnknownFactor("fz".into()))
+    );
+    let e = modified(|m| m.skills[2].partitions[0].precondition[0][1] = "y7".into());
+    assert_eq!(e.path, "skills[2].partitions[0].precondition[0][1]");
+    assert_eq!(e.kind, K::UnknownSymbol("y7".into()));
+    let e = modified(|m| m.skills[0].partitions[0].outcomes[0].stay[1] = "q".into());
+    assert_eq!(e.path, "skills[0].partitions[0].outcomes[0].stay[1]");
+    assert_eq!(e.kind, K::UnknownSymbol("q".into()));
+    let e = modified(|m| m.factors[1].variables[0] = "w".into());
+    assert_eq!(
+        (e.path.as_str(), e.kind),
+        (
+            "factors[1].variables[0]",
+            K::UnknownStateVariable("w".into())
+        )
+    );
+    let e = modified(|m| m.factors[1].variables[0] = "x".into());
+    assert_eq!(e.kind, K::Duplicate("x".into()));
+    let e = modified(|m| m.symbols[1].name = "x0".into());
+    assert_eq!(
+        (e.path.as_str(), e.kind),
+        ("symbols[1].name", K::Duplicate("x0".into()))
+    );
+    let e = modified(|m| m.skills[1].name = "y0".into());
+    assert_eq!(e.kind, K::Duplicate("y0".into()));
+    let e = modified(|m| m.symbols[0].name = "bad name".into());
+    assert!(matches!(e.kind, K::BadName(..)), "{e}");
+    let e = modified(|m| {
+        m.symbols[0].grounding = Grounding::Gaussian {
+            mean: vec![0.0],
+            covariance: vec![vec![1.0]],
+        }
+    });
+    assert_eq!(e.path, "symbols[0].grounding.mean");
+    assert_eq!(
+        e.kind,
+        K::Dimension {
+            expected: 2,
+            found: 1
+        }
+    );
+    let e = modified(|m| {
+        m.symbols[1].grounding = Grounding::Gaussian {
+            mean: vec![0.0, f64::NAN],
+            covariance: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
+        }
+    });
+    assert_eq!(
+        (e.path.as_str(), e.kind),
+        ("symbols[1].grounding.mean[1]", K::NonFinite)
+    );
+    let e = modified(|m| {
+        m.symbols[1].grounding = Grounding::Gaussian {
+            mean: vec![0.0, 0.0],
+            covariance: vec![vec![1.0, 2.0], vec![2.0, 1.0]],
+        }
+    });
+    assert_eq!(e.kind, K::NotPositiveDefinite);
+    let e = modified(|m| {
+        m.symbols[3].grounding = Grounding::Kde {
+            samples: vec![vec![1.0]],
+            bandwidth: f64::INFINITY,
+        }
+    });
+    assert_eq!(
+        (e.path.as_str(), e.kind),
+        ("symbols[3].grounding.bandwidth", K::NonFinite)
+    );
+    let e = modified(|m| m.skills[0].partitions[0].outcomes[0].frequency = 1.5);
+    assert!(matches!(e.kind, K::OutOfRange(_)), "{e}");
+    let e =
+        modified(|m| m.skills[0].partitions[0].precondition[0] = vec!["x0".into(), "x1".into()]);
+    assert!(matches!(e.kind, K::Conflict(_)), "{e}");
+    let e = modified(|m| m.skills[0].partitions[0].outcomes[0].stay.push("x1".into()));
+    assert!(matches!(e.kind, K::Conflict(_)), "{e}");
+    let e = modified(|m| m.skills[0].partitions[0].outcomes.clear());
+    assert!(matches!(e.kind, K::OutOfRange(_)), "{e}");
+    let e = modified(|m| {
+        m.symbols[0].bounds = Some(Bounds {
+            low: vec![0.0, 1.0],
+            high: vec![1.0, 0.5],
+        })
+    });
+    assert_eq!(e.path, "symbols[0].box.low[1]");
+    // Through from_json the path is kept and shown.
+    let text = MODEL.replace("\"factor\": \"fy\"", "\"factor\": \"nope\"");
+    let e = kind_of(&text);
+    assert_eq!(e.path, "symbols[2].factor");
+    assert!(
+        e.to_string()
+            .contains("symbols[2].factor: unknown factor `nope`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn skills_grounding_queries() {
+    let m = model();
+    // x, z, y: at x1 (x = 1, z = 0) and y0.
+    assert_eq!(m.holding(&[1.0, 0.0, 0.0]).expect("state"), vec![1, 2]);
+    assert_eq!(m.holding(&[0.01, -0.01, 1.0]).expect("state"), vec![0, 3]);
+    // Between the symbols: nothing holds. 5 sd of x0 along x is 0.1.
+    assert_eq!(
+        m.holding(&[0.5, 0.0, 0.5]).expect("state"),
+        Vec::<usize>::new()
+    );
+    assert!(m.holds(0, &[0.099, 0.0, 0.0]).expect("state"));
+    assert!(!m.holds(0, &[0.101, 0.0, 0.0]).expect("state"));
+    // KDE box: mean 1, sd sqrt(var + h^2) = sqrt(0.0008/3 + 0.0001).
+    let sd = (0.0008f64 / 3.0 + 0.0001).sqrt();
+    let b = m.bounds(3);
+    assert!((b.low[0] - (1.0 - 5.0 * sd)).abs() < 1e-12);
+    assert!((b.high[0] - (1.0 + 5.0 * sd)).abs() < 1e-12);
+    // A stored box wins over the derived one.
+    let mut m2 = m.clone();
+    m2.symbols[2].bounds = Some(Bounds {
+        low: vec![-1.0],
+        high: vec![1.0],
+    });
+    assert!(m2.holds(2, &[0.0, 0.0, 0.9]).expect("state"));
+    let e = m.holding(&[0.0, 0.0]).expect_err("short state");
+    assert_eq!(
+        e.kind,
+        ModelErrorKind::Dimension {
+            expected: 3,
+            found: 2
+        }
+    );
+    let e = m.holding(&[0.0, f64::NAN, 0.0]).expect_err("NaN state");
+    assert_eq!(e.kind, ModelErrorKind::NonFinite);
+}
+
+#[test]
+fn skills_sampling_lands_in_the_box_and_is_deterministic() {
+    let m = model();
+    for s in 0..m.symbols.len() {
+        let mut rng = seeded(7 + s as u64);
+        let b = m.bounds(s);
+        let draws: Vec<Vec<f64>> = (0..2000).map(|_| m.sample(s, &mut rng)).collect();
+        assert!(draws.iter().all(|x| b.contains(x)), "symbol {s}");
+        let mut again = seeded(7 + s as u64);
+        assert_eq!(m.sample(s, &mut again), draws[0]);
+        // The empirical mean is near the fitted one.
+        let (mean, sd) = m.symbols[s].grounding.mean_sd();
+        for i in 0..mean.len() {
+            let avg = draws.iter().map(|x| x[i]).sum::<f64>() / draws.len() as f64;
+            assert!(
+                (avg - mean[i]).abs() < 0.2 * sd[i] + 1e-9,
+                "symbol {s}: {avg} vs {}",
+                mean[i]
+            );
+        }
+    }
+    // The correlated covariance is reproduced (Cholesky): corr(x, z) = 0.5 for x0.
+    let mut rng = seeded(1);
+    let d: Vec<Vec<f64>> = (0..4000).map(|_| m.sample(0, &mut rng)).collect();
+    let n = d.len() as f64;
+    let cov = d.iter().map(|x| x[0] * x[1]).sum::<f64>() / n;
+    assert!((cov - 0.0002).abs() < 0.00004, "{cov}");
+    // A full state where x1 and y1 hold, the rest taken from the base.
+    let st = m
+        .sample_state(&[1, 3], &[0.0, 0.0, 0.0], &mut rng)
+        .expect("state");
+    assert_eq!(m.holding(&st).expect("state"), vec![1, 3]);
+}
+
+#[test]
+fn skills_encoding_is_eqs_2_to_6() {
+    let m = model();
+    let spec = encode(&m, TASK, "task.structuredslugs").expect("encodes");
+    let want = structured::parse(EXPECTED, "expected").expect("parses");
+    for s in Section::FORMULAS {
+        let mut a = spec.clone();
+        let mut b = want.clone();
+        for t in Section::FORMULAS {
+            if t != s {
+                a.section_mut(t).clear();
+                b.section_mut(t).clear();
+            }
+        }
+        assert!(
+            spec_equal(&a, &b),
+            "section {}:\n{}",
+            s.header(),
+            to_structuredslugs(&a)
+        );
+    }
+    assert!(spec_equal(&spec, &want));
+    // Every generated line is marked so.
+    assert!(spec
+        .env_trans
+        .iter()
+        .all(|l| l.origin == crate::spec::Origin::Generated));
+}
+
+#[test]
+fn skills_encoding_round_trips_through_structuredslugs() {
+    let spec = encode(&model(), TASK, "task").expect("encodes");
+    let text = to_structuredslugs(&spec);
+    let back = structured::parse(&text, "written").expect("reads back");
+    assert!(spec_equal(&spec, &back), "{text}");
+    let alone = encode_skills(&model()).expect("encodes");
+    assert!(alone.env_liveness.is_empty() && alone.sys_init.is_empty());
+    assert_eq!(alone.vocab.n_env(), 4);
+    assert_eq!(alone.vocab.n_sys(), 3);
+}
+
+fn opts(semantics: InitSemantics) -> SolveOptions {
+    SolveOptions {
+        semantics,
+        strategy: true,
+        counter_strategy: true,
+        ..SolveOptions::default()
+    }
+}
+
+#[test]
+fn skills_encoded_tasks_solve_and_check() {
+    let m = model();
+    let real = encode(&m, TASK, "real").expect("encodes");
+    let unreal = encode(&m, &unreal_task(), "unreal").expect("encodes");
+    for sem in [InitSemantics::Slugs, InitSemantics::Robotics] {
+        let sol = solve(&real, &opts(sem)).expect("solves");
+        assert!(sol.realizable, "{sem:?}");
+        let st = sol.strategy.expect("strategy");
+        check_strategy(&real, &st, sem).expect("strategy checks");
+        let sol = solve(&unreal, &opts(sem)).expect("solves");
+        assert!(!sol.realizable, "{sem:?}");
+        let cs = sol.counter_strategy.expect("counter-strategy");
+        check_counter_strategy(&unreal, &cs, sem).expect("counter-strategy checks");
+        // The hard sections merged (as Slugs reads the file) give the same answers.
+        for (s, want) in [(&real, true), (&unreal, false)] {
+            assert_eq!(
+                solve(&s.to_plain(), &opts(sem)).expect("solves").realizable,
+                want
+            );
+        }
+    }
+    // Without the failing outcome, y1 is reachable and the second task realizable.
+    let mut det = m.clone();
+    det.skills[2].partitions[0].outcomes.truncate(1);
+    let spec = encode(&det, &unreal_task(), "det").expect("encodes");
+    assert!(
+        solve(&spec, &opts(InitSemantics::Slugs))
+            .expect("solves")
+            .realizable
+    );
+}
+
+#[test]
+fn skills_encoding_task_errors() {
+    let m = model();
+    let e = encode(&m, "[OUTPUT]\nx0\n", "t").expect_err("symbol as output");
+    assert!(matches!(e, EncodeError::WrongPlayer { .. }), "{e}");
+    let e = encode(&m, "[INPUT]\nflip_y\n", "t").expect_err("skill as input");
+    assert!(matches!(e, EncodeError::WrongPlayer { .. }), "{e}");
+    // The task may declare symbols itself; an unknown name is the parser's error, with
+    // the task's own line number.
+    encode(&m, "[INPUT]\nx0\n[SYS_LIVENESS]\nx0\n", "t").expect("fine");
+    let e = encode(&m, "[SYS_LIVENESS]\nx0\nnope\n", "t.structuredslugs").expect_err("unknown");
+    assert!(e.to_string().starts_with("t.structuredslugs:3:"), "{e}");
+    // Skills with several partitions become one variable each.
+    let mut m2 = m.clone();
+    let p = m2.skills[0].partitions[0].clone();
+    m2.skills[0].partitions.push(p);
+    let s = encode_skills(&m2).expect("encodes");
+    assert!(s.vocab.get("move_x01_0").is_some() && s.vocab.get("move_x01_1").is_some());
+}
