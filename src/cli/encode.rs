@@ -17,10 +17,12 @@ pub struct EncodeArgs {
     /// Write here (atomically) instead of stdout.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// Merge the `_HARD` sections into `[ENV_TRANS]`/`[SYS_TRANS]` (Slugs' compiler does
-    /// not know `_HARD` sections; the realizability answer is the same).
+    /// Keep the hard safety apart in `[ENV_TRANS_HARD]`/`[SYS_TRANS_HARD]` (mutual
+    /// exclusions and the task's system safety, which repair must not change). Slugs'
+    /// compiler does not know these sections, so by default they are merged into
+    /// `[ENV_TRANS]`/`[SYS_TRANS]`; the realizability answer is the same.
     #[arg(long)]
-    pub merge_hard: bool,
+    pub keep_hard: bool,
 }
 
 /// Runs `encode`; returns 0.
@@ -29,10 +31,10 @@ pub fn run(args: &EncodeArgs) -> Result<i32, CliError> {
     let task = std::fs::read_to_string(&args.task).map_err(|e| CliError::io(&args.task, e))?;
     let spec = encode(&model, &task, &args.task.display().to_string())
         .map_err(|e| CliError::Other(e.to_string()))?;
-    let spec = if args.merge_hard {
-        spec.to_plain()
-    } else {
+    let spec = if args.keep_hard {
         spec
+    } else {
+        spec.to_plain()
     };
     write_or_stdout(args.output.as_deref(), &to_structuredslugs(&spec))?;
     Ok(0)

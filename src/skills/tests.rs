@@ -476,3 +476,134 @@ fn skills_encoding_task_errors() {
     let s = encode_skills(&m2).expect("encodes");
     assert!(s.vocab.get("move_x01_0").is_some() && s.vocab.get("move_x01_1").is_some());
 }
+
+/// The pick-and-place family of `../shared/tools/skillspec.py` as a skill model: object
+/// i has a factor (its x, y), symbol `o{i}_{l}` grounds it at location l, skill
+/// `m{i}_{a}_{b}` moves it from a to b when b is free, and the first `fail` skills may
+/// fail and leave it at a.
+fn pickplace(objects: usize, locations: usize, fail: usize) -> SkillModel {
+    let sym = |i: usize, l: usize| format!("o{i}_{l}");
+    let mut m = SkillModel {
+        state_variables: Vec::new(),
+        factors: Vec::new(),
+        symbols: Vec::new(),
+        skills: Vec::new(),
+    };
+    for i in 0..objects {
+        let vars = vec![format!("x{i}"), format!("y{i}")];
+        m.state_variables.extend(vars.clone());
+        m.factors.push(Factor {
+            name: format!("object{i}"),
+            variables: vars,
+        });
+        for l in 0..locations {
+            m.symbols.push(Symbol {
+                name: sym(i, l),
+                factor: format!("object{i}"),
+                grounding: Grounding::Gaussian {
+                    mean: vec![l as f64, 0.0],
+                    covariance: vec![vec![0.001, 0.0], vec![0.0, 0.001]],
+                },
+                bounds: None,
+            });
+        }
+    }
+    let mut n = 0;
+    for i in 0..objects {
+        for a in 0..locations {
+            for b in (0..locations).filter(|&b| b != a) {
+                // σ_pre: object i at a, every other object somewhere but b.
+                let mut combos: Vec<Vec<String>> = vec![vec![sym(i, a)]];
+                for j in (0..objects).filter(|&j| j != i) {
+                    combos = combos
+                        .into_iter()
+                        .flat_map(|c| {
+                            (0..locations).filter(|&l| l != b).map(move |l| {
+                                let mut c = c.clone();
+                                c.push(sym(j, l));
+                                c
+                            })
+                        })
+                        .collect();
+                }
+                let others: Vec<String> = (0..objects)
+                    .filter(|&j| j != i)
+                    .flat_map(|j| (0..locations).map(move |l| sym(j, l)))
+                    .collect();
+                // Eq. 3: the other symbols of the factor become false.
+                let outcome = |to: usize, p: f64| Outcome {
+                    frequency: p,
+                    becomes_true: vec![sym(i, to)],
+                    becomes_false: (0..locations)
+                        .filter(|&l| l != to)
+                        .map(|l| sym(i, l))
+                        .collect(),
+                    stay: others.clone(),
+                };
+                let mut outcomes = vec![outcome(b, 0.9)];
+                if n < fail {
+                    outcomes.push(outcome(a, 0.1));
+                } else {
+                    outcomes[0].frequency = 1.0;
+                }
+                m.skills.push(Skill {
+                    name: format!("m{i}_{a}_{b}"),
+                    partitions: vec![Partition {
+                        precondition: combos,
+                        outcomes,
+                    }],
+                });
+                n += 1;
+            }
+        }
+    }
+    m
+}
+
+#[test]
+fn skills_encoding_reproduces_pickplace_2x4() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/skill-families");
+    let model = pickplace(2, 4, 2);
+    model.validate().expect("valid");
+    for (file, unreal, want) in [
+        ("pickplace_2x4.structuredslugs", false, true),
+        ("pickplace_2x4_unreal.structuredslugs", true, false),
+    ] {
+        let reference = crate::spec::Spec::read_file(&dir.join(file)).expect("reads");
+        // The task part of the reference file: its init, liveness and the extra safety.
+        let mut task = String::from("[INPUT]\nreact\n\n[ENV_INIT]\n");
+        for i in 0..2 {
+            for l in 0..4 {
+                task.push_str(&format!("{}o{i}_{l}\n", if l == i { "" } else { "!" }));
+            }
+        }
+        task.push_str("\n[SYS_INIT]\n");
+        for s in model.skill_vars() {
+            task.push_str(&format!("!{}\n", s.name));
+        }
+        task.push_str("\n[ENV_LIVENESS]\n!m0_0_1 | o0_1'\n!m0_0_2 | o0_2'\n");
+        task.push_str("\n[SYS_LIVENESS]\nreact -> (o0_1 & o1_2)\n!react -> (o0_3 & o1_2)\n");
+        if unreal {
+            task.push_str("\n[SYS_TRANS]\n!o0_1'\n");
+        }
+        let ours = encode(&model, &task, "task").expect("encodes");
+        for sem in [InitSemantics::Slugs, InitSemantics::Robotics] {
+            let a = solve(&ours, &opts(sem)).expect("solves");
+            let b = solve(&reference, &opts(sem)).expect("solves");
+            assert_eq!(a.realizable, want, "{file} {sem:?}");
+            assert_eq!(b.realizable, want, "{file} {sem:?}");
+            // Same game: the same reachable states and winning region.
+            assert_eq!(a.stats.states, b.stats.states, "{file} {sem:?}");
+            assert_eq!(
+                a.stats.winning_states, b.stats.winning_states,
+                "{file} {sem:?}"
+            );
+            if want {
+                check_strategy(&ours, &a.strategy.expect("strategy"), sem).expect("checks");
+            } else {
+                let c = a.counter_strategy.expect("counter-strategy");
+                check_counter_strategy(&ours, &c, sem).expect("checks");
+            }
+        }
+    }
+}
