@@ -87,3 +87,32 @@ fn encode_reports_malformed_models() {
         "{err}"
     );
 }
+
+#[test]
+fn encode_with_predicates_grounds_them_to_symbols() {
+    let dir = scratch("predicates");
+    let out = dir.join("full.structuredslugs");
+    let o = bin()
+        .arg("encode")
+        .arg(toy("skills.json"))
+        .arg(toy("task_predicates.structuredslugs"))
+        .arg("--predicates")
+        .arg(toy("predicates.json"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(&out).expect("written");
+    assert!(
+        !text.contains("right") && text.contains("lamp' <-> x1'"),
+        "{text}"
+    );
+    let s = bin().arg("synth").arg(&out).output().expect("runs");
+    assert_eq!(s.status.code(), Some(10));
+}

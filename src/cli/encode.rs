@@ -3,7 +3,7 @@
 
 use super::output::write_or_stdout;
 use super::CliError;
-use crate::skills::{encode::encode, SkillModel};
+use crate::skills::{encode::encode_with_predicates, Predicates, SkillModel};
 use crate::spec::write::to_structuredslugs;
 use std::path::PathBuf;
 
@@ -17,6 +17,10 @@ pub struct EncodeArgs {
     /// Write here (atomically) instead of stdout.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Named predicates grounded by example states (`predicates.json`) that the task
+    /// may use; each is replaced by the symbols whose groundings contain its examples.
+    #[arg(long, value_name = "FILE")]
+    pub predicates: Option<PathBuf>,
     /// Keep the hard safety apart in `[ENV_TRANS_HARD]`/`[SYS_TRANS_HARD]` (mutual
     /// exclusions and the task's system safety, which repair must not change). Slugs'
     /// compiler does not know these sections, so by default they are merged into
@@ -29,8 +33,17 @@ pub struct EncodeArgs {
 pub fn run(args: &EncodeArgs) -> Result<i32, CliError> {
     let model = SkillModel::read_file(&args.skills).map_err(|e| CliError::Other(e.to_string()))?;
     let task = std::fs::read_to_string(&args.task).map_err(|e| CliError::io(&args.task, e))?;
-    let spec = encode(&model, &task, &args.task.display().to_string())
-        .map_err(|e| CliError::Other(e.to_string()))?;
+    let predicates = match &args.predicates {
+        Some(p) => Predicates::read_file(p).map_err(|e| CliError::Other(e.to_string()))?,
+        None => Predicates::default(),
+    };
+    let spec = encode_with_predicates(
+        &model,
+        &predicates.predicates,
+        &task,
+        &args.task.display().to_string(),
+    )
+    .map_err(|e| CliError::Other(e.to_string()))?;
     let spec = if args.keep_hard {
         spec
     } else {

@@ -290,15 +290,27 @@ impl FormulaArena {
         root: NodeId,
         map_var: &mut impl FnMut(VarId) -> VarId,
     ) -> NodeId {
+        self.import_with(other, root, &mut |arena, var, primed| {
+            let v = map_var(var);
+            arena.var(v, primed)
+        })
+    }
+
+    /// Copies the formula `root` of `other` into this arena, replacing every variable
+    /// occurrence (`var`, primed or not) by the formula `leaf` builds here (e.g. a
+    /// macro's definition).
+    pub fn import_with(
+        &mut self,
+        other: &FormulaArena,
+        root: NodeId,
+        leaf: &mut impl FnMut(&mut FormulaArena, VarId, bool) -> NodeId,
+    ) -> NodeId {
         let mut map: HashMap<NodeId, NodeId> = HashMap::new();
         for n in other.reachable(root) {
             let m = |c: &NodeId| map[c];
             let new = match other.node(n) {
                 Node::Const(b) => self.constant(*b),
-                Node::Var { var, primed } => {
-                    let v = map_var(*var);
-                    self.var(v, *primed)
-                }
+                Node::Var { var, primed } => leaf(self, *var, *primed),
                 Node::Not(a) => {
                     let a = m(a);
                     self.not(a)

@@ -17,6 +17,7 @@
 //! * The task's sections are appended to the same sections, except its `[SYS_TRANS]`,
 //!   which goes to `[SYS_TRANS_HARD]`: the paper treats φ^s_t,task as hard (section 5.2).
 
+use super::predicates::{ground, GroundedPredicate, Predicate};
 use super::{EncodeError, SkillModel};
 use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary};
 use crate::spec::{ExtraSection, IntVar, Line, Origin, Section, Spec};
@@ -84,15 +85,36 @@ pub fn encode_skills(model: &SkillModel) -> Result<Spec, EncodeError> {
 /// The task need not declare symbols or skills; if it does, symbols must be inputs and
 /// skills outputs.
 pub fn encode(model: &SkillModel, task: &str, file: &str) -> Result<Spec, EncodeError> {
+    encode_with_predicates(model, &[], task, file)
+}
+
+/// [`encode`] for a task that may also use named predicates grounded by example states
+/// (see [`super::predicates`]): each use of a predicate (current or next) is replaced by
+/// the symbols it grounds to, so predicates are not variables of the result.
+pub fn encode_with_predicates(
+    model: &SkillModel,
+    predicates: &[Predicate],
+    task: &str,
+    file: &str,
+) -> Result<Spec, EncodeError> {
     model.validate()?;
     let symbols: Vec<String> = model.symbols.iter().map(|s| s.name.clone()).collect();
     let skills: Vec<String> = model.skill_vars().into_iter().map(|v| v.name).collect();
+    let mut grounded: HashMap<String, GroundedPredicate> = HashMap::new();
+    for (i, p) in predicates.iter().enumerate() {
+        let path = format!("predicates[{i}]");
+        super::check_name(&p.name, &format!("{path}.name"))?;
+        if symbols.contains(&p.name) || skills.contains(&p.name) || grounded.contains_key(&p.name) {
+            return Err(EncodeError::Duplicate(p.name.clone()));
+        }
+        grounded.insert(p.name.clone(), ground(model, p, &path)?);
+    }
 
     // Declare the model's variables in the task text so that it parses; they go at the
     // end so that the task's own line numbers stay right in errors.
     let (ins, outs) = task_declarations(task);
     for n in &outs {
-        if symbols.contains(n) {
+        if symbols.contains(n) || grounded.contains_key(n) {
             return Err(EncodeError::WrongPlayer {
                 name: n.clone(),
                 declared: "an output",
@@ -111,7 +133,9 @@ pub fn encode(model: &SkillModel, task: &str, file: &str) -> Result<Spec, Encode
     }
     let mut text = task.to_string();
     text.push_str("\n[INPUT]\n");
-    for n in symbols.iter().filter(|n| !ins.contains(n)) {
+    let mut preds: Vec<&String> = grounded.keys().collect();
+    preds.sort();
+    for n in symbols.iter().chain(preds).filter(|n| !ins.contains(n)) {
         text.push_str(n);
         text.push('\n');
     }
@@ -127,7 +151,9 @@ pub fn encode(model: &SkillModel, task: &str, file: &str) -> Result<Spec, Encode
     let mut sys = skills.clone();
     for (_, v) in t.vocab.iter() {
         match v.player {
-            Player::Env if !symbols.contains(&v.name) => env.push(v.name.clone()),
+            Player::Env if !symbols.contains(&v.name) && !grounded.contains_key(&v.name) => {
+                env.push(v.name.clone())
+            }
             Player::Sys if !skills.contains(&v.name) => sys.push(v.name.clone()),
             _ => {}
         }
@@ -243,8 +269,17 @@ pub fn encode(model: &SkillModel, task: &str, file: &str) -> Result<Spec, Encode
     spec.env_trans_hard = env_hard.into_iter().map(generated).collect();
     spec.sys_trans_hard = sys_hard.into_iter().map(generated).collect();
 
-    // The task's sections, with its variables renumbered.
-    let mut map = |v: VarId| remap[&v];
+    // The task's sections, with its variables renumbered and its predicates replaced
+    // by their symbols.
+    let by_var: HashMap<VarId, &GroundedPredicate> = t
+        .vocab
+        .iter()
+        .filter_map(|(id, v)| grounded.get(&v.name).map(|g| (id, g)))
+        .collect();
+    let mut map = |arena: &mut FormulaArena, v: VarId, primed: bool| match by_var.get(&v) {
+        Some(g) => g.formula(arena, &sym_var, primed),
+        None => arena.var(remap[&v], primed),
+    };
     for (from, to) in [
         (Section::EnvInit, Section::EnvInit),
         (Section::SysInit, Section::SysInit),
@@ -256,7 +291,7 @@ pub fn encode(model: &SkillModel, task: &str, file: &str) -> Result<Spec, Encode
         (Section::SysLiveness, Section::SysLiveness),
     ] {
         for l in t.section(from) {
-            let formula = spec.arena.import(&t.arena, l.formula, &mut map);
+            let formula = spec.arena.import_with(&t.arena, l.formula, &mut map);
             // Range lines of integers stay where the reader puts them, so that the
             // written file reads back the same.
             let to = if matches!(l.origin, Origin::RangeLimit(_)) {
@@ -275,7 +310,7 @@ pub fn encode(model: &SkillModel, task: &str, file: &str) -> Result<Spec, Encode
             .lines
             .iter()
             .map(|l| Line {
-                formula: spec.arena.import(&t.arena, l.formula, &mut map),
+                formula: spec.arena.import_with(&t.arena, l.formula, &mut map),
                 origin: l.origin,
             })
             .collect();

@@ -50,6 +50,9 @@ pub enum ModelErrorKind {
     /// Any other value out of its range (e.g. a frequency outside [0, 1]).
     #[error("{0}")]
     OutOfRange(String),
+    /// A task predicate's example lies in no symbol's grounding set.
+    #[error("predicate not grounded: {0}")]
+    Ungrounded(String),
     /// A combination or outcome that contradicts itself (two symbols of one factor in one
     /// precondition combination, or a symbol in two of an outcome's True/False/stay sets).
     #[error("{0}")]

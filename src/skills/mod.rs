@@ -10,9 +10,11 @@
 pub mod encode;
 mod error;
 pub mod grounding;
+pub mod predicates;
 
 pub use error::{EncodeError, ModelError, ModelErrorKind};
 pub use grounding::ChaCha;
+pub use predicates::{Predicate, Predicates};
 
 use hashbrown::HashMap;
 use serde::{Deserialize, Serialize};

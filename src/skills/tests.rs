@@ -607,3 +607,72 @@ fn skills_encoding_reproduces_pickplace_2x4() {
         }
     }
 }
+
+fn pred(name: &str, vars: &[&str], examples: &[&[f64]]) -> Predicate {
+    Predicate {
+        name: name.into(),
+        variables: vars.iter().map(|v| v.to_string()).collect(),
+        examples: examples.iter().map(|e| e.to_vec()).collect(),
+    }
+}
+
+#[test]
+fn skills_predicates_ground_to_symbols() {
+    use super::encode::encode_with_predicates;
+    use super::predicates::ground;
+    let m = model();
+    // Over a whole factor, over part of one, over two factors, with two examples.
+    let g = ground(&m, &pred("right", &["x", "z"], &[&[1.0, 0.01]]), "p").expect("grounds");
+    assert_eq!(g.alternatives, vec![vec![vec![1]]]);
+    let g = ground(&m, &pred("left", &["x"], &[&[0.02]]), "p").expect("grounds");
+    assert_eq!(g.alternatives, vec![vec![vec![0]]]);
+    let g = ground(
+        &m,
+        &pred("corner", &["y", "x"], &[&[1.0, 1.0], &[0.0, 0.0]]),
+        "p",
+    )
+    .expect("grounds");
+    assert_eq!(
+        g.alternatives,
+        vec![vec![vec![1], vec![3]], vec![vec![0], vec![2]]]
+    );
+    // Errors.
+    let e = ground(&m, &pred("mid", &["x"], &[&[0.5]]), "predicates[0]").expect_err("no symbol");
+    assert_eq!(e.path, "predicates[0].examples[0]");
+    assert!(matches!(e.kind, ModelErrorKind::Ungrounded(_)), "{e}");
+    let e = ground(&m, &pred("w", &["w"], &[&[0.5]]), "p").expect_err("unknown");
+    assert_eq!(e.kind, ModelErrorKind::UnknownStateVariable("w".into()));
+    let e = ground(&m, &pred("d", &["x"], &[&[0.5, 1.0]]), "p").expect_err("dimension");
+    assert!(matches!(e.kind, ModelErrorKind::Dimension { .. }));
+    let e = ground(&m, &pred("n", &["x"], &[&[f64::NAN]]), "p").expect_err("NaN");
+    assert_eq!(e.kind, ModelErrorKind::NonFinite);
+    let ps = Predicates::from_json(r#"{"predicates": [{"name": "a", "variables": ["x"]}]}"#)
+        .expect_err("missing examples");
+    assert_eq!(ps.kind, ModelErrorKind::MissingField("examples".into()));
+
+    // A task over predicates encodes like the same task over the symbols they ground to.
+    let preds = [
+        pred("right", &["x", "z"], &[&[1.0, 0.0]]),
+        pred("left", &["x"], &[&[0.0]]),
+        pred("up", &["y"], &[&[1.0]]),
+    ];
+    let over_preds = TASK
+        .replace("x1\nx0\n", "right\nleft & !up\n")
+        .replace("lamp' <-> x1'", "lamp' <-> right'");
+    let over_syms = TASK.replace("x1\nx0\n", "x1\nx0 & !y1\n");
+    let a = encode_with_predicates(&m, &preds, &over_preds, "t").expect("encodes");
+    let b = encode(&m, &over_syms, "t").expect("encodes");
+    assert!(spec_equal(&a, &b), "{}", to_structuredslugs(&a));
+    assert!(a.vocab.get("right").is_none());
+    assert!(
+        solve(&a, &opts(InitSemantics::Slugs))
+            .expect("solves")
+            .realizable
+    );
+    // Predicate names may not shadow symbols or be outputs.
+    let e =
+        encode_with_predicates(&m, &[pred("x0", &["x"], &[&[0.0]])], TASK, "t").expect_err("clash");
+    assert!(matches!(e, EncodeError::Duplicate(_)), "{e}");
+    let e = encode_with_predicates(&m, &preds, "[OUTPUT]\nright\n", "t").expect_err("output");
+    assert!(matches!(e, EncodeError::WrongPlayer { .. }), "{e}");
+}

@@ -1,0 +1,166 @@
+//! Task predicates grounded by example states (`predicates.json`): a predicate such as
+//! `green_at_B`, "the green block's x, y, z is near (0.70, −0.15, 0)", names some state
+//! variables and one or more example values for them. It stands for the learned symbols
+//! whose grounding sets contain an example: per example, for every factor the predicate's
+//! variables touch, one of the symbols of that factor whose box contains the example's
+//! values (compared on the variables given); the examples are alternatives.
+
+use super::{ModelError, ModelErrorKind, SkillModel};
+use crate::logic::{FormulaArena, NodeId, VarId};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A named predicate grounded by example states.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Predicate {
+    /// Its name, as the task uses it.
+    pub name: String,
+    /// The state variables the examples give values for.
+    pub variables: Vec<String>,
+    /// Example values (one entry per variable each); any of them makes the predicate hold.
+    pub examples: Vec<Vec<f64>>,
+}
+
+/// The contents of `predicates.json`.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Predicates {
+    /// The predicates.
+    pub predicates: Vec<Predicate>,
+}
+
+impl Predicates {
+    /// Parses `predicates.json` text (checked against a model by [`ground`]).
+    pub fn from_json(text: &str) -> Result<Predicates, ModelError> {
+        serde_json::from_str(text).map_err(|e| super::from_serde(e, text))
+    }
+
+    /// Reads `predicates.json`; errors name the file.
+    pub fn read_file(path: &Path) -> Result<Predicates, ModelError> {
+        let name = path.display().to_string();
+        let with_file = |mut e: ModelError| {
+            e.file = Some(name.clone());
+            e
+        };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| with_file(ModelError::at("", ModelErrorKind::Io(e.to_string()))))?;
+        Predicates::from_json(&text).map_err(with_file)
+    }
+}
+
+/// A predicate mapped to symbols: per example, per touched factor, the symbols (indices)
+/// that contain it. Holds when for some example every factor has one of its symbols true.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GroundedPredicate {
+    /// The predicate's name.
+    pub name: String,
+    /// example → factor → symbols.
+    pub alternatives: Vec<Vec<Vec<usize>>>,
+}
+
+impl GroundedPredicate {
+    /// The predicate as a formula over the symbols, whose variables are `sym_var[i]` for
+    /// symbol `i`, current or next copy.
+    pub fn formula(&self, arena: &mut FormulaArena, sym_var: &[VarId], primed: bool) -> NodeId {
+        let alts: Vec<NodeId> = self
+            .alternatives
+            .iter()
+            .map(|factors| {
+                let conj: Vec<NodeId> = factors
+                    .iter()
+                    .map(|syms| {
+                        let lits: Vec<NodeId> = syms
+                            .iter()
+                            .map(|&s| arena.var(sym_var[s], primed))
+                            .collect();
+                        arena.or(lits)
+                    })
+                    .collect();
+                arena.and(conj)
+            })
+            .collect();
+        arena.or(alts)
+    }
+}
+
+/// Maps predicate `p` (at `path`, e.g. `predicates[0]`, for errors) to the symbols of a
+/// validated `model`.
+pub fn ground(
+    model: &SkillModel,
+    p: &Predicate,
+    path: &str,
+) -> Result<GroundedPredicate, ModelError> {
+    for (i, v) in p.variables.iter().enumerate() {
+        if !model.state_variables.contains(v) {
+            return Err(ModelError::at(
+                format!("{path}.variables[{i}]"),
+                ModelErrorKind::UnknownStateVariable(v.clone()),
+            ));
+        }
+    }
+    if p.examples.is_empty() {
+        return Err(ModelError::at(
+            format!("{path}.examples"),
+            ModelErrorKind::OutOfRange("a predicate needs at least one example".into()),
+        ));
+    }
+    let mut alternatives: Vec<Vec<Vec<usize>>> = Vec::new();
+    for (k, ex) in p.examples.iter().enumerate() {
+        let q = format!("{path}.examples[{k}]");
+        if ex.len() != p.variables.len() {
+            return Err(ModelError::at(
+                q,
+                ModelErrorKind::Dimension {
+                    expected: p.variables.len(),
+                    found: ex.len(),
+                },
+            ));
+        }
+        if let Some(i) = ex.iter().position(|x| !x.is_finite()) {
+            return Err(ModelError::at(
+                format!("{q}[{i}]"),
+                ModelErrorKind::NonFinite,
+            ));
+        }
+        let mut per_factor = Vec::new();
+        for (f, factor) in model.factors.iter().enumerate() {
+            // The components of this factor that the example gives: (factor position,
+            // example value).
+            let given: Vec<(usize, f64)> = factor
+                .variables
+                .iter()
+                .enumerate()
+                .filter_map(|(j, v)| p.variables.iter().position(|w| w == v).map(|i| (j, ex[i])))
+                .collect();
+            if given.is_empty() {
+                continue;
+            }
+            let syms: Vec<usize> = model
+                .symbols_of(f)
+                .into_iter()
+                .filter(|&s| {
+                    let b = model.bounds(s);
+                    given.iter().all(|&(j, x)| b.low[j] < x && x < b.high[j])
+                })
+                .collect();
+            if syms.is_empty() {
+                return Err(ModelError::at(
+                    q,
+                    ModelErrorKind::Ungrounded(format!(
+                        "no symbol of factor `{}` contains this example",
+                        factor.name
+                    )),
+                ));
+            }
+            per_factor.push(syms);
+        }
+        if !alternatives.contains(&per_factor) {
+            alternatives.push(per_factor);
+        }
+    }
+    Ok(GroundedPredicate {
+        name: p.name.clone(),
+        alternatives,
+    })
+}
