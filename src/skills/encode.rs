@@ -161,7 +161,7 @@ pub fn encode_with_predicates(
     let vocab = Vocabulary::new(env, sys).map_err(EncodeError::Duplicate)?;
     let mut remap: HashMap<VarId, VarId> = HashMap::new();
     for (id, v) in t.vocab.iter() {
-        // Every task name is in the new vocabulary by construction.
+        // Every task name but the predicates (replaced below) is in the new vocabulary.
         if let Some(new) = vocab.get(&v.name) {
             remap.insert(id, new);
         }
