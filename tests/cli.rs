@@ -172,7 +172,8 @@ fn missing_file_and_bad_arguments_exit_1() {
 fn state_limit_is_an_error() {
     let p = example("pickplace_2x3.structuredslugs");
     let o = run(&["synth", p.to_str().unwrap(), "--max-states", "2"]);
-    assert_eq!(code(&o), 1);
+    // Resource limits have their own exit code.
+    assert_eq!(code(&o), 3);
     assert!(
         text(&o.stderr).contains("state limit"),
         "{}",

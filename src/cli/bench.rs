@@ -2,11 +2,11 @@
 //! folder's `expected.tsv` and (when `SLUGS` and `SLUGS_COMPILER` are set) with Slugs run
 //! on the same file, and print a table or JSON lines.
 
+use super::jsonl;
+use super::limits::{Limits, EXIT_LIMIT};
 use super::slugs::{SlugsOutcome, SlugsRun, SlugsRunner};
 use super::{semantics, semantics_name, CliError, EXIT_ERROR};
-use crate::game::{
-    self, GameError, SolveOptions, SolveStats, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES,
-};
+use crate::game::{self, GameError, SolveOptions, SolveStats};
 use crate::spec::Spec;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -27,13 +27,15 @@ pub struct BenchArgs {
     /// Print one JSON object per spec (JSON lines) instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// State limit of our solver; specs over it are reported as `state limit`.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
-    pub max_states: usize,
-    /// Memory budget of the game graph in MiB; exploration stops with a clear error
-    /// beyond it instead of being killed for running out of memory.
-    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
-    pub max_memory: usize,
+    /// Also write every row, as soon as it is finished, as one JSON line to this file
+    /// (flushed per line, so an interrupted run keeps every row it reported).
+    #[arg(long, value_name = "FILE")]
+    pub jsonl: Option<PathBuf>,
+    /// Limits: `--max-states`/`--max-memory` per spec (a spec over them is reported as
+    /// `state limit`); `--time-limit` for the whole run (the spec running then is
+    /// reported as `time limit`, the rest are skipped).
+    #[command(flatten)]
+    pub limits: Limits,
     /// Seconds after which a Slugs run (and Slugs' compiler) is killed.
     #[arg(long, value_name = "SECS", default_value_t = 120.0)]
     pub timeout: f64,
@@ -52,6 +54,7 @@ struct Job {
 enum Ours {
     Answer(bool),
     StateLimit,
+    TimeLimit,
     Error(String),
 }
 
@@ -61,6 +64,7 @@ impl Ours {
             Ours::Answer(true) => "realizable",
             Ours::Answer(false) => "unrealizable",
             Ours::StateLimit => "state limit",
+            Ours::TimeLimit => "time limit",
             Ours::Error(_) => "error",
         }
     }
@@ -195,6 +199,9 @@ fn solve_one(path: &Path, opts: &SolveOptions) -> (Ours, Option<SolveStats>, f64
         Ok(Ok((Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }), parse))) => {
             (Ours::StateLimit, None, seconds, parse)
         }
+        Ok(Ok((Err(GameError::TimeLimit { .. }), parse))) => {
+            (Ours::TimeLimit, None, seconds, parse)
+        }
         Ok(Ok((Err(e), parse))) => (Ours::Error(e.to_string()), None, seconds, parse),
         Ok(Err(e)) => (Ours::Error(e.to_string()), None, seconds, seconds),
         Err(p) => {
@@ -243,16 +250,15 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
             "--timeout must be a positive number of seconds".into(),
         ));
     }
+    let start = Instant::now();
     let timeout = Duration::from_secs_f64(args.timeout);
     let jobs = collect(args)?;
     let runner = SlugsRunner::from_env();
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
-        max_states: args.max_states,
-        max_graph_bytes: args.max_memory.saturating_mul(1 << 20),
-        strategy: false,
-        counter_strategy: false,
+        ..args.limits.solve_options(start)
     };
+    let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
 
     let mut header: Vec<String> = [
         "spec", "answer", "expected", "agree", "ours_s", "states", "edges",
@@ -280,15 +286,27 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
 
     let (mut disagree, mut errors, mut limits) = (0usize, 0usize, 0usize);
     let n = jobs.len();
+    let mut done = 0usize;
+    let mut out_of_time = false;
     for (k, job) in jobs.iter().enumerate() {
+        if opts.deadline.is_some_and(|d| d.passed()) {
+            out_of_time = true;
+            break;
+        }
         eprintln!("[{}/{n}] {}", k + 1, job.name);
         let (ours, stats, seconds, parse_seconds) = solve_one(&job.path, &opts);
         if let Ours::Error(msg) = &ours {
             eprintln!("error: {msg}");
         }
+        out_of_time |= matches!(ours, Ours::TimeLimit);
+        // Slugs gets what is left of the run's time limit, at most --timeout.
+        let slugs_timeout = opts.deadline.map_or(timeout, |d| {
+            timeout.min(d.at.saturating_duration_since(Instant::now()))
+        });
         let slugs: Option<SlugsRun> = runner
             .as_ref()
-            .map(|r| r.run(&job.path, args.robotics_init, timeout));
+            .filter(|_| !out_of_time && !slugs_timeout.is_zero())
+            .map(|r| r.run(&job.path, args.robotics_init, slugs_timeout));
         if let Some(SlugsRun {
             outcome: SlugsOutcome::Failed(msg),
             ..
@@ -302,12 +320,12 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         refs.extend(slugs.as_ref().and_then(|s| s.outcome.realizable()));
         let agree = match &ours {
             _ if refs.is_empty() => "-",
-            Ours::StateLimit => "-",
+            Ours::StateLimit | Ours::TimeLimit => "-",
             Ours::Answer(b) if refs.iter().all(|r| r == b) => "yes",
             _ => "NO",
         };
         match &ours {
-            Ours::StateLimit => limits += 1,
+            Ours::StateLimit | Ours::TimeLimit => limits += 1,
             Ours::Error(_) => errors += 1,
             Ours::Answer(_) => {}
         }
@@ -330,8 +348,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
             _ => None,
         };
 
-        if args.json {
-            let doc = serde_json::json!({
+        let doc = serde_json::json!({
                 "spec": job.name,
                 "path": job.path.display().to_string(),
                 "semantics": semantics_name(opts.semantics),
@@ -346,7 +363,13 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
                 "slugs_seconds": slugs_seconds,
                 "slugs_timed_out": slugs_timed_out,
                 "ratio": ratio,
-            });
+        });
+        // The file first: a row shown on stdout is always already in the file.
+        if let Some(w) = stream.as_mut() {
+            w.write(&doc)?;
+        }
+        done += 1;
+        if args.json {
             println!("{doc}");
         } else {
             let dash = || "-".to_string();
@@ -361,7 +384,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
             ];
             if let Some(s) = &slugs {
                 cells.push(match (&s.outcome, slugs_timed_out) {
-                    (_, true) => format!(">{}", args.timeout),
+                    (_, true) => format!(">{}", slugs_timeout.as_secs_f64()),
                     (SlugsOutcome::Failed(_), _) => dash(),
                     _ => secs(s.seconds),
                 });
@@ -372,9 +395,17 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         }
     }
     eprintln!(
-        "{n} specs: {} agree or unchecked, {disagree} disagree, {limits} state limit, {errors} errors",
-        n - disagree - errors - limits
+        "{done} specs: {} agree or unchecked, {disagree} disagree, {limits} over a limit, {errors} errors",
+        done - disagree - errors - limits
     );
+    if out_of_time {
+        let limit = opts.deadline.map_or(0.0, |d| d.limit.as_secs_f64());
+        eprintln!(
+            "error: time limit reached (--time-limit {limit}): {done} of {n} specs reported, {} not run",
+            n - done
+        );
+        return Ok(EXIT_LIMIT);
+    }
     Ok(if disagree > 0 || errors > 0 {
         EXIT_ERROR
     } else {

@@ -2,6 +2,7 @@
 
 use super::output::write_or_stdout;
 use super::CliError;
+use crate::spec::structured::is_infix_name;
 use crate::spec::write::{to_slugsin, to_structuredslugs};
 use crate::spec::Spec;
 use std::path::PathBuf;
@@ -31,6 +32,17 @@ pub struct ExportArgs {
 /// Runs `export`; returns 0.
 pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
     let spec = Spec::read_file(&args.spec)?;
+    if args.to == Format::Structuredslugs {
+        // `.slugsin` names may be anything without spaces; the infix format cannot
+        // declare some of them, and a file that cannot be read back is no export.
+        if let Some((_, v)) = spec.vocab.iter().find(|(_, v)| !is_infix_name(&v.name)) {
+            return Err(CliError::Other(format!(
+                "{}: variable '{}' cannot be written in .structuredslugs (names there start with a letter, '_', '.' or '@' and continue with letters, digits, '_', '.' or '@', and are not keywords)",
+                args.spec.display(),
+                v.name
+            )));
+        }
+    }
     let text = match args.to {
         Format::Slugsin => to_slugsin(&spec),
         Format::Structuredslugs => to_structuredslugs(&spec),

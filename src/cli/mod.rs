@@ -1,10 +1,13 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
 //! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`]); shared
-//! pieces are the atomic file writer ([`output`]) and the Slugs runner ([`slugs`]).
+//! pieces are the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
+//! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
 pub mod bench;
 pub mod export;
+pub mod jsonl;
+pub mod limits;
 pub mod output;
 pub mod slugs;
 pub mod synth;
@@ -19,8 +22,9 @@ use std::path::PathBuf;
 pub const EXIT_REALIZABLE: i32 = 10;
 /// Exit code of `synth` when the spec is unrealizable.
 pub const EXIT_UNREALIZABLE: i32 = 20;
-/// Exit code on any error (bad arguments, unreadable or malformed spec, state limit, I/O).
+/// Exit code on any error (bad arguments, unreadable or malformed spec, I/O).
 pub const EXIT_ERROR: i32 = 1;
+pub use limits::EXIT_LIMIT;
 
 /// `taskrepair`: GR(1) synthesis for robot tasks built from skills.
 #[derive(Parser, Debug)]
@@ -123,7 +127,7 @@ where
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            EXIT_ERROR
+            limits::exit_code(&e)
         }
     }
 }

@@ -1,9 +1,10 @@
 //! `taskrepair synth`: read a spec, solve it, print the answer, write the strategy or
 //! counter-strategy files asked for.
 
+use super::limits::Limits;
 use super::output::write_atomic;
 use super::{semantics, semantics_name, CliError, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
-use crate::game::{self, SolveOptions, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES};
+use crate::game::{self, SolveOptions};
 use crate::spec::Spec;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -29,26 +30,22 @@ pub struct SynthArgs {
     /// Print one JSON object (answer, semantics, stats) instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Stop with an error beyond this many explored states.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
-    pub max_states: usize,
-    /// Memory budget of the game graph in MiB; exploration stops with a clear error
-    /// beyond it instead of being killed for running out of memory.
-    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
-    pub max_memory: usize,
+    /// Resource limits.
+    #[command(flatten)]
+    pub limits: Limits,
 }
 
-/// Runs `synth`; returns 10 (realizable) or 20 (unrealizable).
+/// Runs `synth`; returns 10 (realizable) or 20 (unrealizable); a resource limit is an
+/// error that exits with [`super::EXIT_LIMIT`].
 pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     let start = Instant::now();
     let spec = Spec::read_file(&args.spec)?;
     let parse_seconds = start.elapsed().as_secs_f64();
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
-        max_states: args.max_states,
-        max_graph_bytes: args.max_memory.saturating_mul(1 << 20),
         strategy: args.strategy.is_some() || args.dot.is_some(),
         counter_strategy: args.counter_strategy.is_some() || args.dot.is_some(),
+        ..args.limits.solve_options(start)
     };
     let solution = game::solve(&spec, &opts)?;
     let seconds = start.elapsed().as_secs_f64();

@@ -8,6 +8,7 @@
 
 use super::bitset::BitSet;
 use super::graph::Graph;
+use super::{past, Deadline};
 use rayon::prelude::*;
 
 /// One iteration of the middle least fixpoint for one guarantee: the `Y` it started
@@ -85,10 +86,26 @@ pub fn nu_x(g: &Graph, z: &BitSet, y: &BitSet, goal: usize, assumption: usize) -
 /// The middle least fixpoint `μY. ∪_i νX_i` for guarantee `goal` relative to `z`;
 /// with `record`, also every iteration's rings (for strategy extraction).
 pub fn mu_y(g: &Graph, z: &BitSet, goal: usize, record: bool) -> (BitSet, Vec<Ring>) {
+    let (y, rings, _) = mu_y_until(g, z, goal, record, None);
+    (y, rings)
+}
+
+/// [`mu_y`] that gives up once `deadline` has passed (checked once per iteration): the
+/// third value is then `Some(deadline)` and the first two are unfinished.
+pub fn mu_y_until(
+    g: &Graph,
+    z: &BitSet,
+    goal: usize,
+    record: bool,
+    deadline: Option<Deadline>,
+) -> (BitSet, Vec<Ring>, Option<Deadline>) {
     let n = g.n_states();
     let mut y = BitSet::new(n);
     let mut rings = Vec::new();
     loop {
+        if past(deadline) {
+            return (y, rings, deadline);
+        }
         let xs: Vec<BitSet> = (0..g.assumption_edges.len())
             .map(|i| nu_x(g, z, &y, goal, i))
             .collect();
@@ -104,7 +121,7 @@ pub fn mu_y(g: &Graph, z: &BitSet, goal: usize, record: bool) -> (BitSet, Vec<Ri
             });
         }
         if stable {
-            return (y, rings);
+            return (y, rings, None);
         }
         y = next;
     }
@@ -113,6 +130,20 @@ pub fn mu_y(g: &Graph, z: &BitSet, goal: usize, record: bool) -> (BitSet, Vec<Ri
 /// The winning region: the outer greatest fixpoint over Z, all guarantees of one
 /// iteration computed in parallel (they only read Z).
 pub fn winning(g: &Graph) -> Winning {
+    fixpoint(g, None).0
+}
+
+/// [`winning`] that gives up once `deadline` has passed (checked once per outer and per
+/// middle iteration), returning the deadline.
+pub fn winning_until(g: &Graph, deadline: Option<Deadline>) -> Result<Winning, Deadline> {
+    match fixpoint(g, deadline) {
+        (w, None) => Ok(w),
+        (_, Some(d)) => Err(d),
+    }
+}
+
+/// The outer fixpoint; the second value is the deadline when it stopped the loop early.
+fn fixpoint(g: &Graph, deadline: Option<Deadline>) -> (Winning, Option<Deadline>) {
     let n = g.n_states();
     let goals = g.guarantee_edges.len();
     let mut z = BitSet::full(n);
@@ -120,11 +151,17 @@ pub fn winning(g: &Graph) -> Winning {
     let mut removed_at = vec![u32::MAX; n];
     let mut blocked_goal = vec![u32::MAX; n];
     let mut k = 0u32;
+    let mut stopped = None;
     loop {
-        let ys: Vec<BitSet> = (0..goals)
+        let results: Vec<(BitSet, Vec<Ring>, Option<Deadline>)> = (0..goals)
             .into_par_iter()
-            .map(|j| mu_y(g, &z, j, false).0)
+            .map(|j| mu_y_until(g, &z, j, false, deadline))
             .collect();
+        if let Some(d) = results.iter().find_map(|r| r.2) {
+            stopped = Some(d);
+            break;
+        }
+        let ys: Vec<BitSet> = results.into_iter().map(|r| r.0).collect();
         let mut next = z.clone();
         for y in &ys {
             next.intersect_with(y);
@@ -142,10 +179,11 @@ pub fn winning(g: &Graph) -> Winning {
         history.push(z.clone());
         k += 1;
     }
-    Winning {
+    let w = Winning {
         z,
         history,
         removed_at,
         blocked_goal,
-    }
+    };
+    (w, stopped)
 }

@@ -8,7 +8,7 @@
 
 use super::bitset::BitSet;
 use super::states::StateStore;
-use super::GameError;
+use super::{past, Deadline, GameError};
 use crate::logic::enumerate::{Enumerator, Target, Workspace};
 use crate::logic::succ::{FastEnumerator, FastWorkspace};
 use crate::logic::{FormulaArena, NodeId, Player, Program, VarId};
@@ -143,6 +143,20 @@ fn mentions(arena: &FormulaArena, spec: &Spec, f: NodeId, player: Player, primed
 
 /// Explores the reachable game of `spec` from its initial states.
 pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph, GameError> {
+    explore_until(spec, max_states, max_bytes, None)
+}
+
+/// How often (in states interned or edges added) exploration looks at the clock: often
+/// enough to stop within milliseconds, rarely enough to cost nothing measurable.
+const CLOCK_EVERY: usize = 256;
+
+/// [`explore`] that also stops with [`GameError::TimeLimit`] once `deadline` has passed.
+pub fn explore_until(
+    spec: &Spec,
+    max_states: usize,
+    max_bytes: usize,
+    deadline: Option<Deadline>,
+) -> Result<Graph, GameError> {
     let start = Instant::now();
     let arena = &spec.arena;
     let words = spec.vocab.words();
@@ -172,7 +186,14 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
 
     let mut states = StateStore::new(words);
     let mut init = Vec::new();
-    enumerate_initial(spec, &mut states, &mut init, max_states)?;
+    enumerate_initial(
+        spec,
+        &mut states,
+        &mut init,
+        max_states,
+        max_bytes,
+        deadline,
+    )?;
 
     let assumptions: Vec<Goal> = spec
         .assumptions()
@@ -198,10 +219,14 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
     let mut choice_edges = vec![0u32];
     let mut edge_target: Vec<u32> = Vec::new();
     let mut env_ws = FastWorkspace::default();
+    env_ws.stop_at = deadline.map(|d| d.at);
     let mut sys_ws = FastWorkspace::default();
+    sys_ws.stop_at = deadline.map(|d| d.at);
     let mut scratch = Vec::new();
     let zero = vec![0u64; words];
     let mut overflow = false;
+    let mut timed_out = false;
+    let mut ticks = 0usize;
 
     let mut s = 0u32;
     while (s as usize) < states.len() {
@@ -240,11 +265,33 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
                     overflow = true;
                     return false;
                 }
+                ticks += 1;
+                if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+                    timed_out = true;
+                    return false;
+                }
                 true
             });
             choice_edges.push(edge_target.len() as u32);
-            !overflow
+            timed_out |= sys_ws.interrupted;
+            ticks += 1;
+            if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+                timed_out = true;
+            }
+            !overflow && !timed_out
         });
+        timed_out |= env_ws.interrupted;
+        // States without environment moves add no ticks above: count the state itself.
+        ticks += 1;
+        timed_out |= ticks.is_multiple_of(CLOCK_EVERY) && past(deadline);
+        if let Some(d) = deadline.filter(|_| timed_out) {
+            return Err(GameError::TimeLimit {
+                phase: "exploring the game",
+                states: states.len(),
+                edges: choice_state.len() + edge_target.len(),
+                limit: d.limit,
+            });
+        }
         if overflow {
             return Err(if states.len() > max_states {
                 GameError::StateLimit {
@@ -312,6 +359,8 @@ fn enumerate_initial(
     states: &mut StateStore,
     init: &mut Vec<InitGroup>,
     max_states: usize,
+    max_bytes: usize,
+    deadline: Option<Deadline>,
 ) -> Result<(), GameError> {
     let arena = &spec.arena;
     let words = spec.vocab.words();
@@ -340,8 +389,17 @@ fn enumerate_initial(
     );
     let zero = vec![0u64; words];
     let mut xws = Workspace::default();
+    xws.stop_at = deadline.map(|d| d.at);
     let mut yws = Workspace::default();
+    yws.stop_at = deadline.map(|d| d.at);
     let mut overflow = false;
+    let mut timed_out = false;
+    // The stored words of each state plus its id in its group (the hash index is
+    // counted by `StateStore::heap_bytes` later; this is the dominant part), and of each
+    // group: groups count too, since with an unsatisfiable θs every x makes an empty one.
+    let per_state = words * 8 + 8;
+    let per_group = words * 8 + std::mem::size_of::<InitGroup>();
+    let mut ticks = 0usize;
     x_enum.for_each(&zero, &zero, &mut xws, &mut |x: &[u64]| {
         let mut group = InitGroup {
             env: x.to_vec(),
@@ -350,20 +408,51 @@ fn enumerate_initial(
         y_enum.for_each(&zero, x, &mut yws, &mut |xy: &[u64]| {
             let (id, _) = states.intern(xy);
             group.states.push(id);
-            if states.len() > max_states {
+            if states.len() > max_states || states.len().saturating_mul(per_state) > max_bytes {
                 overflow = true;
+                return false;
+            }
+            ticks += 1;
+            if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+                timed_out = true;
                 return false;
             }
             true
         });
         init.push(group);
-        !overflow
+        if init.len() > max_states || states.len() * per_state + init.len() * per_group > max_bytes
+        {
+            overflow = true;
+        }
+        timed_out |= yws.interrupted;
+        ticks += 1;
+        if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+            timed_out = true;
+        }
+        !overflow && !timed_out
     });
-    if overflow {
-        return Err(GameError::StateLimit {
+    timed_out |= xws.interrupted;
+    if let Some(d) = deadline.filter(|_| timed_out) {
+        return Err(GameError::TimeLimit {
+            phase: "enumerating the initial states",
             states: states.len(),
             edges: 0,
-            limit: max_states,
+            limit: d.limit,
+        });
+    }
+    if overflow {
+        return Err(if states.len().max(init.len()) > max_states {
+            GameError::StateLimit {
+                states: states.len(),
+                edges: 0,
+                limit: max_states,
+            }
+        } else {
+            GameError::MemoryLimit {
+                states: states.len(),
+                edges: 0,
+                limit_bytes: max_bytes,
+            }
         });
     }
     Ok(())

@@ -15,6 +15,7 @@ pub use graph::Graph;
 pub use strategy::{CounterNode, CounterStrategy, Strategy, StrategyNode};
 
 use crate::spec::Spec;
+use std::time::{Duration, Instant};
 
 /// Which initial states must be winning.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -40,6 +41,43 @@ pub struct SolveOptions {
     pub strategy: bool,
     /// Build a counter-strategy when unrealizable.
     pub counter_strategy: bool,
+    /// Stop (with [`GameError::TimeLimit`]) once this instant has passed; checked every
+    /// few hundred states and edges while exploring, every few thousand decisions of a
+    /// successor search, and once per fixpoint iteration.
+    pub deadline: Option<Deadline>,
+}
+
+/// A point in time after which a solve gives up, with the limit it came from (for the
+/// message).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Deadline {
+    /// When to stop.
+    pub at: Instant,
+    /// The limit as the user gave it (e.g. `--time-limit 10` is 10 s).
+    pub limit: Duration,
+}
+
+impl Deadline {
+    /// A deadline `limit` after `start`.
+    pub fn after(start: Instant, limit: Duration) -> Deadline {
+        Deadline {
+            // A limit too far ahead to represent is as good as 136 years.
+            at: start
+                .checked_add(limit)
+                .unwrap_or(start + Duration::from_secs(u32::MAX.into())),
+            limit,
+        }
+    }
+
+    /// Whether the deadline has passed.
+    pub fn passed(&self) -> bool {
+        Instant::now() >= self.at
+    }
+}
+
+/// Whether an optional deadline has passed.
+pub(crate) fn past(deadline: Option<Deadline>) -> bool {
+    deadline.is_some_and(|d| d.passed())
 }
 
 impl Default for SolveOptions {
@@ -50,6 +88,7 @@ impl Default for SolveOptions {
             max_graph_bytes: DEFAULT_MAX_GRAPH_BYTES,
             strategy: false,
             counter_strategy: false,
+            deadline: None,
         }
     }
 }
@@ -115,6 +154,19 @@ pub enum GameError {
         /// The budget in force.
         limit_bytes: usize,
     },
+    /// The time limit passed (while exploring or solving).
+    #[error("time limit reached while {phase}: explored {states} states and {edges} edges (limit --time-limit {})", limit.as_secs_f64())]
+    TimeLimit {
+        /// What was running: `enumerating the initial states`, `exploring the game` or
+        /// `solving the game`.
+        phase: &'static str,
+        /// States explored when stopped.
+        states: usize,
+        /// Edges explored when stopped.
+        edges: usize,
+        /// The limit in force.
+        limit: Duration,
+    },
     /// A construct the explicit solver does not handle.
     #[error("not supported by the explicit solver: {0}")]
     Unsupported(String),
@@ -122,9 +174,15 @@ pub enum GameError {
 
 /// Solves a spec explicitly.
 pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
-    let g = graph::explore(spec, opts.max_states, opts.max_graph_bytes)?;
-    let t = std::time::Instant::now();
-    let win = fixpoint::winning(&g);
+    let g = graph::explore_until(spec, opts.max_states, opts.max_graph_bytes, opts.deadline)?;
+    let t = Instant::now();
+    let timeout = |d: Deadline| GameError::TimeLimit {
+        phase: "solving the game",
+        states: g.n_states(),
+        edges: g.n_choices() + g.n_edges(),
+        limit: d.limit,
+    };
+    let win = fixpoint::winning_until(&g, opts.deadline).map_err(timeout)?;
     let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
 
     // Which initial states fail the semantics' condition, if any.

@@ -132,3 +132,87 @@ fn state_limit_is_an_error_not_a_crash() {
         other => panic!("expected a state-limit error, got {other:?}"),
     }
 }
+
+#[test]
+fn time_limit_stops_exploration_and_keeps_the_counts() {
+    // 2^20 environment moves from every state: far more than a passed deadline allows.
+    let names: Vec<String> = (0..20).map(|i| format!("x{i}")).collect();
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let s = spec(&refs, &["b"], |_| {});
+    let o = SolveOptions {
+        deadline: Some(Deadline::after(
+            std::time::Instant::now(),
+            std::time::Duration::ZERO,
+        )),
+        ..SolveOptions::default()
+    };
+    match solve(&s, &o) {
+        Err(GameError::TimeLimit { states, limit, .. }) => {
+            assert!(states >= 1);
+            assert_eq!(limit, std::time::Duration::ZERO);
+        }
+        other => panic!("expected a time-limit error, got {other:?}"),
+    }
+    let shown = solve(&s, &o).unwrap_err().to_string();
+    assert!(shown.starts_with("time limit reached while "), "{shown}");
+}
+
+#[test]
+fn generous_time_limit_changes_nothing() {
+    let s = spec(&["a"], &["b"], |s| {
+        let (bn, an) = (v(s, "b", true), v(s, "a", true));
+        let f = s.arena.iff(bn, an);
+        add(s, Section::SysTrans, f);
+        let b = v(s, "b", false);
+        add(s, Section::SysLiveness, b);
+    });
+    let free = solve(&s, &SolveOptions::default()).expect("solves");
+    let o = SolveOptions {
+        deadline: Some(Deadline::after(
+            std::time::Instant::now(),
+            std::time::Duration::from_secs(600),
+        )),
+        ..SolveOptions::default()
+    };
+    let limited = solve(&s, &o).expect("solves");
+    assert_eq!(free.realizable, limited.realizable);
+    assert_eq!(free.stats.states, limited.stats.states);
+}
+
+#[test]
+fn memory_limit_covers_initial_states() {
+    // 2^16 initial states and no transitions needed to exceed a tiny budget.
+    let names: Vec<String> = (0..16).map(|i| format!("x{i}")).collect();
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let s = spec(&refs, &[], |_| {});
+    let o = SolveOptions {
+        max_graph_bytes: 1000,
+        ..SolveOptions::default()
+    };
+    match solve(&s, &o) {
+        Err(GameError::MemoryLimit { edges: 0, .. }) => {}
+        other => panic!("expected a memory-limit error, got {other:?}"),
+    }
+}
+
+#[test]
+fn many_variables_do_not_overflow_the_stack() {
+    // The initial-state enumerator used to recurse once per variable; with 200,000
+    // inputs that overflows a test thread's 2 MiB stack. One initial state, one move.
+    let names: Vec<String> = (0..200_000).map(|i| format!("x{i}")).collect();
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let s = spec(&refs, &["b"], |s| {
+        for i in 0..200_000 {
+            let name = format!("x{i}");
+            let x = v(s, &name, false);
+            let nx = s.arena.not(x);
+            add(s, Section::EnvInit, nx);
+            let xn = v(s, &name, true);
+            let nxn = s.arena.not(xn);
+            add(s, Section::EnvTrans, nxn);
+        }
+    });
+    let sol = solve(&s, &SolveOptions::default()).expect("solves");
+    assert!(sol.realizable);
+    assert_eq!(sol.stats.states, 2);
+}

@@ -37,6 +37,13 @@ pub struct Workspace {
     trail: Vec<u32>,
     value: Vec<u64>,
     known: Vec<u64>,
+    /// When set, a search gives up (returning `false`, as when stopped early, and
+    /// setting `interrupted`) once this instant has passed; checked every few thousand
+    /// assignments, so a search without solutions cannot run past a time limit.
+    pub stop_at: Option<std::time::Instant>,
+    /// Whether the last search gave up because of `stop_at`.
+    pub interrupted: bool,
+    steps: u32,
 }
 
 impl Enumerator {
@@ -101,6 +108,7 @@ impl Enumerator {
         f: &mut dyn FnMut(&[u64]) -> bool,
     ) -> bool {
         let all_known = vec![u64::MAX; self.words];
+        ws.interrupted = false;
         ws.value.clear();
         ws.value.extend_from_slice(base);
         ws.value.resize(self.words, 0);
@@ -122,7 +130,7 @@ impl Enumerator {
                 Tri::Unknown => {}
             }
         }
-        self.dfs(0, fixed, &all_known, ws, f)
+        self.dfs(fixed, &all_known, ws, f)
     }
 
     fn eval(&self, p: &Program, fixed: &[u64], all_known: &[u64], ws: &mut Workspace) -> Tri {
@@ -143,22 +151,68 @@ impl Enumerator {
         }
     }
 
+    /// The search over `order`, with an explicit stack of frames (one per assigned
+    /// position: the next value to try and the trail mark) rather than native recursion,
+    /// so a spec with hundreds of thousands of variables cannot overflow the stack.
     fn dfs(
         &self,
-        pos: usize,
         fixed: &[u64],
         all_known: &[u64],
         ws: &mut Workspace,
         f: &mut dyn FnMut(&[u64]) -> bool,
     ) -> bool {
-        if pos == self.order.len() {
-            return f(&ws.value);
-        }
-        let var = self.order[pos].index();
-        set_bit(&mut ws.known, var, true);
-        for val in [false, true] {
-            set_bit(&mut ws.value, var, val);
-            let mark = ws.trail.len();
+        let n = self.order.len();
+        // frames[p] = (next value to try at position p, 2 when both were tried; trail
+        // length before position p was assigned).
+        let mut frames: Vec<(u8, usize)> = Vec::new();
+        let mut descend = true;
+        loop {
+            if descend {
+                let pos = frames.len();
+                if pos == n {
+                    if !f(&ws.value) {
+                        self.abandon(&frames, ws);
+                        return false;
+                    }
+                    if frames.is_empty() {
+                        return true;
+                    }
+                } else {
+                    ws.steps = ws.steps.wrapping_add(1);
+                    if ws.steps.is_multiple_of(4096)
+                        && ws.stop_at.is_some_and(|t| std::time::Instant::now() >= t)
+                    {
+                        ws.interrupted = true;
+                        self.abandon(&frames, ws);
+                        return false;
+                    }
+                    set_bit(&mut ws.known, self.order[pos].index(), true);
+                    frames.push((0, ws.trail.len()));
+                }
+            }
+            // Try the next value of the deepest open position.
+            let Some(pos) = frames.len().checked_sub(1) else {
+                return true;
+            };
+            let (val, mark) = frames[pos];
+            frames[pos].0 += 1;
+            let var = self.order[pos].index();
+            while ws.trail.len() > mark {
+                if let Some(ci) = ws.trail.pop() {
+                    ws.sat[ci as usize] = false;
+                }
+            }
+            if val == 2 {
+                set_bit(&mut ws.value, var, false);
+                set_bit(&mut ws.known, var, false);
+                frames.pop();
+                if frames.is_empty() {
+                    return true;
+                }
+                descend = false;
+                continue;
+            }
+            set_bit(&mut ws.value, var, val == 1);
             let mut ok = true;
             for &ci in &self.watch[pos] {
                 if ws.sat[ci as usize] {
@@ -176,20 +230,24 @@ impl Enumerator {
                     Tri::Unknown => {}
                 }
             }
-            let cont = !ok || self.dfs(pos + 1, fixed, all_known, ws, f);
+            descend = ok;
+        }
+    }
+
+    /// Undoes every open frame after an early stop, leaving the workspace as `for_each`
+    /// found it (the order variables unknown and false, no conjunct marked satisfied).
+    fn abandon(&self, frames: &[(u8, usize)], ws: &mut Workspace) {
+        for pos in 0..frames.len() {
+            let var = self.order[pos].index();
+            set_bit(&mut ws.value, var, false);
+            set_bit(&mut ws.known, var, false);
+        }
+        if let Some(&(_, mark)) = frames.first() {
             while ws.trail.len() > mark {
                 if let Some(ci) = ws.trail.pop() {
                     ws.sat[ci as usize] = false;
                 }
             }
-            if !cont {
-                set_bit(&mut ws.value, var, false);
-                set_bit(&mut ws.known, var, false);
-                return false;
-            }
         }
-        set_bit(&mut ws.value, var, false);
-        set_bit(&mut ws.known, var, false);
-        true
     }
 }

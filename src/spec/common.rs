@@ -27,11 +27,13 @@ pub(crate) struct RawLine {
 }
 
 /// The lines of a file grouped by section (repeated headers continue a section), in
-/// order of first appearance.
+/// order of first appearance. A leading byte-order mark (Windows editors write one) is
+/// skipped; a file without any section header is an error.
 pub(crate) fn scan(text: &str, file: &str) -> Result<Vec<(Key, Vec<RawLine>)>, SpecError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut out: Vec<(Key, Vec<RawLine>)> = Vec::new();
     let mut current: Option<usize> = None;
-    for (i, raw) in text.lines().enumerate() {
+    for (i, raw) in lines(text).enumerate() {
         let line = i as u32 + 1;
         let no_comment = match raw.find('#') {
             Some(p) => &raw[..p],
@@ -80,7 +82,45 @@ pub(crate) fn scan(text: &str, file: &str) -> Result<Vec<(Key, Vec<RawLine>)>, S
             }),
         }
     }
+    if out.is_empty() {
+        return Err(SpecError {
+            file: file.to_string(),
+            pos: None,
+            kind: SpecErrorKind::NoSections,
+        });
+    }
     Ok(out)
+}
+
+/// The lines of `text`, ended by `\n`, `\r\n` or a lone `\r` (old Mac files; Python's
+/// universal newlines, and so Slugs' compiler, accept all three). No final empty line.
+pub(crate) fn lines(text: &str) -> impl Iterator<Item = &str> {
+    let b = text.as_bytes();
+    let mut start = 0;
+    let mut i = 0;
+    std::iter::from_fn(move || {
+        while i < b.len() {
+            match b[i] {
+                b'\n' | b'\r' => {
+                    let line = &text[start..i];
+                    i += if b[i] == b'\r' && b.get(i + 1) == Some(&b'\n') {
+                        2
+                    } else {
+                        1
+                    };
+                    start = i;
+                    return Some(line);
+                }
+                _ => i += 1,
+            }
+        }
+        if start < b.len() {
+            let line = &text[start..];
+            start = b.len();
+            return Some(line);
+        }
+        None
+    })
 }
 
 /// Checks the variable rules Slugs applies per section: no primes in `*_INIT`, no outputs

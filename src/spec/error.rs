@@ -10,12 +10,18 @@ pub enum SpecErrorKind {
     /// The file could not be read.
     #[error("cannot read file: {0}")]
     Io(String),
+    /// The file is larger than the readers accept.
+    #[error("file is larger than {0} bytes; specs this large are not supported")]
+    TooLarge(u64),
     /// The bytes are not UTF-8.
     #[error("file is not valid UTF-8 (first bad byte at offset {0})")]
     NotUtf8(usize),
     /// A `[SECTION]` header that is not known.
     #[error("unknown section {0}; expected one of [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_TRANS_HARD] [SYS_TRANS_HARD] [ENV_LIVENESS] [SYS_LIVENESS]")]
     UnknownSection(String),
+    /// A file with no section header at all (empty, or only blank and comment lines).
+    #[error("no section found: the file is empty or holds only comments (a spec starts with a header such as [INPUT])")]
+    NoSections,
     /// Text before the first section header that is not a comment.
     #[error("expected a section header such as [INPUT] before '{0}'")]
     OutsideSection(String),
@@ -95,12 +101,16 @@ impl SpecError {
         let offset = e.utf8_error().valid_up_to();
         let bytes = e.as_bytes();
         let before = &bytes[..offset];
-        let line = before.iter().filter(|&&b| b == b'\n').count() as u32 + 1;
-        let col = (offset
-            - before
-                .iter()
-                .rposition(|&b| b == b'\n')
-                .map_or(0, |p| p + 1)) as u32
+        // Line breaks as the readers count them: `\n`, `\r\n` or a lone `\r`.
+        let breaks = |i: usize| {
+            before[i] == b'\n' || (before[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n'))
+        };
+        let line = (0..offset).filter(|&i| breaks(i)).count() as u32 + 1;
+        let line_start = (0..offset).rev().find(|&i| breaks(i)).map_or(0, |p| p + 1);
+        // Columns count characters, as everywhere else.
+        let col = String::from_utf8_lossy(&before[line_start..])
+            .chars()
+            .count() as u32
             + 1;
         SpecError {
             file: path.display().to_string(),
@@ -112,11 +122,31 @@ impl SpecError {
 
 impl fmt::Display for SpecError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let msg = clip(&self.kind.to_string());
         match self.pos {
-            Some(p) => write!(f, "{}:{}:{}: {}", self.file, p.line, p.col, self.kind),
-            None => write!(f, "{}: {}", self.file, self.kind),
+            Some(p) => write!(f, "{}:{}:{}: {msg}", self.file, p.line, p.col),
+            None => write!(f, "{}: {msg}", self.file),
         }
     }
+}
+
+/// Messages longer than this many characters are shortened in the middle.
+const MAX_MESSAGE: usize = 400;
+
+/// Shortens a message that quotes a huge token (a 50 MB name must not become a 50 MB
+/// error line): the start and the end are kept, the middle is replaced by a note.
+fn clip(msg: &str) -> String {
+    let n = msg.chars().count();
+    if n <= MAX_MESSAGE {
+        return msg.to_string();
+    }
+    let (head, tail) = (MAX_MESSAGE / 2, MAX_MESSAGE / 4);
+    let start: String = msg.chars().take(head).collect();
+    let end: String = msg.chars().skip(n - tail).collect();
+    format!(
+        "{start}... ({} characters left out) ...{end}",
+        n - head - tail
+    )
 }
 
 impl std::error::Error for SpecError {}

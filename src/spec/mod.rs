@@ -18,6 +18,10 @@ pub use error::{SpecError, SpecErrorKind};
 use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary};
 use std::path::Path;
 
+/// The largest spec file [`Spec::read_file`] reads: far above any real spec (the
+/// largest conformance file has 1.4 MB), low enough that reading cannot exhaust memory.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
 /// A position in a source file, 1-based.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Pos {
@@ -286,9 +290,21 @@ impl Spec {
     }
 
     /// Reads a spec file, choosing the format by extension (`.slugsin` is prefix, anything
-    /// else structured).
+    /// else structured). Files over [`MAX_FILE_BYTES`] are refused (reading stops there,
+    /// so even an endless device such as `/dev/zero` cannot exhaust memory).
     pub fn read_file(path: &Path) -> Result<Spec, SpecError> {
-        let bytes = std::fs::read(path).map_err(|e| SpecError::io(path, &e))?;
+        use std::io::Read;
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(|e| SpecError::io(path, &e))?;
+        if bytes.len() as u64 > MAX_FILE_BYTES {
+            return Err(SpecError {
+                file: path.display().to_string(),
+                pos: None,
+                kind: SpecErrorKind::TooLarge(MAX_FILE_BYTES),
+            });
+        }
         let text = String::from_utf8(bytes).map_err(|e| SpecError::not_utf8(path, &e))?;
         let name = path.display().to_string();
         if path.extension().and_then(|e| e.to_str()) == Some("slugsin") {

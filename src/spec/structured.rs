@@ -26,6 +26,11 @@ use hashbrown::HashMap;
 /// The deepest nesting the infix parser accepts.
 pub const MAX_DEPTH: usize = 2000;
 
+/// The most integer terms one sum may have: each term becomes an adder over all bits of
+/// the sum so far, so an unbounded sum (a 50 MB line of `x + x + ...`) would build
+/// formulas far larger than the file.
+pub const MAX_SUM_TERMS: usize = 4096;
+
 const KEYWORDS: [&str; 9] = [
     "X",
     "F",
@@ -46,8 +51,9 @@ fn is_ident_char(c: char) -> bool {
     is_ident_start(c) || c.is_ascii_digit()
 }
 
-/// Whether `name` can be written as an infix identifier (as the compiler tokenizes them).
-pub(crate) fn is_infix_name(name: &str) -> bool {
+/// Whether `name` can be written as an infix identifier (as the compiler tokenizes them),
+/// i.e. whether a variable of this name can be declared in `.structuredslugs`.
+pub fn is_infix_name(name: &str) -> bool {
     let mut cs = name.chars();
     cs.next().is_some_and(is_ident_start)
         && cs.all(is_ident_char)
@@ -136,6 +142,16 @@ fn parse_decl(l: &RawLine, file: &str) -> Result<Decl, SpecError> {
         )));
     }
     let (Some(min), Some(max)) = (parse_bound(parts[0]), parse_bound(parts[1])) else {
+        // Digits that do not fit get their own message: the form is right, the size not.
+        let too_big = |p: &str| {
+            let d = p.strip_prefix(['-', '+']).unwrap_or(p);
+            !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()) && parse_bound(p).is_none()
+        };
+        if let Some(big) = parts.iter().map(|p| p.trim()).find(|p| too_big(p)) {
+            return Err(bad(format!(
+                "the bound {big} does not fit in a signed 64-bit integer"
+            )));
+        }
         return Err(bad(format!(
             "'{rest}' is not of the form min...max with integer bounds"
         )));
@@ -352,6 +368,8 @@ fn formula_line(
         };
         return parse_prefix(&toks, end_col, &mut spec.arena, &mut resolve, file, l.line);
     }
+    // The whitespace tokens can take as much memory as the infix tokens (long lines).
+    drop(toks);
     let tokens = lex(&l.text, l.col, file, l.line)?;
     let mut p = Infix {
         spec,
@@ -468,8 +486,8 @@ fn lex(text: &str, col0: u32, file: &str, line: u32) -> Result<Vec<Token>, SpecE
             continue;
         }
         let op = OPS.iter().find(|o| {
-            let oc: Vec<char> = o.chars().collect();
-            cs[i..].starts_with(&oc)
+            let mut rest = cs[i..].iter();
+            o.chars().all(|c| rest.next() == Some(&c))
         });
         match op {
             Some(o) => {
@@ -481,7 +499,7 @@ fn lex(text: &str, col0: u32, file: &str, line: u32) -> Result<Vec<Token>, SpecE
                     file,
                     Pos { line, col },
                     SpecErrorKind::Unexpected {
-                        found: format!("character '{c}'"),
+                        found: format!("character {c:?}"),
                         expected: "a variable, number, operator or bracket".into(),
                     },
                 ))
@@ -583,7 +601,7 @@ impl Infix<'_> {
             Val::Numeral(_) | Val::Num(_) => Err(self.err_at(
                 col,
                 SpecErrorKind::Unexpected {
-                    found: "an integer expression".into(),
+                    found: "integer expression".into(),
                     expected: "a comparison (= != < <= > >=) to make it a formula".into(),
                 },
             )),
@@ -600,7 +618,7 @@ impl Infix<'_> {
             Val::Bool(_) => Err(self.err_at(
                 col,
                 SpecErrorKind::Unexpected {
-                    found: "a boolean formula".into(),
+                    found: "boolean formula".into(),
                     expected: "an integer expression".into(),
                 },
             )),
@@ -785,6 +803,14 @@ impl Infix<'_> {
             let neg = op == "-";
             for (n, v, p) in s.terms {
                 acc.terms.push((n ^ neg, v, p));
+            }
+            if acc.terms.len() > MAX_SUM_TERMS {
+                return Err(self.err_at(
+                    tcol,
+                    SpecErrorKind::Arithmetic(format!(
+                        "a sum of more than {MAX_SUM_TERMS} integer terms is not supported"
+                    )),
+                ));
             }
             acc.constant = if neg {
                 acc.constant.checked_sub(s.constant)

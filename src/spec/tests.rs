@@ -188,7 +188,7 @@ fn spec_error_messages() {
     );
     assert_eq!(
         err_s("[INPUT]\nx: 0...3\n[SYS_TRANS]\nx & x = 1\n"),
-        format!("{f}:4:1: unexpected an integer expression; expected a comparison (= != < <= > >=) to make it a formula")
+        format!("{f}:4:1: unexpected integer expression; expected a comparison (= != < <= > >=) to make it a formula")
     );
     let g = "t.slugsin";
     assert_eq!(

@@ -36,6 +36,7 @@ mod tests;
 
 use crate::logic::{get_bit, set_bit, FormulaArena, Node, NodeId, Partial, Program, Tri, VarId};
 use hashbrown::HashSet;
+use std::time::Instant;
 
 /// Keyed clauses with more remaining fixed literals than this test them with word masks.
 const SMALL_FIXED: usize = 6;
@@ -165,6 +166,13 @@ pub struct FastWorkspace {
     decisions: Vec<Decision>,
     open: Vec<u32>,
     scratch: Vec<u8>,
+    /// When set, a search gives up (returning `false`, as when stopped early, and
+    /// setting `interrupted`) once this instant has passed; checked every few thousand
+    /// decisions, so a search without solutions cannot run past a time limit.
+    pub stop_at: Option<std::time::Instant>,
+    /// Whether the last search gave up because of `stop_at`.
+    pub interrupted: bool,
+    steps: u32,
 }
 
 /// Builds a CSR from (key, value) pairs with keys below `n`.
@@ -471,6 +479,7 @@ impl FastEnumerator {
         ws: &mut FastWorkspace,
         f: &mut dyn FnMut(&[u64]) -> bool,
     ) -> bool {
+        ws.interrupted = false;
         if self.always_false {
             return true;
         }
@@ -497,6 +506,12 @@ impl FastEnumerator {
                     None => return true,
                 }
             } else {
+                ws.steps = ws.steps.wrapping_add(1);
+                if ws.steps.is_multiple_of(4096) && ws.stop_at.is_some_and(|t| Instant::now() >= t)
+                {
+                    ws.interrupted = true;
+                    return false;
+                }
                 ws.decisions.push(Decision {
                     trail_mark: ws.trail.len() as u32,
                     sat_mark: ws.sat_trail.len() as u32,

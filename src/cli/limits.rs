@@ -1,0 +1,71 @@
+//! The resource limits every long command takes (`--max-states`, `--max-memory`,
+//! `--time-limit`), flattened into each command's arguments, and the exit code they end
+//! with.
+
+use super::CliError;
+use crate::game::{Deadline, GameError, SolveOptions, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES};
+use std::time::{Duration, Instant};
+
+/// Exit code when a resource limit (`--max-states`, `--max-memory`, `--time-limit`)
+/// stopped the work; what was finished before is kept (printed or written).
+pub const EXIT_LIMIT: i32 = 3;
+
+/// `--max-states`, `--max-memory` and `--time-limit`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Limits {
+    /// Stop beyond this many explored states.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
+    pub max_states: usize,
+    /// Memory budget of the game graph in MiB; exploration stops with a clear message
+    /// beyond it instead of being killed for running out of memory.
+    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
+    pub max_memory: usize,
+    /// Stop after this many seconds of the whole command (results finished before are
+    /// kept).
+    #[arg(long, value_name = "SECS", value_parser = parse_seconds)]
+    pub time_limit: Option<f64>,
+}
+
+/// Parses a positive, finite number of seconds.
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() && v < 1e12 => Ok(v),
+        _ => Err(format!("'{s}' is not a positive number of seconds")),
+    }
+}
+
+impl Limits {
+    /// The deadline of a command that started at `start`, if `--time-limit` was given.
+    pub fn deadline(&self, start: Instant) -> Option<Deadline> {
+        self.time_limit
+            .map(|s| Deadline::after(start, Duration::from_secs_f64(s)))
+    }
+
+    /// Solver options with these limits (and the deadline of a command started at
+    /// `start`); the other options are the defaults.
+    pub fn solve_options(&self, start: Instant) -> SolveOptions {
+        SolveOptions {
+            max_states: self.max_states,
+            max_graph_bytes: self.max_memory.saturating_mul(1 << 20),
+            deadline: self.deadline(start),
+            ..SolveOptions::default()
+        }
+    }
+}
+
+/// Whether a solver error is one of the resource limits (ends with [`EXIT_LIMIT`]).
+pub fn is_limit(e: &GameError) -> bool {
+    matches!(
+        e,
+        GameError::StateLimit { .. } | GameError::MemoryLimit { .. } | GameError::TimeLimit { .. }
+    )
+}
+
+/// The exit code for an error: [`EXIT_LIMIT`] for resource limits, else
+/// [`super::EXIT_ERROR`].
+pub fn exit_code(e: &CliError) -> i32 {
+    match e {
+        CliError::Game(g) if is_limit(g) => EXIT_LIMIT,
+        _ => super::EXIT_ERROR,
+    }
+}
