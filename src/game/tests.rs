@@ -216,3 +216,34 @@ fn many_variables_do_not_overflow_the_stack() {
     assert!(sol.realizable);
     assert_eq!(sol.stats.states, 2);
 }
+
+#[test]
+fn deep_formulas_solve_on_a_small_stack() {
+    // 100,000-deep chains of every connective, as the prefix readers build them: the
+    // solver (CNF conversion has a depth budget, everything else is iterative) must not
+    // overflow a test thread's 2 MiB stack.
+    type Build = fn(&mut FormulaArena, NodeId, NodeId) -> NodeId;
+    let builders: [(&str, Build); 6] = [
+        ("and", |a, x, f| a.and2(x, f)),
+        ("or", |a, x, f| a.or2(f, x)),
+        ("xor", |a, x, f| a.xor(x, f)),
+        ("iff", |a, x, f| a.iff(f, x)),
+        ("implies", |a, x, f| a.implies(x, f)),
+        ("not-and", |a, x, f| {
+            let g = a.and2(x, f);
+            a.not(g)
+        }),
+    ];
+    for (name, build) in builders {
+        let s = spec(&["a"], &["b"], |s| {
+            let a = v(s, "a", true);
+            let mut f = v(s, "b", true);
+            for _ in 0..100_000 {
+                f = build(&mut s.arena, a, f);
+            }
+            add(s, Section::SysTrans, f);
+        });
+        let sol = solve(&s, &SolveOptions::default());
+        assert!(sol.is_ok(), "{name}: {sol:?}");
+    }
+}
