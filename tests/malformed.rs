@@ -359,12 +359,25 @@ fn fifty_megabyte_lines_are_handled() {
             format!("{HEAD}# {}\n[SYS_LIVENESS]\nb\n", "x".repeat(MB50)).into_bytes(),
             None,
         ),
-        // A long formula is read and solved.
+        // A long formula: over `MAX_LINE_TOKENS`, refused before its tokens are stored.
         (
             "formula.structuredslugs",
             format!("{HEAD}[SYS_TRANS]\nb' | {}a\n", "a | ".repeat(MB50 / 4)).into_bytes(),
+            Some("8:1: the line has more than 10000000 tokens"),
+        ),
+        // The same without spaces: the infix lexer stops at the limit.
+        (
+            "formula_no_spaces.structuredslugs",
+            format!("{HEAD}[SYS_TRANS]\nb'|{}a\n", "a|".repeat(MB50 / 2)).into_bytes(),
+            Some("the line has more than 10000000 tokens"),
+        ),
+        // A formula line just under the token limit is read and solved.
+        (
+            "formula_9m_tokens.structuredslugs",
+            format!("{HEAD}[SYS_TRANS]\nb' | {}a\n", "a | ".repeat(4_400_000)).into_bytes(),
             None,
         ),
+        // A prefix chain of 13 million operators: over `MAX_LINE_TOKENS`.
         (
             "formula.slugsin",
             format!(
@@ -373,7 +386,21 @@ fn fifty_megabyte_lines_are_handled() {
                 " a".repeat(MB50 / 4)
             )
             .into_bytes(),
-            None,
+            Some("6:1: the line has more than 10000000 tokens"),
+        ),
+        // 3 MB of integer comparisons with different constants (each a few hundred
+        // nodes): stopped at the node limit instead of taking gigabytes.
+        (
+            "comparisons.structuredslugs",
+            {
+                let mut s = String::from("[INPUT]\nx: 0...1000000000000000000\ny: 0...1000000000000000000\n[OUTPUT]\nb\n[SYS_TRANS]\n");
+                for i in 1..200_000 {
+                    s.push_str(&format!("x + {i} < y | "));
+                }
+                s.push_str("b'\n");
+                s.into_bytes()
+            },
+            Some("the formulas need more than 10000000 nodes"),
         ),
         // A long undeclared name: an error whose message stays short.
         (

@@ -151,6 +151,26 @@ pub(crate) fn check_use(
     Ok(())
 }
 
+/// Refuses a line with more than [`super::MAX_LINE_TOKENS`] whitespace-separated
+/// tokens before any token is stored (counting allocates nothing).
+pub(crate) fn check_tokens(l: &RawLine, file: &str) -> Result<(), SpecError> {
+    if l.text
+        .split_whitespace()
+        .nth(super::MAX_LINE_TOKENS)
+        .is_some()
+    {
+        return Err(SpecError::at(
+            file,
+            Pos {
+                line: l.line,
+                col: l.col,
+            },
+            SpecErrorKind::LineTooLong(super::MAX_LINE_TOKENS),
+        ));
+    }
+    Ok(())
+}
+
 /// A whitespace-separated token and its 1-based column.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Tok<'a> {
@@ -239,6 +259,12 @@ pub(crate) fn parse_prefix(
     let mut i = 0;
     while i < toks.len() {
         let t = toks[i];
+        if arena.len() > super::MAX_FORMULA_NODES {
+            return Err(err(
+                t.col,
+                SpecErrorKind::TooManyNodes(super::MAX_FORMULA_NODES),
+            ));
+        }
         if root.is_some() {
             return Err(err(
                 t.col,

@@ -13,6 +13,12 @@ pub enum SpecErrorKind {
     /// The file is larger than the readers accept.
     #[error("file is larger than {0} bytes; specs this large are not supported")]
     TooLarge(u64),
+    /// The formulas need more nodes than [`super::MAX_FORMULA_NODES`].
+    #[error("the formulas need more than {0} nodes; specs this large are not supported (integer comparisons with many different constants are the usual cause)")]
+    TooManyNodes(usize),
+    /// A formula line with more than [`super::MAX_LINE_TOKENS`] tokens.
+    #[error("the line has more than {0} tokens; lines this long are not supported")]
+    LineTooLong(usize),
     /// The bytes are not UTF-8.
     #[error("file is not valid UTF-8 (first bad byte at offset {0})")]
     NotUtf8(usize),

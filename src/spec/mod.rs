@@ -22,6 +22,17 @@ use std::path::Path;
 /// largest conformance file has 1.4 MB), low enough that reading cannot exhaust memory.
 pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
+/// The most formula nodes a spec may need. Reading stops with
+/// [`SpecErrorKind::TooManyNodes`] beyond it: far above real specs (the largest
+/// conformance file needs well under a million), low enough that no file can make the
+/// reader exhaust memory (each node costs about a hundred bytes; a few megabytes of
+/// integer comparisons with different constants would otherwise need gigabytes).
+pub const MAX_FORMULA_NODES: usize = 10_000_000;
+
+/// The most tokens one formula line may have (about 20 to 40 MB of text): the tokens of
+/// a line are held in memory while it is parsed, at tens of bytes each.
+pub const MAX_LINE_TOKENS: usize = 10_000_000;
+
 /// A position in a source file, 1-based.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Pos {

@@ -8,7 +8,7 @@
 //! variable rules of Slugs are enforced: `[ENV_INIT]` only current inputs, `[SYS_INIT]` no
 //! primes, `[ENV_TRANS]` no primed outputs.
 
-use super::common::{check_use, parse_prefix, scan, split_tokens, Key};
+use super::common::{check_tokens, check_use, parse_prefix, scan, split_tokens, Key};
 use super::{ExtraSection, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind};
 use crate::logic::{FormulaArena, NodeId, Vocabulary};
 
@@ -70,6 +70,7 @@ pub fn parse(text: &str, file: &str) -> Result<Spec, SpecError> {
         }
         let mut out = Vec::with_capacity(lines.len());
         for l in lines {
+            check_tokens(l, file)?;
             let toks = split_tokens(&l.text, l.col);
             let end_col = l.col + l.text.chars().count() as u32;
             let vocab = &spec.vocab;

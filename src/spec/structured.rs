@@ -16,10 +16,13 @@
 //!   back).
 
 use super::common::{
-    add, bit_count, bit_names, check_use, compare, const_bits, parse_prefix, range_limit, scan,
-    split_tokens, Cmp, Key, RawLine,
+    add, bit_count, bit_names, check_tokens, check_use, compare, const_bits, parse_prefix,
+    range_limit, scan, split_tokens, Cmp, Key, RawLine,
 };
-use super::{ExtraSection, IntVar, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind};
+use super::{
+    ExtraSection, IntVar, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind,
+    MAX_FORMULA_NODES, MAX_LINE_TOKENS,
+};
 use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary, FALSE, TRUE};
 use hashbrown::HashMap;
 
@@ -345,6 +348,7 @@ fn formula_line(
     l: &RawLine,
     file: &str,
 ) -> Result<NodeId, SpecError> {
+    check_tokens(l, file)?;
     let toks = split_tokens(&l.text, l.col);
     let end_col = l.col + l.text.chars().count() as u32;
     if is_prefix_line(&toks, syms) {
@@ -450,6 +454,13 @@ fn lex(text: &str, col0: u32, file: &str, line: u32) -> Result<Vec<Token>, SpecE
         if c.is_whitespace() {
             i += 1;
             continue;
+        }
+        if out.len() >= MAX_LINE_TOKENS {
+            return Err(SpecError::at(
+                file,
+                Pos { line, col },
+                SpecErrorKind::LineTooLong(MAX_LINE_TOKENS),
+            ));
         }
         if is_ident_start(c) {
             let s = i;
@@ -584,10 +595,18 @@ impl Infix<'_> {
         )
     }
 
+    /// Called once per operand: bounds the nesting depth and the size of the arena.
     fn enter(&mut self) -> R<()> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
             return Err(self.err_at(self.col(), SpecErrorKind::TooDeep(MAX_DEPTH)));
+        }
+        self.check_size()
+    }
+
+    fn check_size(&self) -> R<()> {
+        if self.spec.arena.len() > MAX_FORMULA_NODES {
+            return Err(self.err_at(self.col(), SpecErrorKind::TooManyNodes(MAX_FORMULA_NODES)));
         }
         Ok(())
     }
@@ -777,7 +796,9 @@ impl Infix<'_> {
         let rcol = self.col();
         let (r, _) = self.sum()?;
         let rs = self.number(r, rcol)?;
-        Ok((Val::Bool(self.build_comparison(ls, rs, op)), col))
+        let v = self.build_comparison(ls, rs, op);
+        self.check_size()?;
+        Ok((Val::Bool(v), col))
     }
 
     fn sum(&mut self) -> R<(Val, u32)> {
