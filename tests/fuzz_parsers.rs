@@ -97,9 +97,42 @@ fn check_error(e: &SpecError, text: &str) -> Result<(), TestCaseError> {
 /// A spec reader: text and file name to spec or error.
 type Reader = fn(&str, &str) -> Result<Spec, SpecError>;
 
+/// Cases run so far (for progress reports of long runs).
+static CASES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Runs [`exercise_case`], counting cases and keeping slow inputs: with `FUZZ_SLOW_DIR`
+/// set, any input that takes over 5 s is written there for inspection.
+fn exercise(bytes: &[u8], slugsin_first: bool, solve: bool) -> Result<(), TestCaseError> {
+    let t = Instant::now();
+    let r = exercise_case(bytes, slugsin_first, solve);
+    let n = CASES.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+    if n % 10_000 == 0 {
+        eprintln!("fuzz: {n} cases");
+    }
+    if t.elapsed() > Duration::from_secs(5) {
+        if let Some(dir) = std::env::var_os("FUZZ_SLOW_DIR") {
+            let p = Path::new(&dir).join(format!(
+                "slow-{n}-{}",
+                if slugsin_first {
+                    "slugsin"
+                } else {
+                    "structuredslugs"
+                }
+            ));
+            let _ = std::fs::write(&p, bytes);
+            eprintln!(
+                "fuzz: slow case ({:.1} s) written to {}",
+                t.elapsed().as_secs_f64(),
+                p.display()
+            );
+        }
+    }
+    r
+}
+
 /// Runs both readers on `bytes`; on every accepted spec also the writers (whose output
 /// must read back) and, when `solve`, the solver under small limits.
-fn exercise(bytes: &[u8], slugsin_first: bool, solve: bool) -> Result<(), TestCaseError> {
+fn exercise_case(bytes: &[u8], slugsin_first: bool, solve: bool) -> Result<(), TestCaseError> {
     let outcome = catch_unwind(AssertUnwindSafe(|| -> Result<(), TestCaseError> {
         // The readers see text; invalid UTF-8 is rejected by `Spec::read_file` before
         // them, so feed them the lossy text (and check the file-level error separately).

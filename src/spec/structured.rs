@@ -984,6 +984,8 @@ impl Infix<'_> {
         let arena = &mut self.spec.arena;
         let vec_of = |arena: &mut FormulaArena, terms: &[(usize, bool)], extra: u128| {
             let mut acc = const_bits(extra);
+            // The largest value the sum can take on any valuation of the bits.
+            let mut hi = extra;
             for &(k, p) in terms {
                 let bits: Vec<NodeId> = self.spec.ints[k]
                     .bits
@@ -991,7 +993,11 @@ impl Infix<'_> {
                     .into_iter()
                     .map(|b| arena.var(b, p))
                     .collect();
+                hi = hi.saturating_add((1u128 << bits.len()) - 1);
                 acc = add(arena, &acc, &bits);
+                // Bits above `hi`'s width are false on every valuation; the adder cannot
+                // see that and would widen the sum by one bit per term (quadratic size).
+                acc.truncate(bit_count(hi));
             }
             acc
         };

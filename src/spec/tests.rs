@@ -280,3 +280,17 @@ proptest! {
         prop_assert!(spec_equal(&s.to_plain(), &back), "{}", w);
     }
 }
+
+#[test]
+fn long_sums_stay_linear() {
+    // Found by fuzzing: the adder chain widened by one bit per term, so a sum of a few
+    // thousand terms needed tens of millions of nodes. Widths now follow the sum's bound.
+    let terms = vec!["x"; 4000].join(" + ");
+    let text = format!("[INPUT]\nx: 0...5\n[OUTPUT]\ny: 0...3\n[SYS_TRANS]\ny' = {terms}\n");
+    let spec = parse_s(&text).unwrap_or_else(|e| panic!("{e}"));
+    assert!(spec.arena.len() < 500_000, "{} nodes", spec.arena.len());
+    // And the meaning is unchanged on a short one (all values, out-of-range bits too).
+    check_int_semantics("x + x + x + y = y' + 20", |x, y, _, yn| {
+        3 * x + y == yn + 20
+    });
+}
