@@ -106,7 +106,7 @@ fn exercise(bytes: &[u8], slugsin_first: bool, solve: bool) -> Result<(), TestCa
     let t = Instant::now();
     let r = exercise_case(bytes, slugsin_first, solve);
     let n = CASES.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-    if n % 10_000 == 0 {
+    if n.is_multiple_of(10_000) {
         eprintln!("fuzz: {n} cases");
     }
     if t.elapsed() > Duration::from_secs(5) {
