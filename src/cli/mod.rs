@@ -1,11 +1,14 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
 //! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`]); shared
-//! pieces are the atomic file writer ([`output`]) and the Slugs runner ([`slugs`]).
+//! pieces are the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
+//! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
 pub mod bench;
 pub mod encode;
 pub mod export;
+pub mod jsonl;
+pub mod limits;
 pub mod output;
 pub mod slugs;
 pub mod synth;
@@ -20,8 +23,9 @@ use std::path::PathBuf;
 pub const EXIT_REALIZABLE: i32 = 10;
 /// Exit code of `synth` when the spec is unrealizable.
 pub const EXIT_UNREALIZABLE: i32 = 20;
-/// Exit code on any error (bad arguments, unreadable or malformed spec, state limit, I/O).
+/// Exit code on any error (bad arguments, unreadable or malformed spec, I/O).
 pub const EXIT_ERROR: i32 = 1;
+pub use limits::EXIT_LIMIT;
 
 /// `taskrepair`: GR(1) synthesis for robot tasks built from skills.
 #[derive(Parser, Debug)]
@@ -78,33 +82,6 @@ impl CliError {
     }
 }
 
-/// The solver's limits, shared by every command that solves (`--max-states`,
-/// `--max-memory`).
-#[derive(clap::Args, Debug, Clone)]
-pub struct Limits {
-    /// Stop with an error beyond this many explored states (`bench`: reported as
-    /// `state limit`).
-    #[arg(long, value_name = "N", default_value_t = crate::game::DEFAULT_MAX_STATES)]
-    pub max_states: usize,
-    /// Memory budget of the game graph in MiB; exploration stops with a clear error
-    /// beyond it instead of being killed for running out of memory.
-    #[arg(long, value_name = "MIB", default_value_t = crate::game::DEFAULT_MAX_GRAPH_BYTES >> 20)]
-    pub max_memory: usize,
-}
-
-impl Limits {
-    /// Solve options with these limits and `semantics`, no certificates asked.
-    pub fn options(&self, semantics: InitSemantics) -> crate::game::SolveOptions {
-        crate::game::SolveOptions {
-            semantics,
-            max_states: self.max_states,
-            max_graph_bytes: self.max_memory.saturating_mul(1 << 20),
-            strategy: false,
-            counter_strategy: false,
-        }
-    }
-}
-
 /// The solver semantics selected by `--robotics-init`.
 pub fn semantics(robotics_init: bool) -> InitSemantics {
     if robotics_init {
@@ -154,7 +131,7 @@ where
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            EXIT_ERROR
+            limits::exit_code(&e)
         }
     }
 }

@@ -1,8 +1,9 @@
 //! `taskrepair synth`: read a spec, solve it, print the answer, write the strategy or
 //! counter-strategy files asked for.
 
+use super::limits::Limits;
 use super::output::write_atomic;
-use super::{semantics, semantics_name, CliError, Limits, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
+use super::{semantics, semantics_name, CliError, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
 use crate::game::{self, SolveOptions};
 use crate::spec::Spec;
 use std::path::PathBuf;
@@ -29,20 +30,22 @@ pub struct SynthArgs {
     /// Print one JSON object (answer, semantics, stats) instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Solver limits.
+    /// Resource limits.
     #[command(flatten)]
     pub limits: Limits,
 }
 
-/// Runs `synth`; returns 10 (realizable) or 20 (unrealizable).
+/// Runs `synth`; returns 10 (realizable) or 20 (unrealizable); a resource limit is an
+/// error that exits with [`super::EXIT_LIMIT`].
 pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     let start = Instant::now();
     let spec = Spec::read_file(&args.spec)?;
     let parse_seconds = start.elapsed().as_secs_f64();
     let opts = SolveOptions {
+        semantics: semantics(args.robotics_init),
         strategy: args.strategy.is_some() || args.dot.is_some(),
         counter_strategy: args.counter_strategy.is_some() || args.dot.is_some(),
-        ..args.limits.options(semantics(args.robotics_init))
+        ..args.limits.solve_options(start)
     };
     let solution = game::solve(&spec, &opts)?;
     let seconds = start.elapsed().as_secs_f64();

@@ -16,15 +16,23 @@
 //!   back).
 
 use super::common::{
-    add, bit_count, bit_names, check_use, compare, const_bits, parse_prefix, range_limit, scan,
-    split_tokens, Cmp, Key, RawLine,
+    add, bit_count, bit_names, check_tokens, check_use, compare, const_bits, parse_prefix,
+    range_limit, scan, split_tokens, Cmp, Key, RawLine,
 };
-use super::{IntVar, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind};
+use super::{
+    IntVar, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind, MAX_FORMULA_NODES,
+    MAX_LINE_TOKENS,
+};
 use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary, FALSE, TRUE};
 use hashbrown::HashMap;
 
 /// The deepest nesting the infix parser accepts.
 pub const MAX_DEPTH: usize = 2000;
+
+/// The most integer terms one sum may have: each term becomes an adder over all bits of
+/// the sum so far, so an unbounded sum (a 50 MB line of `x + x + ...`) would build
+/// formulas far larger than the file.
+pub const MAX_SUM_TERMS: usize = 4096;
 
 const KEYWORDS: [&str; 9] = [
     "X",
@@ -46,8 +54,9 @@ fn is_ident_char(c: char) -> bool {
     is_ident_start(c) || c.is_ascii_digit()
 }
 
-/// Whether `name` can be written as an infix identifier (as the compiler tokenizes them).
-pub(crate) fn is_infix_name(name: &str) -> bool {
+/// Whether `name` can be written as an infix identifier (as the compiler tokenizes them),
+/// i.e. whether a variable of this name can be declared in `.structuredslugs`.
+pub fn is_infix_name(name: &str) -> bool {
     let mut cs = name.chars();
     cs.next().is_some_and(is_ident_start)
         && cs.all(is_ident_char)
@@ -136,6 +145,16 @@ fn parse_decl(l: &RawLine, file: &str) -> Result<Decl, SpecError> {
         )));
     }
     let (Some(min), Some(max)) = (parse_bound(parts[0]), parse_bound(parts[1])) else {
+        // Digits that do not fit get their own message: the form is right, the size not.
+        let too_big = |p: &str| {
+            let d = p.strip_prefix(['-', '+']).unwrap_or(p);
+            !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()) && parse_bound(p).is_none()
+        };
+        if let Some(big) = parts.iter().map(|p| p.trim()).find(|p| too_big(p)) {
+            return Err(bad(format!(
+                "the bound {big} does not fit in a signed 64-bit integer"
+            )));
+        }
         return Err(bad(format!(
             "'{rest}' is not of the form min...max with integer bounds"
         )));
@@ -323,6 +342,7 @@ fn formula_line(
     l: &RawLine,
     file: &str,
 ) -> Result<NodeId, SpecError> {
+    check_tokens(l, file)?;
     let toks = split_tokens(&l.text, l.col);
     let end_col = l.col + l.text.chars().count() as u32;
     if is_prefix_line(&toks, syms) {
@@ -346,6 +366,8 @@ fn formula_line(
         };
         return parse_prefix(&toks, end_col, &mut spec.arena, &mut resolve, file, l.line);
     }
+    // The whitespace tokens can take as much memory as the infix tokens (long lines).
+    drop(toks);
     let tokens = lex(&l.text, l.col, file, l.line)?;
     let mut p = Infix {
         spec,
@@ -427,6 +449,13 @@ fn lex(text: &str, col0: u32, file: &str, line: u32) -> Result<Vec<Token>, SpecE
             i += 1;
             continue;
         }
+        if out.len() >= MAX_LINE_TOKENS {
+            return Err(SpecError::at(
+                file,
+                Pos { line, col },
+                SpecErrorKind::LineTooLong(MAX_LINE_TOKENS),
+            ));
+        }
         if is_ident_start(c) {
             let s = i;
             while i < cs.len() && is_ident_char(cs[i]) {
@@ -462,8 +491,8 @@ fn lex(text: &str, col0: u32, file: &str, line: u32) -> Result<Vec<Token>, SpecE
             continue;
         }
         let op = OPS.iter().find(|o| {
-            let oc: Vec<char> = o.chars().collect();
-            cs[i..].starts_with(&oc)
+            let mut rest = cs[i..].iter();
+            o.chars().all(|c| rest.next() == Some(&c))
         });
         match op {
             Some(o) => {
@@ -475,7 +504,7 @@ fn lex(text: &str, col0: u32, file: &str, line: u32) -> Result<Vec<Token>, SpecE
                     file,
                     Pos { line, col },
                     SpecErrorKind::Unexpected {
-                        found: format!("character '{c}'"),
+                        found: format!("character {c:?}"),
                         expected: "a variable, number, operator or bracket".into(),
                     },
                 ))
@@ -560,10 +589,18 @@ impl Infix<'_> {
         )
     }
 
+    /// Called once per operand: bounds the nesting depth and the size of the arena.
     fn enter(&mut self) -> R<()> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
             return Err(self.err_at(self.col(), SpecErrorKind::TooDeep(MAX_DEPTH)));
+        }
+        self.check_size()
+    }
+
+    fn check_size(&self) -> R<()> {
+        if self.spec.arena.len() > MAX_FORMULA_NODES {
+            return Err(self.err_at(self.col(), SpecErrorKind::TooManyNodes(MAX_FORMULA_NODES)));
         }
         Ok(())
     }
@@ -577,7 +614,7 @@ impl Infix<'_> {
             Val::Numeral(_) | Val::Num(_) => Err(self.err_at(
                 col,
                 SpecErrorKind::Unexpected {
-                    found: "an integer expression".into(),
+                    found: "integer expression".into(),
                     expected: "a comparison (= != < <= > >=) to make it a formula".into(),
                 },
             )),
@@ -594,7 +631,7 @@ impl Infix<'_> {
             Val::Bool(_) => Err(self.err_at(
                 col,
                 SpecErrorKind::Unexpected {
-                    found: "a boolean formula".into(),
+                    found: "boolean formula".into(),
                     expected: "an integer expression".into(),
                 },
             )),
@@ -753,7 +790,9 @@ impl Infix<'_> {
         let rcol = self.col();
         let (r, _) = self.sum()?;
         let rs = self.number(r, rcol)?;
-        Ok((Val::Bool(self.build_comparison(ls, rs, op)), col))
+        let v = self.build_comparison(ls, rs, op);
+        self.check_size()?;
+        Ok((Val::Bool(v), col))
     }
 
     fn sum(&mut self) -> R<(Val, u32)> {
@@ -779,6 +818,14 @@ impl Infix<'_> {
             let neg = op == "-";
             for (n, v, p) in s.terms {
                 acc.terms.push((n ^ neg, v, p));
+            }
+            if acc.terms.len() > MAX_SUM_TERMS {
+                return Err(self.err_at(
+                    tcol,
+                    SpecErrorKind::Arithmetic(format!(
+                        "a sum of more than {MAX_SUM_TERMS} integer terms is not supported"
+                    )),
+                ));
             }
             acc.constant = if neg {
                 acc.constant.checked_sub(s.constant)
@@ -931,6 +978,8 @@ impl Infix<'_> {
         let arena = &mut self.spec.arena;
         let vec_of = |arena: &mut FormulaArena, terms: &[(usize, bool)], extra: u128| {
             let mut acc = const_bits(extra);
+            // The largest value the sum can take on any valuation of the bits.
+            let mut hi = extra;
             for &(k, p) in terms {
                 let bits: Vec<NodeId> = self.spec.ints[k]
                     .bits
@@ -938,7 +987,11 @@ impl Infix<'_> {
                     .into_iter()
                     .map(|b| arena.var(b, p))
                     .collect();
+                hi = hi.saturating_add((1u128 << bits.len()) - 1);
                 acc = add(arena, &acc, &bits);
+                // Bits above `hi`'s width are false on every valuation; the adder cannot
+                // see that and would widen the sum by one bit per term (quadratic size).
+                acc.truncate(bit_count(hi));
             }
             acc
         };
