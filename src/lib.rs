@@ -4,6 +4,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bdd;
 pub mod check;
 pub mod cli;
 pub mod game;

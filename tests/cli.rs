@@ -249,3 +249,107 @@ fn bench_reports_rows_and_agreement() {
     assert_ne!(code(&o), 0);
     assert!(text(&o.stdout).contains("NO"));
 }
+
+#[test]
+fn bdd_and_auto_backends_give_the_same_exit_codes() {
+    let dir = scratch("backends");
+    let r = dir.join("r.structuredslugs");
+    let u = dir.join("u.structuredslugs");
+    std::fs::write(&r, TINY_REALIZABLE).unwrap();
+    std::fs::write(&u, TINY_UNREALIZABLE).unwrap();
+    for backend in ["explicit", "bdd", "auto"] {
+        for (p, want) in [(&r, 10), (&u, 20)] {
+            let o = run(&["synth", p.to_str().unwrap(), "--backend", backend, "--json"]);
+            assert_eq!(code(&o), want, "{backend}: {}", text(&o.stderr));
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+            let used = if backend == "auto" {
+                "explicit"
+            } else {
+                backend
+            };
+            assert_eq!(v["backend"], used);
+        }
+    }
+    // The BDD backend writes strategies that re-read and pass the checker.
+    let s = dir.join("strategy.json");
+    let o = run(&[
+        "synth",
+        r.to_str().unwrap(),
+        "--backend",
+        "bdd",
+        "--strategy",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 10, "{}", text(&o.stderr));
+    let st = taskrepair::game::Strategy::from_json(&std::fs::read_to_string(&s).unwrap())
+        .expect("re-reads as a Strategy");
+    let spec = taskrepair::spec::Spec::read_file(&r).unwrap();
+    taskrepair::check::check_strategy(&spec, &st, taskrepair::game::InitSemantics::Slugs)
+        .expect("the BDD strategy passes the checker");
+    // No counter-strategies from the BDD backend: a clear error.
+    let c = dir.join("counter.json");
+    let o = run(&[
+        "synth",
+        u.to_str().unwrap(),
+        "--backend",
+        "bdd",
+        "--counter-strategy",
+        c.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 1);
+    assert!(
+        text(&o.stderr).contains("counter-strategies"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn compare_reports_agreement_of_the_backends() {
+    let dir = scratch("compare");
+    std::fs::write(dir.join("r.structuredslugs"), TINY_REALIZABLE).unwrap();
+    std::fs::write(dir.join("u.structuredslugs"), TINY_UNREALIZABLE).unwrap();
+    let o = bin()
+        .args(["compare", "--json", dir.to_str().unwrap()])
+        .env_remove("SLUGS")
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let rows: Vec<serde_json::Value> = text(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON line"))
+        .collect();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["backends"]["explicit"]["answer"], "realizable");
+    assert_eq!(rows[0]["backends"]["bdd"]["answer"], "realizable");
+    assert_eq!(rows[1]["backends"]["bdd"]["answer"], "unrealizable");
+    assert!(rows.iter().all(|r| r["agree"] == "yes"));
+    let o = bin()
+        .args(["compare", dir.join("r.structuredslugs").to_str().unwrap()])
+        .env_remove("SLUGS")
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("yes"), "{}", text(&o.stdout));
+}
+
+#[test]
+fn fuzz_runs_reproducibly_and_agrees() {
+    let dir = scratch("fuzz");
+    let o = run(&[
+        "fuzz",
+        "--count",
+        "50",
+        "--seed",
+        "7",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("50 random specs"),
+        "{}",
+        text(&o.stdout)
+    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}

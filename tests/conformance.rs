@@ -10,6 +10,7 @@
 //! outputs, grids) and wait for the BDD backend (a later issue).
 
 use std::path::{Path, PathBuf};
+use taskrepair::bdd;
 use taskrepair::check::{check_counter_strategy, check_strategy};
 use taskrepair::game::{solve, GameError, InitSemantics, SolveOptions};
 use taskrepair::spec::Spec;
@@ -253,6 +254,113 @@ fn large_instances_agree_with_slugs() {
         &c.join("skill-families"),
         &c.join("skill-families/expected.tsv"),
         false,
+        &slow,
+    );
+}
+
+/// Beyond CI's time for the BDD backend (each takes seconds to minutes): checked by
+/// the ignored test `bdd_large_instances_agree_with_slugs`.
+const BDD_SLOW: &[&str] = &[
+    "factory_assembly_11x3_1_0errors.structuredslugs",
+    "factory_assembly_13x3_1_0errors.structuredslugs",
+    "moving_obstacle_24x24_7glitches.structuredslugs",
+    "moving_obstacle_24x24_8glitches.structuredslugs",
+    "moving_obstacle_28x28_9glitches.structuredslugs",
+    "moving_obstacle_28x28_10glitches.structuredslugs",
+    "moving_obstacle_32x32_11glitches.structuredslugs",
+    "moving_obstacle_32x32_12glitches.structuredslugs",
+    "pickplace_3x6.structuredslugs",
+    "pickplace_3x6_unreal.structuredslugs",
+    "pickplace_4x8.structuredslugs",
+    "pickplace_4x8_unreal.structuredslugs",
+    "pickplace_5x10.structuredslugs",
+    "pickplace_5x10_unreal.structuredslugs",
+];
+
+/// The BDD backend on the rows of a folder selected by `pick`, both semantics, with
+/// and without the early stop.
+fn run_folder_bdd(dir: &Path, tsv: &Path, pick: &dyn Fn(&str) -> bool) {
+    let rows = rows(tsv);
+    assert!(!rows.is_empty(), "no rows in {}", tsv.display());
+    let mut failures = Vec::new();
+    for row in rows.iter().filter(|r| pick(&r.file)) {
+        let path = dir.join(&row.file);
+        let spec = match Spec::read_file(&path) {
+            Ok(s) => s,
+            Err(e) => {
+                failures.push(format!("{}: {e}", row.file));
+                continue;
+            }
+        };
+        let started = std::time::Instant::now();
+        for (sem, ans) in [
+            (InitSemantics::Slugs, &row.slugs),
+            (InitSemantics::Robotics, &row.robotics),
+        ] {
+            let opts = SolveOptions {
+                semantics: sem,
+                ..SolveOptions::default()
+            };
+            match bdd::solve(&spec, &opts) {
+                Ok(sol) if sol.realizable == expect_realizable(ans) => {}
+                Ok(sol) => failures.push(format!(
+                    "{} ({sem:?}): bdd says realizable={}, Slugs says {ans}",
+                    row.file, sol.realizable
+                )),
+                Err(e) => failures.push(format!("{} ({sem:?}): bdd: {e}", row.file)),
+            }
+        }
+        eprintln!("{}: bdd {:.2} s", row.file, started.elapsed().as_secs_f64());
+    }
+    assert!(
+        failures.is_empty(),
+        "{} disagreement(s):\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn bdd_slugs_examples_agree_with_slugs() {
+    let c = conformance();
+    run_folder_bdd(
+        &c.join("slugs-examples"),
+        &c.join("slugs-examples.expected.tsv"),
+        &|f| !BDD_SLOW.contains(&f),
+    );
+}
+
+#[test]
+fn bdd_benchmark_families_agree_with_slugs() {
+    let c = conformance();
+    run_folder_bdd(
+        &c.join("families"),
+        &c.join("families/expected.tsv"),
+        &|f| !BDD_SLOW.contains(&f),
+    );
+}
+
+#[test]
+fn bdd_skill_families_agree_with_slugs() {
+    let c = conformance();
+    run_folder_bdd(
+        &c.join("skill-families"),
+        &c.join("skill-families/expected.tsv"),
+        &|f| !BDD_SLOW.contains(&f),
+    );
+}
+
+/// The instances listed in `BDD_SLOW`: run with
+/// `cargo test --release --test conformance -- --ignored`.
+#[test]
+#[ignore = "minutes of CPU: run locally"]
+fn bdd_large_instances_agree_with_slugs() {
+    let c = conformance();
+    let slow = |f: &str| BDD_SLOW.contains(&f);
+    run_folder_bdd(&c.join("families"), &c.join("families/expected.tsv"), &slow);
+    run_folder_bdd(
+        &c.join("skill-families"),
+        &c.join("skill-families/expected.tsv"),
         &slow,
     );
 }

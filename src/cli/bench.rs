@@ -2,11 +2,10 @@
 //! folder's `expected.tsv` and (when `SLUGS` and `SLUGS_COMPILER` are set) with Slugs run
 //! on the same file, and print a table or JSON lines.
 
+use super::backend::{self, Backend};
 use super::slugs::{SlugsOutcome, SlugsRun, SlugsRunner};
 use super::{semantics, semantics_name, CliError, EXIT_ERROR};
-use crate::game::{
-    self, GameError, SolveOptions, SolveStats, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES,
-};
+use crate::game::{SolveOptions, SolveStats, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES};
 use crate::spec::Spec;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -37,26 +36,34 @@ pub struct BenchArgs {
     /// Seconds after which a Slugs run (and Slugs' compiler) is killed.
     #[arg(long, value_name = "SECS", default_value_t = 120.0)]
     pub timeout: f64,
+    /// Our solver: `explicit`, `bdd` or `auto` (the `backend` column says which one
+    /// answered).
+    #[arg(long, value_enum, default_value_t = Backend::Explicit)]
+    pub backend: Backend,
 }
 
 /// One spec to run.
 #[derive(Debug)]
-struct Job {
-    path: PathBuf,
-    name: String,
-    expected: Option<String>,
+pub(crate) struct Job {
+    /// Its file.
+    pub(crate) path: PathBuf,
+    /// The name shown (with the folder when several were given).
+    pub(crate) name: String,
+    /// The expected answer from the folder's `expected.tsv`, if any.
+    pub(crate) expected: Option<String>,
 }
 
 /// What our solver said about one spec.
 #[derive(Debug)]
-enum Ours {
+pub(crate) enum Ours {
     Answer(bool),
     StateLimit,
     Error(String),
 }
 
 impl Ours {
-    fn as_str(&self) -> &'static str {
+    /// `realizable`, `unrealizable`, `state limit` or `error`.
+    pub(crate) fn as_str(&self) -> &'static str {
         match self {
             Ours::Answer(true) => "realizable",
             Ours::Answer(false) => "unrealizable",
@@ -129,11 +136,12 @@ fn is_spec(p: &Path) -> bool {
     )
 }
 
-/// Lists the specs of every folder (sorted by file name within each folder).
-fn collect(args: &BenchArgs) -> Result<Vec<Job>, CliError> {
-    let several = args.dirs.len() > 1;
+/// Lists the specs of every folder or file (sorted by file name within each folder),
+/// with the expected answers of `robotics_init`'s column.
+pub(crate) fn collect(dirs: &[PathBuf], robotics_init: bool) -> Result<Vec<Job>, CliError> {
+    let several = dirs.len() > 1;
     let mut jobs = Vec::new();
-    for dir in &args.dirs {
+    for dir in dirs {
         let (folder, mut files) = if dir.is_file() {
             let parent = dir.parent().unwrap_or(Path::new(".")).to_path_buf();
             (parent, vec![dir.clone()])
@@ -155,7 +163,7 @@ fn collect(args: &BenchArgs) -> Result<Vec<Job>, CliError> {
             (dir.clone(), files)
         };
         files.sort();
-        let expected = expected_for(&folder, args.robotics_init)?;
+        let expected = expected_for(&folder, robotics_init)?;
         for path in files {
             let file = path
                 .file_name()
@@ -176,27 +184,30 @@ fn collect(args: &BenchArgs) -> Result<Vec<Job>, CliError> {
     Ok(jobs)
 }
 
+/// What [`solve_one`] returns: our answer, the stats and the backend that answered (if
+/// any), total and parse seconds.
+pub(crate) type OneRun = (Ours, Option<SolveStats>, Option<Backend>, f64, f64);
+
 /// Reads and solves one spec; a panic in the reader or solver becomes an error row.
-fn solve_one(path: &Path, opts: &SolveOptions) -> (Ours, Option<SolveStats>, f64, f64) {
+pub(crate) fn solve_one(path: &Path, backend: Backend, opts: &SolveOptions) -> OneRun {
     let start = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| {
         let spec = Spec::read_file(path)?;
         let parsed = start.elapsed().as_secs_f64();
-        Ok::<_, CliError>((game::solve(&spec, opts), parsed))
+        Ok::<_, CliError>((backend::solve(&spec, backend, opts), parsed))
     }));
     let seconds = start.elapsed().as_secs_f64();
     match result {
-        Ok(Ok((Ok(sol), parse))) => (
+        Ok(Ok((Ok((sol, used)), parse))) => (
             Ours::Answer(sol.realizable),
             Some(sol.stats),
+            Some(used),
             seconds,
             parse,
         ),
-        Ok(Ok((Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }), parse))) => {
-            (Ours::StateLimit, None, seconds, parse)
-        }
-        Ok(Ok((Err(e), parse))) => (Ours::Error(e.to_string()), None, seconds, parse),
-        Ok(Err(e)) => (Ours::Error(e.to_string()), None, seconds, seconds),
+        Ok(Ok((Err(e), parse))) if e.is_limit() => (Ours::StateLimit, None, None, seconds, parse),
+        Ok(Ok((Err(e), parse))) => (Ours::Error(e.to_string()), None, None, seconds, parse),
+        Ok(Err(e)) => (Ours::Error(e.to_string()), None, None, seconds, seconds),
         Err(p) => {
             let msg = p
                 .downcast_ref::<&str>()
@@ -206,6 +217,7 @@ fn solve_one(path: &Path, opts: &SolveOptions) -> (Ours, Option<SolveStats>, f64
             (
                 Ours::Error(format!("panicked: {msg}")),
                 None,
+                None,
                 seconds,
                 seconds,
             )
@@ -214,12 +226,14 @@ fn solve_one(path: &Path, opts: &SolveOptions) -> (Ours, Option<SolveStats>, f64
 }
 
 /// Fixed-width table output.
-struct Table {
-    widths: Vec<usize>,
+pub(crate) struct Table {
+    /// Column widths (the first column is left-aligned, the others right-aligned).
+    pub(crate) widths: Vec<usize>,
 }
 
 impl Table {
-    fn line(&self, cells: &[String]) -> String {
+    /// One row, cells padded to the widths.
+    pub(crate) fn line(&self, cells: &[String]) -> String {
         let mut s = String::new();
         for (i, (c, w)) in cells.iter().zip(&self.widths).enumerate() {
             if i == 0 {
@@ -232,7 +246,8 @@ impl Table {
     }
 }
 
-fn secs(s: f64) -> String {
+/// Seconds with three decimals.
+pub(crate) fn secs(s: f64) -> String {
     format!("{s:.3}")
 }
 
@@ -244,7 +259,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         ));
     }
     let timeout = Duration::from_secs_f64(args.timeout);
-    let jobs = collect(args)?;
+    let jobs = collect(&args.dirs, args.robotics_init)?;
     let runner = SlugsRunner::from_env();
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
@@ -255,7 +270,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     };
 
     let mut header: Vec<String> = [
-        "spec", "answer", "expected", "agree", "ours_s", "states", "edges",
+        "spec", "answer", "expected", "agree", "ours_s", "backend", "states", "edges",
     ]
     .map(String::from)
     .to_vec();
@@ -269,7 +284,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         .max()
         .unwrap_or(0)
         .max(8);
-    let mut widths = vec![name_w, 12, exp_w, 5, 8, 10, 10];
+    let mut widths = vec![name_w, 12, exp_w, 5, 8, 8, 10, 10];
     if runner.is_some() {
         widths.extend([8, 12, 7]);
     }
@@ -282,7 +297,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     let n = jobs.len();
     for (k, job) in jobs.iter().enumerate() {
         eprintln!("[{}/{n}] {}", k + 1, job.name);
-        let (ours, stats, seconds, parse_seconds) = solve_one(&job.path, &opts);
+        let (ours, stats, used, seconds, parse_seconds) = solve_one(&job.path, args.backend, &opts);
         if let Ours::Error(msg) = &ours {
             eprintln!("error: {msg}");
         }
@@ -336,6 +351,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
                 "path": job.path.display().to_string(),
                 "semantics": semantics_name(opts.semantics),
                 "answer": ours.as_str(),
+                "backend": used.map(Backend::name),
                 "error": match &ours { Ours::Error(m) => Some(m.clone()), _ => None },
                 "expected": job.expected,
                 "agree": agree,
@@ -356,6 +372,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
                 job.expected.clone().unwrap_or_else(dash),
                 agree.to_string(),
                 secs(seconds),
+                used.map_or_else(dash, |b| b.name().to_string()),
                 stats.as_ref().map_or_else(dash, |s| s.states.to_string()),
                 stats.as_ref().map_or_else(dash, |s| s.edges.to_string()),
             ];

@@ -1,10 +1,14 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
-//! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`]); shared
-//! pieces are the atomic file writer ([`output`]) and the Slugs runner ([`slugs`]).
+//! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`],
+//! [`compare`], [`fuzz`]); shared pieces are the backend choice ([`backend`]), the atomic
+//! file writer ([`output`]) and the Slugs runner ([`slugs`]).
 
+pub mod backend;
 pub mod bench;
+pub mod compare;
 pub mod export;
+pub mod fuzz;
 pub mod output;
 pub mod slugs;
 pub mod synth;
@@ -41,6 +45,12 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
+    /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
+    /// report whether they agree; exit code 1 on any disagreement.
+    Compare(compare::CompareArgs),
+    /// Cross-check the explicit and BDD solvers on random specs; on a disagreement,
+    /// shrink the spec, write it out and exit with code 1.
+    Fuzz(fuzz::FuzzArgs),
 }
 
 /// Everything that can stop a command; shown as `error: <Display>`.
@@ -52,6 +62,9 @@ pub enum CliError {
     /// The solver could not finish (e.g. the state limit).
     #[error("{0}")]
     Game(#[from] GameError),
+    /// The BDD solver could not finish.
+    #[error("{0}")]
+    Bdd(#[from] crate::bdd::BddError),
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -118,6 +131,8 @@ where
         Command::Synth(a) => synth::run(&a),
         Command::Export(a) => export::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Compare(a) => compare::run(&a),
+        Command::Fuzz(a) => fuzz::run(&a),
     };
     match result {
         Ok(code) => code,

@@ -1,9 +1,10 @@
 //! `taskrepair synth`: read a spec, solve it, print the answer, write the strategy or
 //! counter-strategy files asked for.
 
+use super::backend::{self, Backend};
 use super::output::write_atomic;
 use super::{semantics, semantics_name, CliError, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
-use crate::game::{self, SolveOptions, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES};
+use crate::game::{SolveOptions, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES};
 use crate::spec::Spec;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -36,6 +37,11 @@ pub struct SynthArgs {
     /// beyond it instead of being killed for running out of memory.
     #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
     pub max_memory: usize,
+    /// The solver: `explicit` (reachable states), `bdd` (symbolic; answers and
+    /// winning-region size, no strategies yet) or `auto` (explicit on a small budget,
+    /// BDD beyond it).
+    #[arg(long, value_enum, default_value_t = Backend::Explicit)]
+    pub backend: Backend,
 }
 
 /// Runs `synth`; returns 10 (realizable) or 20 (unrealizable).
@@ -50,7 +56,12 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
         strategy: args.strategy.is_some() || args.dot.is_some(),
         counter_strategy: args.counter_strategy.is_some() || args.dot.is_some(),
     };
-    let solution = game::solve(&spec, &opts)?;
+    if args.backend == Backend::Bdd && args.counter_strategy.is_some() {
+        return Err(CliError::Other(
+            "the BDD backend does not extract counter-strategies; use --backend explicit".into(),
+        ));
+    }
+    let (solution, used) = backend::solve(&spec, args.backend, &opts)?;
     let seconds = start.elapsed().as_secs_f64();
 
     let mut written: Vec<String> = Vec::new();
@@ -115,6 +126,7 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             "answer": answer,
             "realizable": solution.realizable,
             "semantics": semantics_name(opts.semantics),
+            "backend": used.name(),
             "stats": st,
             "parse_seconds": parse_seconds,
             "seconds": seconds,
@@ -123,7 +135,18 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
         println!("{doc}");
     } else {
         println!("{answer}");
-        println!(
+        if used == Backend::Bdd {
+            println!(
+                "bdd: {} winning of {} states; {:.3} s (parse {:.3}, build {:.3}, solve {:.3})",
+                st.winning_states,
+                st.states,
+                seconds,
+                parse_seconds,
+                st.build_seconds,
+                st.solve_seconds
+            );
+        } else {
+            println!(
             "{} states, {} choice nodes, {} edges, {} winning; {:.3} s (parse {:.3}, build {:.3}, solve {:.3})",
             st.states,
             st.choice_nodes,
@@ -133,7 +156,8 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             parse_seconds,
             st.build_seconds,
             st.solve_seconds
-        );
+            );
+        }
     }
     Ok(if solution.realizable {
         EXIT_REALIZABLE

@@ -9,6 +9,7 @@
 
 mod common;
 mod error;
+pub mod random;
 pub mod slugsin;
 pub mod structured;
 pub mod write;

@@ -1,0 +1,407 @@
+//! The symbolic backend: the same [`Spec`] solved with BDDs, for state spaces too big to
+//! enumerate (grids, counters) where the explicit solver's graph would not fit.
+//!
+//! It follows Slugs: current and next copies of every variable interleaved in the order
+//! (environment variables first), the safety sections as monolithic transition
+//! relations, the controllable predecessor by and-exists and renaming, and Slugs'
+//! transition-based fixpoint `νZ. ∩_j μY. ∪_i νX. cox((Js_j ∧ Z') ∨ Y' ∨ (¬Je_i ∧ X'))`
+//! (see [`crate::game::fixpoint`] for the explicit twin). The winning region is computed
+//! over every valuation, not only the reachable ones; realizability under either
+//! initial-state semantics is decided exactly as the explicit solver decides it.
+
+mod biodivine;
+pub mod extract;
+pub mod manager;
+mod oxidd_mgr;
+
+pub use biodivine::Biodivine;
+pub use manager::{Manager, Quant};
+pub use oxidd_mgr::Oxidd;
+
+use crate::game::{InitSemantics, Solution, SolveOptions, SolveStats};
+use crate::logic::{FormulaArena, Node, NodeId, Player};
+use crate::spec::{Section, Spec};
+use std::time::Instant;
+
+/// Why the symbolic solver could not answer.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum BddError {
+    /// More variables than the BDD library can number.
+    #[error("too many variables for the BDD backend: {0}")]
+    TooManyVariables(usize),
+    /// The BDD library ran out of nodes.
+    #[error("the BDD backend ran out of memory")]
+    OutOfMemory,
+    /// Something the BDD backend does not do (yet).
+    #[error("not supported by the BDD backend: {0}")]
+    Unsupported(String),
+}
+
+/// Solves `spec` symbolically. `opts.max_states` and `opts.max_graph_bytes` do not
+/// apply. With `opts.strategy` a realizable spec gets an explicit strategy (see
+/// [`extract`]; its size follows the reachable part). Counter-strategies are not extracted: with `opts.counter_strategy` the
+/// answer comes from the complete fixpoint (no early stop), so that
+/// `stats.winning_states` is the exact size of the winning region.
+pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
+    solve_on(Library::default(), spec, opts)
+}
+
+/// The BDD libraries the backend can run on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Library {
+    /// OxiDD (the default: a shared unique table and apply cache, fused and-exists).
+    #[default]
+    Oxidd,
+    /// biodivine-lib-bdd (kept for cross-checking the manager layer).
+    Biodivine,
+}
+
+/// Node capacities tried in turn with OxiDD, whose node store has a fixed size: small
+/// specs should not pay for allocating a large store, large ones retry bigger.
+const OXIDD_CAPACITIES: [usize; 4] = [1 << 20, 1 << 22, 1 << 24, 1 << 26];
+
+/// [`solve`] on a chosen library.
+pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
+    let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
+    match lib {
+        Library::Biodivine => solve_with(&Biodivine::new(n, n_env)?, spec, opts),
+        Library::Oxidd => {
+            let threads = std::thread::available_parallelism().map_or(1, |p| p.get()) as u32;
+            let mut last = BddError::OutOfMemory;
+            for cap in OXIDD_CAPACITIES {
+                let m = Oxidd::new(n, n_env, cap, threads)?;
+                match solve_with(&m, spec, opts) {
+                    Err(BddError::OutOfMemory) => last = BddError::OutOfMemory,
+                    other => return other,
+                }
+            }
+            Err(last)
+        }
+    }
+}
+
+/// Translates formulas of `arena` into BDDs, sharing the work on common subformulas
+/// (the arena is hash-consed and in topological order, so one pass in increasing id
+/// order over the nodes the roots reach builds every node after its children).
+fn build<M: Manager>(m: &M, arena: &FormulaArena, roots: &[NodeId]) -> Result<Vec<M::F>, BddError> {
+    let mut nodes: Vec<NodeId> = Vec::new();
+    for &r in roots {
+        nodes.extend(arena.reachable(r));
+    }
+    nodes.sort_unstable();
+    nodes.dedup();
+    let mut memo: hashbrown::HashMap<NodeId, M::F> = hashbrown::HashMap::with_capacity(nodes.len());
+    for n in nodes {
+        // Children come earlier in `nodes` (smaller ids), so `memo` has them.
+        let f = {
+            let get = |c: &NodeId| lookup(&memo, *c);
+            match arena.node(n) {
+                Node::Const(true) => m.tt(),
+                Node::Const(false) => m.ff(),
+                Node::Var { var, primed } => m.var(var.index(), *primed)?,
+                Node::Not(a) => m.not(get(a)?)?,
+                Node::And(cs) => {
+                    let mut acc = m.tt();
+                    for c in cs.iter() {
+                        acc = m.and(&acc, get(c)?)?;
+                    }
+                    acc
+                }
+                Node::Or(cs) => {
+                    let mut acc = m.ff();
+                    for c in cs.iter() {
+                        acc = m.or(&acc, get(c)?)?;
+                    }
+                    acc
+                }
+                Node::Xor(a, b) => m.xor(get(a)?, get(b)?)?,
+                Node::Iff(a, b) => m.iff(get(a)?, get(b)?)?,
+                Node::Implies(a, b) => m.implies(get(a)?, get(b)?)?,
+            }
+        };
+        memo.insert(n, f);
+    }
+    roots.iter().map(|r| lookup(&memo, *r).cloned()).collect()
+}
+
+/// The BDD built for node `c`; missing only if the arena were not topologically
+/// ordered, which `FormulaArena` guarantees (children are interned first).
+fn lookup<F>(memo: &hashbrown::HashMap<NodeId, F>, c: NodeId) -> Result<&F, BddError> {
+    memo.get(&c)
+        .ok_or_else(|| BddError::Unsupported("formula arena not topologically ordered".into()))
+}
+
+/// The conjunction of some BDDs.
+fn conj<M: Manager>(m: &M, fs: &[M::F]) -> Result<M::F, BddError> {
+    let mut acc = m.tt();
+    for f in fs {
+        acc = m.and(&acc, f)?;
+    }
+    Ok(acc)
+}
+
+/// Whether `f` mentions a variable of `player` in copy `primed`.
+fn mentions(spec: &Spec, f: NodeId, player: Player, primed: bool) -> bool {
+    spec.arena
+        .support(f)
+        .iter()
+        .any(|(v, p)| *p == primed && spec.vocab.player(*v) == player)
+}
+
+/// The game as BDDs.
+pub struct Game<M: Manager> {
+    /// ρe.
+    pub env_safety: M::F,
+    /// ρs.
+    pub sys_safety: M::F,
+    /// Whether ρe mentions y' (then `cox` uses Slugs' general form).
+    pub env_reads_next_sys: bool,
+    /// The assumptions Je_i (transition formulas).
+    pub assumptions: Vec<M::F>,
+    /// `ρs ∧ ¬Je_i` for every assumption, for the split controllable predecessor.
+    pub sys_safety_not_assumption: Vec<M::F>,
+    /// The guarantees Js_j (transition formulas).
+    pub guarantees: Vec<M::F>,
+    /// The conjuncts of θe over environment variables only.
+    pub env_init: M::F,
+    /// θs together with the conjuncts of θe that mention system variables (split as
+    /// the explicit solver splits them).
+    pub sys_init: M::F,
+}
+
+impl<M: Manager> Game<M> {
+    /// Translates the spec.
+    pub fn new(m: &M, spec: &Spec) -> Result<Game<M>, BddError> {
+        let env_safety = spec.env_safety();
+        let sys_safety = spec.sys_safety();
+        let env_reads_next_sys = env_safety
+            .iter()
+            .any(|&f| mentions(spec, f, Player::Sys, true));
+        let mut env_init = Vec::new();
+        let mut sys_init = spec.formulas(Section::SysInit);
+        for f in spec.formulas(Section::EnvInit) {
+            if mentions(spec, f, Player::Sys, false) {
+                sys_init.push(f);
+            } else {
+                env_init.push(f);
+            }
+        }
+        let a = spec.assumptions();
+        let g = spec.guarantees();
+        // One translation pass for everything, so shared subformulas are built once.
+        let mut roots = Vec::new();
+        roots.extend(&env_safety);
+        roots.extend(&sys_safety);
+        roots.extend(&a);
+        roots.extend(&g);
+        roots.extend(&env_init);
+        roots.extend(&sys_init);
+        let all = build(m, &spec.arena, &roots)?;
+        let mut it = all.into_iter();
+        let mut take = |k: usize| -> Vec<M::F> { it.by_ref().take(k).collect() };
+        let es = take(env_safety.len());
+        let ss = take(sys_safety.len());
+        let assumptions = take(a.len());
+        let guarantees = take(g.len());
+        let ei = take(env_init.len());
+        let si = take(sys_init.len());
+        let sys_safety = conj(m, &ss)?;
+        let sys_safety_not_assumption = assumptions
+            .iter()
+            .map(|je| {
+                let n = m.not(je)?;
+                m.and(&sys_safety, &n)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Game {
+            env_safety: conj(m, &es)?,
+            sys_safety,
+            env_reads_next_sys,
+            assumptions,
+            sys_safety_not_assumption,
+            guarantees,
+            env_init: conj(m, &ei)?,
+            sys_init: conj(m, &si)?,
+        })
+    }
+
+    /// The controllable predecessor of a transition set `t`: the states from which for
+    /// every environment move allowed by ρe the system has a reply allowed by ρs with
+    /// the transition in `t`; Slugs' `∀x'. ∃y'. (ρe → ρs ∧ t)`.
+    pub fn cox(&self, m: &M, t: &M::F) -> Result<M::F, BddError> {
+        if self.env_reads_next_sys {
+            let st = m.and(&self.sys_safety, t)?;
+            let imp = m.implies(&self.env_safety, &st)?;
+            let e = m.exists(&imp, Quant::NextSys)?;
+            m.forall(&e, Quant::NextEnv)
+        } else {
+            // With ρe free of y' this is ¬∃x'. ρe ∧ ¬∃y'. (ρs ∧ t): two relational
+            // products, never the full implication.
+            let e = m.and_exists(&self.sys_safety, t, Quant::NextSys)?;
+            let ne = m.not(&e)?;
+            let bad = m.and_exists(&self.env_safety, &ne, Quant::NextEnv)?;
+            m.not(&bad)
+        }
+    }
+
+    /// `cox` given `e = ∃y'. (ρs ∧ t)` already computed: `¬∃x'. (ρe ∧ ¬e)`. Only valid
+    /// when ρe does not read y'.
+    fn cox_of_reply(&self, m: &M, e: &M::F) -> Result<M::F, BddError> {
+        let ne = m.not(e)?;
+        let bad = m.and_exists(&self.env_safety, &ne, Quant::NextEnv)?;
+        m.not(&bad)
+    }
+
+    /// Whether the initial states the semantics demands are all in `z` (a superset of
+    /// the winning region gives an upper bound: false means unrealizable).
+    pub fn init_ok(&self, m: &M, z: &M::F, sem: InitSemantics) -> Result<bool, BddError> {
+        match sem {
+            InitSemantics::Slugs => {
+                // ∀x. θe(x) → ∃y. θs(x, y) ∧ z(x, y)
+                let good = m.and_exists(&self.sys_init, z, Quant::CurSys)?;
+                let ng = m.not(&good)?;
+                let bad = m.and(&self.env_init, &ng)?;
+                Ok(m.is_false(&bad))
+            }
+            InitSemantics::Robotics => {
+                // ∀x, y. θe ∧ θs → z
+                let init = m.and(&self.env_init, &self.sys_init)?;
+                let nz = m.not(z)?;
+                let bad = m.and(&init, &nz)?;
+                Ok(m.is_false(&bad))
+            }
+        }
+    }
+}
+
+/// What the fixpoint found.
+pub struct Fixpoint<M: Manager> {
+    /// The winning region (or, when stopped early, a superset that already misses
+    /// a required initial state).
+    pub z: M::F,
+    /// Whether the outer fixpoint was stopped early because `z` missed the initial
+    /// states.
+    pub stopped_early: bool,
+    /// Outer iterations done.
+    pub iterations: usize,
+}
+
+/// Slugs' transition-based GR(1) fixpoint. With `early`, stops as soon as the outer
+/// iterate (which only shrinks) misses an initial state the semantics demands.
+pub fn winning<M: Manager>(
+    m: &M,
+    g: &Game<M>,
+    early: Option<InitSemantics>,
+) -> Result<Fixpoint<M>, BddError> {
+    let mut z = m.tt();
+    let mut iterations = 0;
+    loop {
+        iterations += 1;
+        let z_next = m.to_next(&z)?;
+        let mut new_z = m.tt();
+        for js in &g.guarantees {
+            let mut live = m.and(js, &z_next)?;
+            let mut y = m.ff();
+            loop {
+                let y_next = m.to_next(&y)?;
+                live = m.or(&live, &y_next)?;
+                let mut good = y.clone();
+                // ∃y'. ρs ∧ (live ∨ (X' ∧ ¬Je_i)) splits into a part fixed for this
+                // ring, ∃y'. ρs ∧ live, and ∃y'. (ρs ∧ ¬Je_i) ∧ X': the inner loop only
+                // recomputes the second (the same sets as Slugs' single product).
+                let reach_live = if g.env_reads_next_sys {
+                    None
+                } else {
+                    Some(m.and_exists(&g.sys_safety, &live, Quant::NextSys)?)
+                };
+                for (je, sys_not_je) in g.assumptions.iter().zip(&g.sys_safety_not_assumption) {
+                    let mut x = m.tt();
+                    loop {
+                        let x_next = m.to_next(&x)?;
+                        let nx = match &reach_live {
+                            Some(a) => {
+                                let b = m.and_exists(sys_not_je, &x_next, Quant::NextSys)?;
+                                let e = m.or(a, &b)?;
+                                g.cox_of_reply(m, &e)?
+                            }
+                            None => {
+                                let not_je = m.not(je)?;
+                                let stay = m.and(&x_next, &not_je)?;
+                                let t = m.or(&live, &stay)?;
+                                g.cox(m, &t)?
+                            }
+                        };
+                        if m.same(&nx, &x) {
+                            break;
+                        }
+                        x = nx;
+                    }
+                    good = m.or(&good, &x)?;
+                }
+                if m.same(&good, &y) {
+                    break;
+                }
+                y = good;
+            }
+            new_z = m.and(&new_z, &y)?;
+            if let Some(sem) = early {
+                // new_z only shrinks with further goals and iterations.
+                if !g.init_ok(m, &new_z, sem)? {
+                    return Ok(Fixpoint {
+                        z: new_z,
+                        stopped_early: true,
+                        iterations,
+                    });
+                }
+            }
+        }
+        if m.same(&new_z, &z) {
+            return Ok(Fixpoint {
+                z,
+                stopped_early: false,
+                iterations,
+            });
+        }
+        z = new_z;
+    }
+}
+
+/// [`solve`] on a given manager.
+pub fn solve_with<M: Manager>(
+    m: &M,
+    spec: &Spec,
+    opts: &SolveOptions,
+) -> Result<Solution, BddError> {
+    let start = Instant::now();
+    let g = Game::new(m, spec)?;
+    let build_seconds = start.elapsed().as_secs_f64();
+    let t = Instant::now();
+    // The early stop only shortens unrealizable runs; a strategy needs the exact region.
+    let early = (!opts.counter_strategy && !opts.strategy).then_some(opts.semantics);
+    let fp = winning(m, &g, early)?;
+    let realizable = !fp.stopped_early && g.init_ok(m, &fp.z, opts.semantics)?;
+    let strategy = if realizable && opts.strategy {
+        let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
+        Some(extract::strategy(m, &g, &fp.z, &names, spec.vocab.n_env())?)
+    } else {
+        None
+    };
+    let n = spec.vocab.len() as i32;
+    let stats = SolveStats {
+        states: 2f64.powi(n) as usize,
+        choice_nodes: 0,
+        edges: 0,
+        winning_states: m.count_states(&fp.z) as usize,
+        build_seconds,
+        solve_seconds: t.elapsed().as_secs_f64(),
+    };
+    Ok(Solution {
+        realizable,
+        stats,
+        strategy,
+        counter_strategy: None,
+    })
+}
+
+#[cfg(test)]
+mod tests;

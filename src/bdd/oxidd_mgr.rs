@@ -1,0 +1,154 @@
+//! [`Manager`] on OxiDD: one shared node store with a shared apply cache, fused
+//! and-exists, and garbage collection of unreferenced nodes. It uses OxiDD's BDDs with
+//! complement edges (as CUDD, which Slugs uses): negation is free, and the
+//! controllable predecessor negates twice per step.
+
+use super::manager::{Manager, Quant};
+use super::BddError;
+use oxidd::bcdd::{BCDDFunction as BDDFunction, BCDDManagerRef as BDDManagerRef};
+use oxidd::util::num::F64;
+use oxidd::util::SatCountCache;
+use oxidd::{
+    BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, Manager as _,
+    ManagerRef, Subst, VarNo,
+};
+
+/// An OxiDD BDD manager with the spec's interleaved layout.
+pub struct Oxidd {
+    /// Kept so the manager lives as long as this value.
+    _mref: BDDManagerRef,
+    /// The BDD of every level (`2v` current, `2v + 1` next).
+    vars: Vec<BDDFunction>,
+    cubes: [BDDFunction; 4],
+    shift: Subst<BDDFunction>,
+    n_vars: usize,
+}
+
+fn oom<T>(r: oxidd::util::AllocResult<T>) -> Result<T, BddError> {
+    r.map_err(|_| BddError::OutOfMemory)
+}
+
+impl Oxidd {
+    /// A manager for `n_vars` spec variables, the first `n_env` of them environment's,
+    /// with room for `nodes` inner nodes and `threads` worker threads.
+    pub fn new(n_vars: usize, n_env: usize, nodes: usize, threads: u32) -> Result<Oxidd, BddError> {
+        let levels = VarNo::try_from(2 * n_vars).map_err(|_| BddError::TooManyVariables(n_vars))?;
+        let cache = (nodes / 4).max(1 << 16);
+        let mref = oxidd::bcdd::new_manager(nodes, cache, threads);
+        let vars: Vec<BDDFunction> = oom(mref.with_manager_exclusive(|m| {
+            m.add_vars(levels);
+            (0..levels)
+                .map(|l| BDDFunction::var(m, l))
+                .collect::<oxidd::util::AllocResult<Vec<_>>>()
+        }))?;
+        let t = mref.with_manager_shared(|m| BDDFunction::t(m));
+        let cube = |vs: std::ops::Range<usize>, primed: usize| -> Result<BDDFunction, BddError> {
+            let mut c = t.clone();
+            for v in vs {
+                c = oom(c.and(&vars[2 * v + primed]))?;
+            }
+            Ok(c)
+        };
+        let cubes = [
+            cube(0..n_env, 0)?,
+            cube(n_env..n_vars, 0)?,
+            cube(0..n_env, 1)?,
+            cube(n_env..n_vars, 1)?,
+        ];
+        let from: Vec<VarNo> = (0..n_vars).map(|v| 2 * v as VarNo).collect();
+        let to: Vec<BDDFunction> = (0..n_vars).map(|v| vars[2 * v + 1].clone()).collect();
+        Ok(Oxidd {
+            _mref: mref,
+            vars,
+            cubes,
+            shift: Subst::new(from, to),
+            n_vars,
+        })
+    }
+
+    fn cube(&self, q: Quant) -> &BDDFunction {
+        match q {
+            Quant::CurEnv => &self.cubes[0],
+            Quant::CurSys => &self.cubes[1],
+            Quant::NextEnv => &self.cubes[2],
+            Quant::NextSys => &self.cubes[3],
+        }
+    }
+}
+
+impl Manager for Oxidd {
+    type F = BDDFunction;
+
+    fn tt(&self) -> BDDFunction {
+        self._mref.with_manager_shared(|m| BDDFunction::t(m))
+    }
+    fn ff(&self) -> BDDFunction {
+        self._mref.with_manager_shared(|m| BDDFunction::f(m))
+    }
+    fn var(&self, var: usize, primed: bool) -> Result<BDDFunction, BddError> {
+        Ok(self.vars[2 * var + primed as usize].clone())
+    }
+    fn not(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.not())
+    }
+    fn and(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.and(b))
+    }
+    fn or(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.or(b))
+    }
+    fn xor(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.xor(b))
+    }
+    fn iff(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.equiv(b))
+    }
+    fn implies(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.imp(b))
+    }
+    fn and_exists(
+        &self,
+        a: &BDDFunction,
+        b: &BDDFunction,
+        q: Quant,
+    ) -> Result<BDDFunction, BddError> {
+        oom(a.apply_exists(BooleanOperator::And, b, self.cube(q)))
+    }
+    fn exists(&self, a: &BDDFunction, q: Quant) -> Result<BDDFunction, BddError> {
+        oom(a.exists(self.cube(q)))
+    }
+    fn forall(&self, a: &BDDFunction, q: Quant) -> Result<BDDFunction, BddError> {
+        oom(a.forall(self.cube(q)))
+    }
+    fn to_next(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.substitute(&self.shift))
+    }
+    fn is_false(&self, a: &BDDFunction) -> bool {
+        !a.satisfiable()
+    }
+    fn count_states(&self, a: &BDDFunction) -> f64 {
+        let mut cache: SatCountCache<F64, std::hash::RandomState> = SatCountCache::default();
+        let all = a.sat_count(2 * self.n_vars as VarNo, &mut cache).0;
+        all / 2f64.powi(self.n_vars as i32)
+    }
+    fn nodes(&self, a: &BDDFunction) -> usize {
+        a.node_count()
+    }
+    fn restrict(
+        &self,
+        a: &BDDFunction,
+        fix: &[(usize, bool, bool)],
+    ) -> Result<BDDFunction, BddError> {
+        let mut c = self.tt();
+        for &(v, p, b) in fix {
+            let lit = &self.vars[2 * v + p as usize];
+            // `lit.imp_strict(c)` is ¬lit ∧ c.
+            c = if b {
+                oom(c.and(lit))?
+            } else {
+                oom(lit.imp_strict(&c))?
+            };
+        }
+        oom(a.restrict(&c))
+    }
+}

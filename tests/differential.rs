@@ -1,0 +1,106 @@
+//! Differential tests: the explicit and the BDD solver give the same answer on random
+//! specs under both initial-state semantics, explicit strategies on them pass the
+//! independent checker, and every spec fuzzing ever found (`tests/fuzz-regressions/`)
+//! stays agreed on.
+
+use proptest::prelude::*;
+use std::path::Path;
+use taskrepair::bdd;
+use taskrepair::check::{check_counter_strategy, check_strategy};
+use taskrepair::game::{self, InitSemantics, SolveOptions};
+use taskrepair::spec::random::{self, GenConfig, RandomSpec};
+use taskrepair::spec::Spec;
+
+/// Answers of both solvers in both semantics; panics on a disagreement, after
+/// shrinking it, with the shrunk spec in the message.
+fn agree(spec: &Spec) -> Result<(), String> {
+    for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
+        let opts = SolveOptions {
+            semantics,
+            strategy: true,
+            counter_strategy: true,
+            ..SolveOptions::default()
+        };
+        let e = game::solve(spec, &opts).map_err(|e| format!("explicit: {e}"))?;
+        let plain = SolveOptions {
+            semantics,
+            ..SolveOptions::default()
+        };
+        let b = bdd::solve(spec, &plain).map_err(|e| format!("bdd: {e}"))?;
+        if e.realizable != b.realizable {
+            return Err(format!(
+                "{semantics:?}: explicit {} bdd {}",
+                e.realizable, b.realizable
+            ));
+        }
+        if let Some(st) = &e.strategy {
+            check_strategy(spec, st, semantics).map_err(|e| format!("strategy: {e}"))?;
+        }
+        if let Some(cs) = &e.counter_strategy {
+            check_counter_strategy(spec, cs, semantics)
+                .map_err(|e| format!("counter-strategy: {e}"))?;
+        }
+    }
+    Ok(())
+}
+
+fn check_random(r: &RandomSpec) -> Result<(), TestCaseError> {
+    let spec = r
+        .to_spec()
+        .map_err(|e| TestCaseError::fail(format!("{e}\n{}", r.to_structured())))?;
+    if let Err(first) = agree(&spec) {
+        let small = r.minimise(300, &mut |c| {
+            c.to_spec().map_or(false, |s| agree(&s).is_err())
+        });
+        let why = small
+            .to_spec()
+            .map_err(|e| e.to_string())
+            .and_then(|s| agree(&s))
+            .err()
+            .unwrap_or(first);
+        return Err(TestCaseError::fail(format!(
+            "{why}\nshrunk spec:\n{}",
+            small.to_structured()
+        )));
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn explicit_and_bdd_agree_on_random_specs(r in random::strategy(GenConfig::default())) {
+        check_random(&r)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Larger specs, fewer of them.
+    #[test]
+    fn explicit_and_bdd_agree_on_larger_random_specs(
+        r in random::strategy(GenConfig { max_bits: 9, max_lines: 4, max_depth: 4, max_int: 5 })
+    ) {
+        check_random(&r)?;
+    }
+}
+
+#[test]
+fn fuzz_regressions_agree() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-regressions");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("tests/fuzz-regressions exists") {
+        let p = entry.expect("readable folder").path();
+        if p.extension().and_then(|e| e.to_str()) != Some("structuredslugs") {
+            continue;
+        }
+        let spec = Spec::read_file(&p).unwrap_or_else(|e| panic!("{e}"));
+        if let Err(e) = agree(&spec) {
+            panic!("{}: {e}", p.display());
+        }
+        n += 1;
+    }
+    eprintln!("{n} fuzz regressions agree");
+}
