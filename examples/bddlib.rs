@@ -8,7 +8,12 @@ use taskrepair::spec::Spec;
 fn main() {
     for path in std::env::args().skip(1) {
         let spec = Spec::read_file(path.as_ref()).expect("readable spec");
-        for lib in [Library::Oxidd, Library::Biodivine] {
+        let libs: &[Library] = match std::env::var("TR_LIB").as_deref() {
+            Ok("oxidd") => &[Library::Oxidd],
+            Ok("biodivine") => &[Library::Biodivine],
+            _ => &[Library::Oxidd, Library::Biodivine],
+        };
+        for &lib in libs {
             let t = Instant::now();
             let r = solve_on(lib, &spec, &SolveOptions::default());
             println!(

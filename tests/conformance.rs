@@ -258,19 +258,28 @@ fn large_instances_agree_with_slugs() {
     );
 }
 
-/// Beyond CI's time for the BDD backend (each takes seconds to minutes): checked by
-/// the ignored test `bdd_large_instances_agree_with_slugs`.
+/// Beyond CI's time for the BDD backend (each takes 10 s to minutes in both semantics):
+/// checked by the ignored test `bdd_large_instances_agree_with_slugs`.
 const BDD_SLOW: &[&str] = &[
+    "factory_assembly_9x3_1_0errors.structuredslugs",
     "factory_assembly_11x3_1_0errors.structuredslugs",
     "factory_assembly_13x3_1_0errors.structuredslugs",
+    "moving_obstacle_20x20_5glitches.structuredslugs",
+    "moving_obstacle_20x20_6glitches.structuredslugs",
     "moving_obstacle_24x24_7glitches.structuredslugs",
     "moving_obstacle_24x24_8glitches.structuredslugs",
     "moving_obstacle_28x28_9glitches.structuredslugs",
     "moving_obstacle_28x28_10glitches.structuredslugs",
     "moving_obstacle_32x32_11glitches.structuredslugs",
     "moving_obstacle_32x32_12glitches.structuredslugs",
+    "pickplace_2x6.structuredslugs",
+    "pickplace_2x6_unreal.structuredslugs",
+    "pickplace_3x5.structuredslugs",
+    "pickplace_3x5_unreal.structuredslugs",
     "pickplace_3x6.structuredslugs",
     "pickplace_3x6_unreal.structuredslugs",
+    "pickplace_4x5.structuredslugs",
+    "pickplace_4x5_unreal.structuredslugs",
     "pickplace_4x8.structuredslugs",
     "pickplace_4x8_unreal.structuredslugs",
     "pickplace_5x10.structuredslugs",

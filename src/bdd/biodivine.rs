@@ -10,6 +10,8 @@ use std::collections::HashMap;
 pub struct Biodivine {
     set: BddVariableSet,
     n_vars: usize,
+    /// Position of each spec variable in the order.
+    pos: Vec<usize>,
     cubes: [Vec<BddVariable>; 4],
     shift: HashMap<BddVariable, BddVariable>,
 }
@@ -19,20 +21,29 @@ fn bv(level: usize) -> BddVariable {
 }
 
 impl Biodivine {
-    /// A manager for `n_vars` spec variables, the first `n_env` of them environment's.
-    pub fn new(n_vars: usize, n_env: usize) -> Result<Biodivine, BddError> {
+    /// A manager for `n_vars` spec variables, the first `n_env` of them environment's,
+    /// spec variable `v` at position `pos[v]` of the order (`None`: vocabulary order).
+    pub fn new(
+        n_vars: usize,
+        n_env: usize,
+        pos: Option<Vec<usize>>,
+    ) -> Result<Biodivine, BddError> {
+        let pos = pos.unwrap_or_else(|| (0..n_vars).collect());
         let levels = u16::try_from(2 * n_vars).map_err(|_| BddError::TooManyVariables(n_vars))?;
         let set = BddVariableSet::new_anonymous(levels);
         let env: Vec<usize> = (0..n_env).collect();
         let sys: Vec<usize> = (n_env..n_vars).collect();
         let cube = |vs: &[usize], primed: usize| -> Vec<BddVariable> {
-            vs.iter().map(|&v| bv(2 * v + primed)).collect()
+            vs.iter().map(|&v| bv(2 * pos[v] + primed)).collect()
         };
         let cubes = [cube(&env, 0), cube(&sys, 0), cube(&env, 1), cube(&sys, 1)];
-        let shift = (0..n_vars).map(|v| (bv(2 * v), bv(2 * v + 1))).collect();
+        let shift = (0..n_vars)
+            .map(|v| (bv(2 * pos[v]), bv(2 * pos[v] + 1)))
+            .collect();
         Ok(Biodivine {
             set,
             n_vars,
+            pos,
             cubes,
             shift,
         })
@@ -58,7 +69,7 @@ impl Manager for Biodivine {
         self.set.mk_false()
     }
     fn var(&self, var: usize, primed: bool) -> Result<Bdd, BddError> {
-        Ok(self.set.mk_var(bv(2 * var + primed as usize)))
+        Ok(self.set.mk_var(bv(2 * self.pos[var] + primed as usize)))
     }
     fn not(&self, a: &Bdd) -> Result<Bdd, BddError> {
         Ok(a.not())
@@ -110,7 +121,7 @@ impl Manager for Biodivine {
     fn restrict(&self, a: &Bdd, fix: &[(usize, bool, bool)]) -> Result<Bdd, BddError> {
         let vals: Vec<(BddVariable, bool)> = fix
             .iter()
-            .map(|&(v, p, b)| (bv(2 * v + p as usize), b))
+            .map(|&(v, p, b)| (bv(2 * self.pos[v] + p as usize), b))
             .collect();
         Ok(a.restrict(&vals))
     }

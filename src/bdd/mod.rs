@@ -12,6 +12,7 @@
 mod biodivine;
 pub mod extract;
 pub mod manager;
+pub mod order;
 mod oxidd_mgr;
 
 pub use biodivine::Biodivine;
@@ -57,19 +58,25 @@ pub enum Library {
 }
 
 /// Node capacities tried in turn with OxiDD, whose node store has a fixed size: small
-/// specs should not pay for allocating a large store, large ones retry bigger.
-const OXIDD_CAPACITIES: [usize; 4] = [1 << 20, 1 << 22, 1 << 24, 1 << 26];
+/// specs should not pay for allocating a large store, large ones retry bigger. 4 Mi
+/// nodes (with as many cache entries) were faster than 1 Mi on moving_obstacle_16x16
+/// (fewer collections) and cost ~10 ms on the smallest families.
+const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
 
 /// [`solve`] on a chosen library.
 pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
+    let pos = Some(order::force_order(spec));
     match lib {
-        Library::Biodivine => solve_with(&Biodivine::new(n, n_env)?, spec, opts),
+        Library::Biodivine => solve_with(&Biodivine::new(n, n_env, pos)?, spec, opts),
         Library::Oxidd => {
-            let threads = std::thread::available_parallelism().map_or(1, |p| p.get()) as u32;
+            // One worker: OxiDD's parallel apply gave no clear gain on the families here
+            // (measured on a shared 2-core machine), and one thread keeps the
+            // comparison with single-threaded Slugs fair.
+            let threads = 1;
             let mut last = BddError::OutOfMemory;
             for cap in OXIDD_CAPACITIES {
-                let m = Oxidd::new(n, n_env, cap, threads)?;
+                let m = Oxidd::new(n, n_env, pos.clone(), cap, threads)?;
                 match solve_with(&m, spec, opts) {
                     Err(BddError::OutOfMemory) => last = BddError::OutOfMemory,
                     other => return other,

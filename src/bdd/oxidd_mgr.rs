@@ -22,6 +22,8 @@ pub struct Oxidd {
     cubes: [BDDFunction; 4],
     shift: Subst<BDDFunction>,
     n_vars: usize,
+    /// Position of each spec variable in the order.
+    pos: Vec<usize>,
 }
 
 fn oom<T>(r: oxidd::util::AllocResult<T>) -> Result<T, BddError> {
@@ -30,10 +32,20 @@ fn oom<T>(r: oxidd::util::AllocResult<T>) -> Result<T, BddError> {
 
 impl Oxidd {
     /// A manager for `n_vars` spec variables, the first `n_env` of them environment's,
-    /// with room for `nodes` inner nodes and `threads` worker threads.
-    pub fn new(n_vars: usize, n_env: usize, nodes: usize, threads: u32) -> Result<Oxidd, BddError> {
+    /// with room for `nodes` inner nodes and `threads` worker threads; spec variable `v`
+    /// sits at position `pos[v]` of the order (`None`: vocabulary order).
+    pub fn new(
+        n_vars: usize,
+        n_env: usize,
+        pos: Option<Vec<usize>>,
+        nodes: usize,
+        threads: u32,
+    ) -> Result<Oxidd, BddError> {
+        let pos = pos.unwrap_or_else(|| (0..n_vars).collect());
         let levels = VarNo::try_from(2 * n_vars).map_err(|_| BddError::TooManyVariables(n_vars))?;
-        let cache = (nodes / 4).max(1 << 16);
+        // As many cache entries as nodes: on moving_obstacle_16x16 a cache of a quarter of
+        // the nodes made the solve 2-3x slower (recomputed and-exists).
+        let cache = nodes.max(1 << 16);
         let mref = oxidd::bcdd::new_manager(nodes, cache, threads);
         let vars: Vec<BDDFunction> = oom(mref.with_manager_exclusive(|m| {
             m.add_vars(levels);
@@ -45,7 +57,7 @@ impl Oxidd {
         let cube = |vs: std::ops::Range<usize>, primed: usize| -> Result<BDDFunction, BddError> {
             let mut c = t.clone();
             for v in vs {
-                c = oom(c.and(&vars[2 * v + primed]))?;
+                c = oom(c.and(&vars[2 * pos[v] + primed]))?;
             }
             Ok(c)
         };
@@ -55,14 +67,15 @@ impl Oxidd {
             cube(0..n_env, 1)?,
             cube(n_env..n_vars, 1)?,
         ];
-        let from: Vec<VarNo> = (0..n_vars).map(|v| 2 * v as VarNo).collect();
-        let to: Vec<BDDFunction> = (0..n_vars).map(|v| vars[2 * v + 1].clone()).collect();
+        let from: Vec<VarNo> = (0..n_vars).map(|v| 2 * pos[v] as VarNo).collect();
+        let to: Vec<BDDFunction> = (0..n_vars).map(|v| vars[2 * pos[v] + 1].clone()).collect();
         Ok(Oxidd {
             _mref: mref,
             vars,
             cubes,
             shift: Subst::new(from, to),
             n_vars,
+            pos,
         })
     }
 
@@ -86,7 +99,7 @@ impl Manager for Oxidd {
         self._mref.with_manager_shared(|m| BDDFunction::f(m))
     }
     fn var(&self, var: usize, primed: bool) -> Result<BDDFunction, BddError> {
-        Ok(self.vars[2 * var + primed as usize].clone())
+        Ok(self.vars[2 * self.pos[var] + primed as usize].clone())
     }
     fn not(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
         oom(a.not())
@@ -141,7 +154,7 @@ impl Manager for Oxidd {
     ) -> Result<BDDFunction, BddError> {
         let mut c = self.tt();
         for &(v, p, b) in fix {
-            let lit = &self.vars[2 * v + p as usize];
+            let lit = &self.vars[2 * self.pos[v] + p as usize];
             // `lit.imp_strict(c)` is ¬lit ∧ c.
             c = if b {
                 oom(c.and(lit))?

@@ -58,7 +58,8 @@ fn solve_both(s: &Spec) -> (bool, bool) {
         assert_eq!(a.realizable, b.realizable);
         assert_eq!(a.stats.winning_states, b.stats.winning_states);
     }
-    let m = Biodivine::new(s.vocab.len(), s.vocab.n_env()).expect("manager");
+    let m = Biodivine::new(s.vocab.len(), s.vocab.n_env(), Some(order::force_order(s)))
+        .expect("manager");
     let mut g = Game::new(&m, s).expect("translates");
     let split = winning(&m, &g, None).expect("fixpoint").z;
     g.env_reads_next_sys = true;

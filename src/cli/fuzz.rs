@@ -89,7 +89,7 @@ pub fn disagreement(r: &RandomSpec) -> Option<Answers> {
 /// A progress bar on stderr: `[=====>     ] k/n`.
 fn progress(k: u64, n: u64) {
     let width = 40u64;
-    let done = if n == 0 { width } else { k * width / n };
+    let done = (k * width).checked_div(n).unwrap_or(width);
     let bar: String = (0..width)
         .map(|i| match i.cmp(&done) {
             std::cmp::Ordering::Less => '=',
