@@ -7,7 +7,8 @@
 //! CI memory budget. `SLOW_EXPLICIT` ones are solved by the explicit solver in a minute
 //! or two each (run `cargo test --release --test conformance -- --ignored`);
 //! `NEEDS_SYMBOLIC` ones have tens of millions of reachable states (free integer
-//! outputs, grids) and wait for the BDD backend (a later issue).
+//! outputs, grids); the BDD backend answers them (the `bdd_*` tests below, every row
+//! in both semantics, the slowest in the ignored `bdd_large_instances_agree_with_slugs`).
 
 use std::path::{Path, PathBuf};
 use taskrepair::bdd;
@@ -29,7 +30,7 @@ const SLOW_EXPLICIT: &[&str] = &[
 ];
 
 /// More than 3 million reachable states (over 100 million edges): beyond the explicit
-/// solver on this machine in reasonable time; the BDD backend (a later issue) answers them.
+/// solver on this machine in reasonable time; the BDD backend answers them.
 const NEEDS_SYMBOLIC: &[&str] = &[
     "factory_assembly_5x3_1_4errors.structuredslugs",
     "factory_assembly_5x3_1_5errors.structuredslugs",

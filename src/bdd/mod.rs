@@ -57,11 +57,17 @@ pub enum Library {
     Biodivine,
 }
 
-/// Node capacities tried in turn with OxiDD, whose node store has a fixed size: small
-/// specs should not pay for allocating a large store, large ones retry bigger. 4 Mi
-/// nodes (with as many cache entries) were faster than 1 Mi on moving_obstacle_16x16
-/// (fewer collections) and cost ~10 ms on the smallest families.
-const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
+/// Node capacities tried in turn with OxiDD, whose node store has a fixed size (a run
+/// that runs out starts again with the next). Near capacity OxiDD collects garbage
+/// over and over: starting at 4 Mi nodes, moving_obstacle_20x20_5glitches took 15 s,
+/// at 16 Mi 6.9 s; allocating 16 Mi nodes (and as many cache entries) costs ~40 ms.
+const OXIDD_CAPACITIES: [usize; 2] = [1 << 24, 1 << 26];
+
+/// Specs with at most this many variables start with [`SMALL_CAPACITY`] nodes.
+const SMALL_SPEC_VARS: usize = 16;
+
+/// First node capacity for small specs (2^16 nodes: under a millisecond to allocate).
+const SMALL_CAPACITY: usize = 1 << 16;
 
 /// [`solve`] on a chosen library.
 pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
@@ -75,7 +81,13 @@ pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Soluti
             // comparison with single-threaded Slugs fair.
             let threads = 1;
             let mut last = BddError::OutOfMemory;
-            for cap in OXIDD_CAPACITIES {
+            // Tiny specs (the fuzzer's, the differential tests') start small: allocating
+            // the large store costs more than solving them.
+            let small = n <= SMALL_SPEC_VARS;
+            let caps = std::iter::once(SMALL_CAPACITY)
+                .filter(|_| small)
+                .chain(OXIDD_CAPACITIES);
+            for cap in caps {
                 let m = Oxidd::new(n, n_env, pos.clone(), cap, threads)?;
                 match solve_with(&m, spec, opts) {
                     Err(BddError::OutOfMemory) => last = BddError::OutOfMemory,

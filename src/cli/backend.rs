@@ -36,10 +36,13 @@ impl Backend {
 }
 
 /// States the explicit solver may explore under `auto` before the BDD solver takes over.
-pub const AUTO_MAX_STATES: usize = 200_000;
+/// Skill games have hundreds to a few thousand reachable states (pickplace_4x5: 1 200,
+/// solved in 16 ms), grids and counters millions; exploring 20 000 states costs tens of
+/// milliseconds, which is what `auto` loses on a spec that goes to the BDD solver.
+pub const AUTO_MAX_STATES: usize = 20_000;
 
 /// Graph bytes the explicit solver may use under `auto` before the BDD solver takes over.
-pub const AUTO_MAX_GRAPH_BYTES: usize = 64 << 20;
+pub const AUTO_MAX_GRAPH_BYTES: usize = 16 << 20;
 
 /// Why a backend could not answer.
 #[derive(Debug, thiserror::Error)]
