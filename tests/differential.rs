@@ -1,5 +1,5 @@
 //! Differential tests: the explicit and the BDD solver give the same answer on random
-//! specs under both initial-state semantics, explicit strategies on them pass the
+//! specs under both initial-state semantics, both solvers' strategies on them pass the
 //! independent checker, and every spec fuzzing ever found (`tests/fuzz-regressions/`)
 //! stays agreed on.
 
@@ -35,6 +35,16 @@ fn agree(spec: &Spec) -> Result<(), String> {
         }
         if let Some(st) = &e.strategy {
             check_strategy(spec, st, semantics).map_err(|e| format!("strategy: {e}"))?;
+        }
+        if b.realizable {
+            let with = SolveOptions {
+                semantics,
+                strategy: true,
+                ..SolveOptions::default()
+            };
+            let bs = bdd::solve(spec, &with).map_err(|e| format!("bdd strategy: {e}"))?;
+            let st = bs.strategy.ok_or("bdd: realizable but no strategy")?;
+            check_strategy(spec, &st, semantics).map_err(|e| format!("bdd strategy: {e}"))?;
         }
         if let Some(cs) = &e.counter_strategy {
             check_counter_strategy(spec, cs, semantics)
