@@ -60,14 +60,11 @@ pub enum Library {
 /// Node capacities tried in turn with OxiDD, whose node store has a fixed size (a run
 /// that runs out starts again with the next). Near capacity OxiDD collects garbage
 /// over and over: starting at 4 Mi nodes, moving_obstacle_20x20_5glitches took 15 s,
-/// at 16 Mi 6.9 s; allocating 16 Mi nodes (and as many cache entries) costs ~40 ms.
-const OXIDD_CAPACITIES: [usize; 2] = [1 << 24, 1 << 26];
-
-/// Specs with at most this many variables start with [`SMALL_CAPACITY`] nodes.
-const SMALL_SPEC_VARS: usize = 16;
-
-/// First node capacity for small specs (2^16 nodes: under a millisecond to allocate).
-const SMALL_CAPACITY: usize = 1 << 16;
+/// at 16 Mi 6.9 s; allocating 16 Mi nodes (and as many cache entries) costs ~40-80 ms,
+/// twice Slugs' whole time on moving_obstacle_8x8, so the first size grows with the
+/// number of variables (2^16 up to 16 variables, 4 Mi up to 26, else 16 Mi).
+/// The store sizes after the first one (which depends on the number of variables).
+const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
 
 /// [`solve`] on a chosen library.
 pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
@@ -81,12 +78,17 @@ pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Soluti
             // comparison with single-threaded Slugs fair.
             let threads = 1;
             let mut last = BddError::OutOfMemory;
-            // Tiny specs (the fuzzer's, the differential tests') start small: allocating
-            // the large store costs more than solving them.
-            let small = n <= SMALL_SPEC_VARS;
-            let caps = std::iter::once(SMALL_CAPACITY)
-                .filter(|_| small)
-                .chain(OXIDD_CAPACITIES);
+            // Start small for small specs (the fuzzer's, the differential tests', the
+            // 8x8 grids): allocating a large store costs more than solving them.
+            let first = if n <= 16 {
+                1 << 16
+            } else if n <= 26 {
+                1 << 22
+            } else {
+                1 << 24
+            };
+            let caps =
+                std::iter::once(first).chain(OXIDD_CAPACITIES.into_iter().filter(|&c| c > first));
             for cap in caps {
                 let m = Oxidd::new(n, n_env, pos.clone(), cap, threads)?;
                 match solve_with(&m, spec, opts) {
