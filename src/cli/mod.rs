@@ -1,12 +1,16 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
-//! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`]); shared
-//! pieces are the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
+//! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`],
+//! [`compare`], [`fuzz`], [`encode`]); shared pieces are the backend choice
+//! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
 //! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
+pub mod backend;
 pub mod bench;
+pub mod compare;
 pub mod encode;
 pub mod export;
+pub mod fuzz;
 pub mod jsonl;
 pub mod limits;
 pub mod output;
@@ -48,6 +52,12 @@ pub enum Command {
     Encode(encode::EncodeArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
+    /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
+    /// report whether they agree; exit code 1 on any disagreement.
+    Compare(compare::CompareArgs),
+    /// Cross-check the explicit and BDD solvers on random specs; on a disagreement,
+    /// shrink the spec, write it out and exit with code 1.
+    Fuzz(fuzz::FuzzArgs),
 }
 
 /// Everything that can stop a command; shown as `error: <Display>`.
@@ -59,6 +69,9 @@ pub enum CliError {
     /// The solver could not finish (e.g. the state limit).
     #[error("{0}")]
     Game(#[from] GameError),
+    /// The BDD solver could not finish.
+    #[error("{0}")]
+    Bdd(#[from] crate::bdd::BddError),
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -126,6 +139,8 @@ where
         Command::Export(a) => export::run(&a),
         Command::Encode(a) => encode::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Compare(a) => compare::run(&a),
+        Command::Fuzz(a) => fuzz::run(&a),
     };
     match result {
         Ok(code) => code,
