@@ -4,8 +4,8 @@
 //! assumption i, in the fixpoint's order, for which some reply is in
 //! `T(j,r,i) = (Js_j ∧ Z') ∨ Y_r' ∨ (¬Je_i ∧ X_{r,i}')`, and a reply in it, preferring
 //! one that reaches the goal. This per-choice rank never increases along a play, which
-//! makes the strategy winning (as in Slugs). When the reply fulfils guarantee j the
-//! memory moves on, past every further guarantee the same reply fulfils.
+//! makes the strategy winning (as in Slugs). When the reply fulfils guarantee j and lands
+//! in Z the memory moves on, past every further guarantee the same reply fulfils.
 //!
 //! Counter-strategy (memory = outer iteration k, blocked guarantee j, assumption i
 //! pursued): a losing state left Z in iteration k because `Y_j(Z_k)` misses it. Outside
@@ -73,7 +73,11 @@ pub fn strategy(g: &Graph, win: &Winning, names: &[String]) -> Strategy {
             let t = g.edge_target[e as usize];
             let mut k = j;
             let mut turns = 0;
-            while turns < goals && g.guarantee_edges[k as usize].contains(e as usize) {
+            // Only a reply into Z may move the memory on: a reply taken from a ring of
+            // goal j can fulfil goal j while landing in Y_j \ Z, where only goal j's
+            // rings (not the next goal's) say how to go on.
+            let into_z = z.contains(t as usize);
+            while into_z && turns < goals && g.guarantee_edges[k as usize].contains(e as usize) {
                 k = (k + 1) % goals as u32;
                 turns += 1;
             }
