@@ -9,6 +9,8 @@
 
 mod common;
 mod error;
+#[cfg(test)]
+pub(crate) mod fixtures;
 pub mod random;
 pub mod slugsin;
 pub mod structured;
