@@ -151,6 +151,24 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
 /// enough to stop within milliseconds, rarely enough to cost nothing measurable.
 const CLOCK_EVERY: usize = 256;
 
+/// Counts exploration steps and looks at the clock every [`CLOCK_EVERY`] of them.
+struct Clock {
+    ticks: usize,
+    deadline: Option<Deadline>,
+}
+
+impl Clock {
+    fn new(deadline: Option<Deadline>) -> Clock {
+        Clock { ticks: 0, deadline }
+    }
+
+    /// Counts one step; true when this step looked at the clock and the deadline passed.
+    fn step(&mut self) -> bool {
+        self.ticks += 1;
+        self.ticks.is_multiple_of(CLOCK_EVERY) && past(self.deadline)
+    }
+}
+
 /// [`explore`] that also stops with [`GameError::TimeLimit`] once `deadline` has passed.
 pub fn explore_until(
     spec: &Spec,
@@ -229,7 +247,7 @@ pub fn explore_until(
     let zero = vec![0u64; words];
     let mut overflow = false;
     let mut timed_out = false;
-    let mut ticks = 0usize;
+    let mut clock = Clock::new(deadline);
 
     let mut s = 0u32;
     while (s as usize) < states.len() {
@@ -266,8 +284,7 @@ pub fn explore_until(
                     overflow = true;
                     return false;
                 }
-                ticks += 1;
-                if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+                if clock.step() {
                     timed_out = true;
                     return false;
                 }
@@ -275,16 +292,14 @@ pub fn explore_until(
             });
             choice_edges.push(edge_target.len() as u32);
             timed_out |= sys_ws.interrupted;
-            ticks += 1;
-            if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+            if clock.step() {
                 timed_out = true;
             }
             !overflow && !timed_out
         });
         timed_out |= env_ws.interrupted;
         // States without environment moves add no ticks above: count the state itself.
-        ticks += 1;
-        timed_out |= ticks.is_multiple_of(CLOCK_EVERY) && past(deadline);
+        timed_out |= clock.step();
         if let Some(d) = deadline.filter(|_| timed_out) {
             return Err(GameError::TimeLimit {
                 phase: "exploring the game",
@@ -400,7 +415,7 @@ fn enumerate_initial(
     // group: groups count too, since with an unsatisfiable θs every x makes an empty one.
     let per_state = words * 8 + 8;
     let per_group = words * 8 + std::mem::size_of::<InitGroup>();
-    let mut ticks = 0usize;
+    let mut clock = Clock::new(deadline);
     x_enum.for_each(&zero, &zero, &mut xws, &mut |x: &[u64]| {
         let mut group = InitGroup {
             env: x.to_vec(),
@@ -413,8 +428,7 @@ fn enumerate_initial(
                 overflow = true;
                 return false;
             }
-            ticks += 1;
-            if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+            if clock.step() {
                 timed_out = true;
                 return false;
             }
@@ -426,8 +440,7 @@ fn enumerate_initial(
             overflow = true;
         }
         timed_out |= yws.interrupted;
-        ticks += 1;
-        if ticks.is_multiple_of(CLOCK_EVERY) && past(deadline) {
+        if clock.step() {
             timed_out = true;
         }
         !overflow && !timed_out
