@@ -156,24 +156,38 @@ fn stops_at_ci_budget(spec: &Spec, file: &str) -> Result<(), String> {
     }
 }
 
-/// Runs the rows of a folder's expected.tsv selected by `pick`; in CI mode the listed
-/// large instances only have to stop cleanly at the CI budget.
-fn run_folder(dir: &Path, tsv: &Path, ci: bool, pick: &dyn Fn(&str) -> bool) {
+/// Reads the rows of a folder's expected.tsv selected by `pick`, parses each spec and
+/// hands it to `check`, which pushes what it finds wrong; fails listing every problem.
+fn for_each_row(
+    dir: &Path,
+    tsv: &Path,
+    pick: &dyn Fn(&str) -> bool,
+    check: &mut dyn FnMut(&Spec, &Row, &mut Vec<String>),
+) {
     let rows = rows(tsv);
     assert!(!rows.is_empty(), "no rows in {}", tsv.display());
     let mut failures = Vec::new();
     for row in rows.iter().filter(|r| pick(&r.file)) {
-        let path = dir.join(&row.file);
-        let spec = match Spec::read_file(&path) {
-            Ok(s) => s,
-            Err(e) => {
-                failures.push(format!("{}: {e}", row.file));
-                continue;
-            }
-        };
+        match Spec::read_file(&dir.join(&row.file)) {
+            Ok(spec) => check(&spec, row, &mut failures),
+            Err(e) => failures.push(format!("{}: {e}", row.file)),
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} disagreement(s):\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// Runs the rows of a folder's expected.tsv selected by `pick` on the explicit solver;
+/// in CI mode the listed large instances only have to stop cleanly at the CI budget.
+fn run_folder(dir: &Path, tsv: &Path, ci: bool, pick: &dyn Fn(&str) -> bool) {
+    for_each_row(dir, tsv, pick, &mut |spec, row, failures| {
         let started = std::time::Instant::now();
         if ci && beyond_ci(&row.file) {
-            if let Err(e) = stops_at_ci_budget(&spec, &row.file) {
+            if let Err(e) = stops_at_ci_budget(spec, &row.file) {
                 failures.push(e);
             }
             eprintln!(
@@ -181,7 +195,7 @@ fn run_folder(dir: &Path, tsv: &Path, ci: bool, pick: &dyn Fn(&str) -> bool) {
                 row.file,
                 started.elapsed().as_secs_f64()
             );
-            continue;
+            return;
         }
         let budget = if ci {
             CI_MAX_GRAPH_BYTES
@@ -192,18 +206,12 @@ fn run_folder(dir: &Path, tsv: &Path, ci: bool, pick: &dyn Fn(&str) -> bool) {
             (InitSemantics::Slugs, &row.slugs),
             (InitSemantics::Robotics, &row.robotics),
         ] {
-            if let Err(e) = run_one(&spec, &row.file, sem, expect_realizable(ans), budget) {
+            if let Err(e) = run_one(spec, &row.file, sem, expect_realizable(ans), budget) {
                 failures.push(e);
             }
         }
         eprintln!("{}: {:.2} s", row.file, started.elapsed().as_secs_f64());
-    }
-    assert!(
-        failures.is_empty(),
-        "{} disagreement(s):\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    });
 }
 
 #[test]
@@ -299,18 +307,7 @@ const BDD_SLOW: &[&str] = &[
 /// The BDD backend on the rows of a folder selected by `pick`, both semantics, with
 /// and without the early stop.
 fn run_folder_bdd(dir: &Path, tsv: &Path, pick: &dyn Fn(&str) -> bool) {
-    let rows = rows(tsv);
-    assert!(!rows.is_empty(), "no rows in {}", tsv.display());
-    let mut failures = Vec::new();
-    for row in rows.iter().filter(|r| pick(&r.file)) {
-        let path = dir.join(&row.file);
-        let spec = match Spec::read_file(&path) {
-            Ok(s) => s,
-            Err(e) => {
-                failures.push(format!("{}: {e}", row.file));
-                continue;
-            }
-        };
+    for_each_row(dir, tsv, pick, &mut |spec, row, failures| {
         let started = std::time::Instant::now();
         for (sem, ans) in [
             (InitSemantics::Slugs, &row.slugs),
@@ -320,7 +317,7 @@ fn run_folder_bdd(dir: &Path, tsv: &Path, pick: &dyn Fn(&str) -> bool) {
                 semantics: sem,
                 ..SolveOptions::default()
             };
-            match bdd::solve(&spec, &opts) {
+            match bdd::solve(spec, &opts) {
                 Ok(sol) if sol.realizable == expect_realizable(ans) => {}
                 Ok(sol) => failures.push(format!(
                     "{} ({sem:?}): bdd says realizable={}, Slugs says {ans}",
@@ -330,13 +327,7 @@ fn run_folder_bdd(dir: &Path, tsv: &Path, pick: &dyn Fn(&str) -> bool) {
             }
         }
         eprintln!("{}: bdd {:.2} s", row.file, started.elapsed().as_secs_f64());
-    }
-    assert!(
-        failures.is_empty(),
-        "{} disagreement(s):\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    });
 }
 
 #[test]
