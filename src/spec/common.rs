@@ -499,3 +499,21 @@ pub(crate) fn range_limit(
     let c = const_bits(span);
     compare(arena, &vars, &c, Cmp::Le)
 }
+
+/// A spec with the given environment and system variables and no formulas yet, for both
+/// readers; a name the vocabulary refuses as a duplicate is reported without a position.
+pub(crate) fn empty_spec(
+    file: &str,
+    env: Vec<String>,
+    sys: Vec<String>,
+) -> Result<Spec, SpecError> {
+    let vocab = crate::logic::Vocabulary::new(env, sys).map_err(|d| SpecError {
+        file: file.to_string(),
+        pos: None,
+        kind: SpecErrorKind::DuplicateVariable(d),
+    })?;
+    Ok(Spec {
+        vocab,
+        ..Spec::default()
+    })
+}

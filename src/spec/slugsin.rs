@@ -8,9 +8,9 @@
 //! variable rules of Slugs are enforced: `[ENV_INIT]` only current inputs, `[SYS_INIT]` no
 //! primes, `[ENV_TRANS]` no primed outputs.
 
-use super::common::{check_tokens, check_use, parse_prefix, scan, split_tokens, Key};
+use super::common::{check_tokens, check_use, empty_spec, parse_prefix, scan, split_tokens, Key};
 use super::{Pos, Section, Spec, SpecError, SpecErrorKind};
-use crate::logic::{FormulaArena, NodeId, Vocabulary};
+use crate::logic::{FormulaArena, NodeId};
 
 fn check_name(name: &str) -> Result<(), String> {
     if name.chars().any(char::is_whitespace) {
@@ -55,15 +55,7 @@ pub fn parse(text: &str, file: &str) -> Result<Spec, SpecError> {
             target.push(l.text.clone());
         }
     }
-    let vocab = Vocabulary::new(env, sys).map_err(|d| SpecError {
-        file: file.to_string(),
-        pos: None,
-        kind: SpecErrorKind::DuplicateVariable(d),
-    })?;
-    let mut spec = Spec {
-        vocab,
-        ..Spec::default()
-    };
+    let mut spec = empty_spec(file, env, sys)?;
     for (key, lines) in &sections {
         if matches!(key, Key::Std(Section::Input | Section::Output)) {
             continue;

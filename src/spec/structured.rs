@@ -16,14 +16,14 @@
 //!   back).
 
 use super::common::{
-    add, bit_count, bit_names, check_tokens, check_use, compare, const_bits, parse_prefix,
-    range_limit, scan, split_tokens, Cmp, Key, RawLine,
+    add, bit_count, bit_names, check_tokens, check_use, compare, const_bits, empty_spec,
+    parse_prefix, range_limit, scan, split_tokens, Cmp, Key, RawLine,
 };
 use super::{
     IntVar, Line, Origin, Pos, Section, Spec, SpecError, SpecErrorKind, MAX_FORMULA_NODES,
     MAX_LINE_TOKENS,
 };
-use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary, FALSE, TRUE};
+use crate::logic::{FormulaArena, NodeId, Player, VarId, FALSE, TRUE};
 use hashbrown::HashMap;
 
 /// The deepest nesting the infix parser accepts.
@@ -232,15 +232,7 @@ fn parse_here(text: &str, file: &str) -> Result<Spec, SpecError> {
         }
     }
     let [env, sys] = names;
-    let vocab = Vocabulary::new(env, sys).map_err(|d| SpecError {
-        file: file.to_string(),
-        pos: None,
-        kind: SpecErrorKind::DuplicateVariable(d),
-    })?;
-    let mut spec = Spec {
-        vocab,
-        ..Spec::default()
-    };
+    let mut spec = empty_spec(file, env, sys)?;
     let mut syms: HashMap<String, Sym> = HashMap::new();
     for (id, v) in spec.vocab.iter() {
         syms.insert(v.name.clone(), Sym::Bool(id));

@@ -3,7 +3,7 @@
 
 use super::structured::is_infix_name;
 use super::{Line, Origin, Section, Spec};
-use crate::logic::{FormulaArena, Node, NodeId, Player, Vocabulary};
+use crate::logic::{FormulaArena, Node, NodeId, Player, VarId, Vocabulary};
 use hashbrown::HashMap;
 use std::fmt::Write as _;
 
@@ -84,12 +84,7 @@ fn write_tree(
         }
         match arena.node(n) {
             Node::Const(b) => out.push(if *b { '1' } else { '0' }),
-            Node::Var { var, primed } => {
-                out.push_str(vocab.name(*var));
-                if *primed {
-                    out.push('\'');
-                }
-            }
+            Node::Var { var, primed } => push_var(out, vocab, *var, *primed),
             Node::Not(a) => {
                 out.push('!');
                 stack.push(W::Node(*a));
@@ -152,12 +147,7 @@ fn infix_rec(arena: &FormulaArena, vocab: &Vocabulary, n: NodeId, out: &mut Stri
     };
     match arena.node(n) {
         Node::Const(b) => out.push_str(if *b { "TRUE" } else { "FALSE" }),
-        Node::Var { var, primed } => {
-            out.push_str(vocab.name(*var));
-            if *primed {
-                out.push('\'');
-            }
-        }
+        Node::Var { var, primed } => push_var(out, vocab, *var, *primed),
         Node::Not(a) => {
             out.push('!');
             child(*a, level(arena, *a) < 6, out);
@@ -357,4 +347,12 @@ pub fn to_structuredslugs(spec: &Spec) -> String {
         write_lines(&mut out, &x.header, &x.lines, true, &f);
     }
     out
+}
+
+/// Writes a variable's name, with a prime for its next-state copy (both formats).
+fn push_var(out: &mut String, vocab: &Vocabulary, var: VarId, primed: bool) {
+    out.push_str(vocab.name(var));
+    if primed {
+        out.push('\'');
+    }
 }
