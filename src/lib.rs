@@ -7,6 +7,7 @@
 pub mod bdd;
 pub mod check;
 pub mod cli;
+pub mod domains;
 pub mod game;
 pub mod logic;
 pub mod skills;

@@ -1,0 +1,76 @@
+//! The simulated robot domains of the paper's section 7 (Baxter Blocks, Baxter Plates,
+//! Kinova Vials; see `../shared/design/domains.md`): each generates the kind of data the
+//! real robots produced (noisy continuous states before and after randomly executed
+//! skills, and which skills were executable), carries its ground-truth skill model and
+//! tasks, and runs a synthesized strategy in closed loop.
+//!
+//! This module knows the skill model and the spec only as data (`skills`, `spec`); it
+//! never looks inside the solver.
+
+use crate::skills::{ChaCha, SkillModel};
+
+/// A discrete configuration of a domain: the location (region) index of every object,
+/// in the domain's object order (blocks: red, blue, green; plates: blue, green; vials:
+/// green, red, yellow). Location indices are the domain's own (see its module).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct World {
+    /// Location index per object.
+    pub at: Vec<u8>,
+}
+
+/// A greyscale image, row-major, one byte per pixel (plates render 120 × 72).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GrayImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// `width * height` grey levels, row by row.
+    pub pixels: Vec<u8>,
+}
+
+/// One task file of a domain: the base task or one of the unrealizable variants.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskFile {
+    /// Short name used for the file (`base`, `unreal1`, …).
+    pub name: String,
+    /// The task in `.structuredslugs` syntax over symbol names, skill names and user
+    /// variables (or over predicates, see `predicates`).
+    pub text: String,
+    /// Example-grounded predicates the task uses, as `predicates.json` text, if any.
+    pub predicates: Option<String>,
+    /// Whether the ground-truth model plus this task is realizable.
+    pub realizable: bool,
+}
+
+/// A simulated domain. Everything random takes the caller's seeded generator, so that a
+/// run is reproducible bit for bit.
+pub trait Domain: Send + Sync {
+    /// Its name as the command line and `datasets/` spell it (`blocks`, `plates`, `vials`).
+    fn name(&self) -> &'static str;
+    /// Names of the continuous state variables, in the order of [`Domain::observe`]'s
+    /// vector (and of the transitions CSV's columns).
+    fn state_variables(&self) -> Vec<String>;
+    /// Names of the given (unpartitioned) skills, in a fixed order; skill arguments
+    /// below index this list.
+    fn skills(&self) -> Vec<String>;
+    /// A valid random configuration (the start of a data-collection episode).
+    fn random_world(&self, rng: &mut ChaCha) -> World;
+    /// The oracle: which skills are executable in `world`, one flag per skill.
+    fn executable(&self, world: &World) -> Vec<bool>;
+    /// Executes skill `skill` in `world` (which the caller has checked executable), with
+    /// the domain's nondeterminism; returns the configuration after it.
+    fn execute(&self, world: &World, skill: usize, rng: &mut ChaCha) -> World;
+    /// The noisy continuous state a sensor reads in `world`.
+    fn observe(&self, world: &World, rng: &mut ChaCha) -> Vec<f64>;
+    /// The camera image of a continuous state, for domains observed by camera (plates);
+    /// `None` for the others.
+    fn render(&self, _state: &[f64], _rng: &mut ChaCha) -> Option<GrayImage> {
+        None
+    }
+    /// The ground-truth skill model: the symbols and skill partitions a perfect learner
+    /// would find, with groundings over [`Domain::state_variables`].
+    fn ground_truth(&self) -> SkillModel;
+    /// The base task and the unrealizable variants of `domains.md`.
+    fn tasks(&self) -> Vec<TaskFile>;
+}
