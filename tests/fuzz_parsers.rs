@@ -8,6 +8,9 @@
 //! The CI-sized run takes a few seconds. The long run is ignored by default:
 //! `FUZZ_CASES=200000 cargo test --release --test fuzz_parsers -- --ignored`.
 
+mod common;
+
+use common::mutate::{apply, mutation};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -286,76 +289,18 @@ fn token_soup() -> impl Strategy<Value = Vec<u8>> {
     })
 }
 
-/// One edit of a seed file.
-#[derive(Clone, Debug)]
-enum Mutation {
-    Flip(usize, u8),
-    Insert(usize, u8),
-    InsertToken(usize, usize),
-    Delete(usize, usize),
-    DuplicateLine(usize),
-    SwapLines(usize, usize),
-    Truncate(usize),
-}
-
-fn mutation() -> impl Strategy<Value = Mutation> {
-    prop_oneof![
-        (any::<usize>(), any::<u8>()).prop_map(|(p, b)| Mutation::Flip(p, b)),
-        (any::<usize>(), any::<u8>()).prop_map(|(p, b)| Mutation::Insert(p, b)),
-        (any::<usize>(), 0..TOKENS.len()).prop_map(|(p, t)| Mutation::InsertToken(p, t)),
-        (any::<usize>(), 1..64usize).prop_map(|(p, n)| Mutation::Delete(p, n)),
-        any::<usize>().prop_map(Mutation::DuplicateLine),
-        (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Mutation::SwapLines(a, b)),
-        any::<usize>().prop_map(Mutation::Truncate),
-    ]
-}
-
-fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
-    let at = |p: usize, len: usize| if len == 0 { 0 } else { p % (len + 1) };
-    match *m {
-        Mutation::Flip(p, x) if !b.is_empty() => {
-            let i = p % b.len();
-            b[i] ^= x | 1;
-        }
-        Mutation::Flip(..) => {}
-        Mutation::Insert(p, x) => {
-            let i = at(p, b.len());
-            b.insert(i, x);
-        }
-        Mutation::InsertToken(p, t) => {
-            let i = at(p, b.len());
-            b.splice(i..i, TOKENS[t].bytes());
-        }
-        Mutation::Delete(p, n) => {
-            let i = at(p, b.len());
-            let j = (i + n).min(b.len());
-            b.drain(i..j);
-        }
-        Mutation::DuplicateLine(p) | Mutation::SwapLines(p, _) => {
-            let mut lines: Vec<Vec<u8>> = b.split(|&c| c == b'\n').map(|l| l.to_vec()).collect();
-            let i = p % lines.len();
-            if let Mutation::SwapLines(_, q) = *m {
-                let j = q % lines.len();
-                lines.swap(i, j);
-            } else {
-                let l = lines[i].clone();
-                lines.insert(i, l);
-            }
-            b = lines.join(&b'\n');
-        }
-        Mutation::Truncate(p) => {
-            let i = at(p, b.len());
-            b.truncate(i);
-        }
-    }
-    b
-}
-
 fn mutated(list: &'static [Seed]) -> impl Strategy<Value = Seed> {
-    (0..list.len(), proptest::collection::vec(mutation(), 1..6)).prop_map(move |(i, ms)| {
-        let (slugsin, bytes) = &list[i];
-        (*slugsin, ms.iter().fold(bytes.clone(), apply))
-    })
+    (
+        0..list.len(),
+        proptest::collection::vec(mutation(TOKENS.len()), 1..6),
+    )
+        .prop_map(move |(i, ms)| {
+            let (slugsin, bytes) = &list[i];
+            (
+                *slugsin,
+                ms.iter().fold(bytes.clone(), |b, m| apply(b, m, TOKENS)),
+            )
+        })
 }
 
 /// Mutations of the valid seeds three times out of four, else of the malformed corpus.

@@ -580,3 +580,82 @@ fn bad_command_lines_and_files_exit_1() {
     let o = run_in(&b, &["bench", "."], LIMIT);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
 }
+
+/// The malformed skill models and task predicates (`tests/malformed-skills/`): each gives
+/// exactly the error in its `errors.tsv`, with the file, line and column, exit code 1 and
+/// no output file. Models are read by `encode MODEL task.structuredslugs`; files named
+/// `predicates_*` are given as `--predicates` to a valid model and task.
+#[test]
+fn malformed_skill_models_give_the_expected_errors() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/malformed-skills");
+    let toy = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/examples/skills_toy");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .expect("tests/malformed-skills exists")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 40, "only {} files", files.len());
+    let run = |f: &str| {
+        let model = toy.join("skills.json");
+        let task = toy.join("task_predicates.structuredslugs");
+        let args: Vec<&str> = if f.starts_with("predicates_") {
+            vec![
+                "encode",
+                model.to_str().expect("utf-8 path"),
+                task.to_str().expect("utf-8 path"),
+                "--predicates",
+                f,
+                "-o",
+                "out.tmp",
+            ]
+        } else {
+            vec!["encode", f, "task.structuredslugs", "-o", "out.tmp"]
+        };
+        let o = run_in(&dir, &args, LIMIT);
+        single_error(&o, f)
+    };
+    let tsv = dir.join("errors.tsv");
+    if std::env::var_os("MALFORMED_BLESS").is_some() {
+        let mut out = String::from("file\terror\n");
+        for f in &files {
+            out.push_str(&format!("{f}\t{}\n", run(f)));
+        }
+        std::fs::write(&tsv, out).expect("write errors.tsv");
+    }
+    let expected: Vec<(String, String)> = std::fs::read_to_string(&tsv)
+        .expect("errors.tsv")
+        .lines()
+        .skip(1)
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let (f, m) = l.split_once('\t').expect("two columns");
+            (f.to_string(), m.to_string())
+        })
+        .collect();
+    assert_eq!(
+        expected.iter().map(|(f, _)| f).collect::<Vec<_>>(),
+        files.iter().collect::<Vec<_>>(),
+        "errors.tsv must list exactly the corpus files, sorted"
+    );
+    let mut failures = Vec::new();
+    for (f, want) in &expected {
+        // Every message names the file, a line and a column.
+        let rest = want.strip_prefix(&format!("{f}:")).unwrap_or("");
+        let mut parts = rest.splitn(3, ':');
+        let line = parts.next().and_then(|p| p.parse::<usize>().ok());
+        let col = parts.next().and_then(|p| p.parse::<usize>().ok());
+        if !matches!((line, col), (Some(l), Some(c)) if l >= 1 && c >= 1) {
+            failures.push(format!("{f}: no file:line:col in {want}"));
+        }
+        let got = run(f);
+        if &got != want {
+            failures.push(format!("{f}\n  want: {want}\n  got:  {got}"));
+        }
+    }
+    assert!(
+        !dir.join("out.tmp").exists(),
+        "encode wrote a file for bad input"
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -3,7 +3,7 @@
 
 use super::output::write_or_stdout;
 use super::CliError;
-use crate::skills::{encode::encode_with_predicates, Predicates, SkillModel};
+use crate::skills::{encode::encode_with_predicates, EncodeError, Predicates, SkillModel};
 use crate::spec::write::to_structuredslugs;
 use std::path::PathBuf;
 
@@ -43,7 +43,10 @@ pub fn run(args: &EncodeArgs) -> Result<i32, CliError> {
         &task,
         &args.task.display().to_string(),
     )
-    .map_err(|e| CliError::Other(e.to_string()))?;
+    .map_err(|e| match e {
+        EncodeError::Model(m) => CliError::Other(predicates.place(m).to_string()),
+        e => CliError::Other(e.to_string()),
+    })?;
     let spec = if args.keep_hard {
         spec
     } else {

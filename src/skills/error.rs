@@ -8,6 +8,9 @@ pub enum ModelErrorKind {
     /// The file could not be read.
     #[error("cannot read: {0}")]
     Io(String),
+    /// The file is not UTF-8; the byte offset of the first bad byte.
+    #[error("file is not valid UTF-8 (first bad byte at offset {0})")]
+    NotUtf8(usize),
     /// Not valid JSON (bad syntax or truncated).
     #[error("invalid JSON: {0}")]
     Syntax(String),

@@ -10,6 +10,7 @@
 pub mod encode;
 mod error;
 pub mod grounding;
+mod json_pos;
 pub mod predicates;
 
 pub use error::{EncodeError, ModelError, ModelErrorKind};
@@ -151,7 +152,8 @@ fn from_serde(e: serde_json::Error, text: &str) -> ModelError {
         Some(p) => msg[..p].to_string(),
         None => msg.clone(),
     };
-    let pos = (e.line() > 0).then(|| (e.line(), e.column()));
+    // serde_json reports column 0 at the very start of a line (e.g. an empty file).
+    let pos = (e.line() > 0).then(|| (e.line(), e.column().max(1)));
     let kind = match e.classify() {
         Category::Io => ModelErrorKind::Io(bare),
         Category::Syntax | Category::Eof => {
@@ -179,6 +181,19 @@ fn from_serde(e: serde_json::Error, text: &str) -> ModelError {
     }
 }
 
+/// Reads a JSON file as text; bytes that are not UTF-8 are an error at their line and
+/// column, as the spec readers report them.
+fn read_text(path: &Path) -> Result<String, ModelError> {
+    let bytes =
+        std::fs::read(path).map_err(|e| ModelError::at("", ModelErrorKind::Io(e.to_string())))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let mut err = ModelError::at("", ModelErrorKind::NotUtf8(at));
+        err.pos = Some(json_pos::line_col(e.as_bytes(), at));
+        err
+    })
+}
+
 /// Whether a NaN/Infinity literal starts at (or just before) the 1-based position.
 fn non_finite_at(text: &str, line: usize, col: usize) -> bool {
     let Some(l) = text.lines().nth(line.saturating_sub(1)) else {
@@ -193,8 +208,15 @@ fn non_finite_at(text: &str, line: usize, col: usize) -> bool {
 impl SkillModel {
     /// Parses and validates a model from JSON text.
     pub fn from_json(text: &str) -> Result<SkillModel, ModelError> {
+        // A byte-order mark is not JSON, but editors write one; it carries no meaning.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let m: SkillModel = serde_json::from_str(text).map_err(|e| from_serde(e, text))?;
-        m.validate()?;
+        m.validate().map_err(|mut e| {
+            if e.pos.is_none() {
+                e.pos = json_pos::locate(text, &e.path);
+            }
+            e
+        })?;
         Ok(m)
     }
 
@@ -205,8 +227,7 @@ impl SkillModel {
             e.file = Some(name.clone());
             e
         };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| with_file(ModelError::at("", ModelErrorKind::Io(e.to_string()))))?;
+        let text = read_text(path).map_err(with_file)?;
         SkillModel::from_json(&text).map_err(with_file)
     }
 

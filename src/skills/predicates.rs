@@ -28,11 +28,16 @@ pub struct Predicate {
 pub struct Predicates {
     /// The predicates.
     pub predicates: Vec<Predicate>,
+    /// The file and text it was read from, so that errors found later (when the
+    /// predicates are grounded against a model) can name a line and column.
+    #[serde(skip)]
+    source: Option<(String, String)>,
 }
 
 impl Predicates {
     /// Parses `predicates.json` text (checked against a model by [`ground`]).
     pub fn from_json(text: &str) -> Result<Predicates, ModelError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         serde_json::from_str(text).map_err(|e| super::from_serde(e, text))
     }
 
@@ -43,9 +48,25 @@ impl Predicates {
             e.file = Some(name.clone());
             e
         };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| with_file(ModelError::at("", ModelErrorKind::Io(e.to_string()))))?;
-        Predicates::from_json(&text).map_err(with_file)
+        let text = super::read_text(path).map_err(with_file)?;
+        let mut p = Predicates::from_json(&text).map_err(with_file)?;
+        p.source = Some((name, text));
+        Ok(p)
+    }
+
+    /// Places an error about these predicates (a path `predicates[..]...`) in the file
+    /// they were read from: its name, line and column.
+    pub fn place(&self, mut e: ModelError) -> ModelError {
+        if let Some((file, text)) = &self.source {
+            if e.path.starts_with("predicates[") {
+                e.file = Some(file.clone());
+                if e.pos.is_none() {
+                    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+                    e.pos = super::json_pos::locate(text, &e.path);
+                }
+            }
+        }
+        e
     }
 }
 

@@ -1,0 +1,5 @@
+//! Helpers shared by the integration tests (each test file includes what it uses).
+
+#![allow(dead_code)]
+
+pub mod mutate;
