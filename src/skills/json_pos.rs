@@ -193,7 +193,7 @@ mod tests {
         assert_eq!(locate(TEXT, "a"), Some((2, 7)));
         assert_eq!(locate(TEXT, "a[0]"), Some((2, 8)));
         assert_eq!(locate(TEXT, "a[1].b"), Some((2, 17)));
-        assert_eq!(locate(TEXT, "a[2][1]"), Some((2, 32)));
+        assert_eq!(locate(TEXT, "a[2][1]"), Some((2, 30)));
         assert_eq!(locate(TEXT, "c.d"), Some((3, 13)));
     }
 
