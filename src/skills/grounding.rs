@@ -108,6 +108,36 @@ pub(crate) fn validate(g: &Grounding, d: usize, path: &str) -> Result<(), ModelE
     Ok(())
 }
 
+/// Relative width below which a box is treated as empty: an open box narrower than this
+/// (relative to its position) holds too few floating-point values for sampling to find
+/// one inside it (e.g. a mean of 1e300 with sd 0.02 gives low = high).
+const MIN_RELATIVE_WIDTH: f64 = 1e-9;
+
+/// Checks that box `b` (stored or derived, at `path`) is wide enough at floating-point
+/// precision to hold the values that sampling clamps into it.
+pub(crate) fn check_width(b: &Bounds, path: &str) -> Result<(), ModelError> {
+    for (i, (lo, hi)) in b.low.iter().zip(&b.high).enumerate() {
+        if !lo.is_finite() || !hi.is_finite() {
+            return Err(ModelError::at(
+                path,
+                ModelErrorKind::OutOfRange(format!(
+                    "the grounding set overflows on component {i} (from {lo:?} to {hi:?})"
+                )),
+            ));
+        }
+        if hi - lo <= MIN_RELATIVE_WIDTH * lo.abs().max(hi.abs()) {
+            return Err(ModelError::at(
+                path,
+                ModelErrorKind::OutOfRange(format!(
+                    "the grounding set is empty at floating-point precision on component \
+                     {i} (from {lo:?} to {hi:?})"
+                )),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Checks a stored box over a factor of `d` variables.
 pub(crate) fn validate_bounds(b: &Bounds, d: usize, path: &str) -> Result<(), ModelError> {
     dim(b.low.len(), d, &format!("{path}.low"))?;
@@ -120,6 +150,7 @@ pub(crate) fn validate_bounds(b: &Bounds, d: usize, path: &str) -> Result<(), Mo
             ModelErrorKind::OutOfRange(format!("low {} is not below high {}", b.low[i], b.high[i])),
         ));
     }
+    check_width(b, path)?;
     Ok(())
 }
 
@@ -282,7 +313,14 @@ impl SkillModel {
             .zip(b.low.iter().zip(&b.high))
             .map(|(v, (lo, hi))| {
                 let eps = (hi - lo) * 1e-6;
-                v.clamp(lo + eps, hi - eps)
+                let (a, b) = (lo + eps, hi - eps);
+                // Validation keeps boxes finite and wide enough for a < b; a model built
+                // by hand may not be, and `clamp` must not panic on it.
+                if a < b && !v.is_nan() {
+                    v.clamp(a, b)
+                } else {
+                    lo + (hi - lo) / 2.0
+                }
             })
             .collect()
     }

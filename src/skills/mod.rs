@@ -325,8 +325,12 @@ impl SkillModel {
             };
             let d = self.factors[f].variables.len();
             grounding::validate(&s.grounding, d, &format!("{p}.grounding"))?;
-            if let Some(b) = &s.bounds {
-                grounding::validate_bounds(b, d, &format!("{p}.box"))?;
+            match &s.bounds {
+                Some(b) => grounding::validate_bounds(b, d, &format!("{p}.box"))?,
+                None => grounding::check_width(
+                    &s.grounding.five_sd_box(),
+                    &format!("{p}.grounding"),
+                )?,
             }
         }
         let mut skills: HashMap<&str, ()> = HashMap::new();
