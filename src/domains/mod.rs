@@ -7,6 +7,8 @@
 //! This module knows the skill model and the spec only as data (`skills`, `spec`); it
 //! never looks inside the solver.
 
+pub mod image;
+
 use crate::skills::{ChaCha, SkillModel};
 
 /// A discrete configuration of a domain: the location (region) index of every object,
