@@ -8,6 +8,7 @@
 //! never looks inside the solver.
 
 pub mod image;
+pub mod plates;
 
 use crate::skills::{ChaCha, SkillModel};
 
