@@ -146,9 +146,10 @@ impl GrayImage {
         };
         let mut dec = Decoder::new_with_limits(Cursor::new(bytes), limits);
         dec.set_transformations(Transformations::IDENTITY);
-        let mut reader = dec.read_info().map_err(from_decoding)?;
+        // The header alone first, so that size and format are refused before the
+        // decoder reads on or allocates anything for the pixels.
         let (width, height, color, depth) = {
-            let info = reader.info();
+            let info = dec.read_header_info().map_err(from_decoding)?;
             (info.width, info.height, info.color_type, info.bit_depth)
         };
         if color != ColorType::Grayscale || depth != BitDepth::Eight {
@@ -162,6 +163,7 @@ impl GrayImage {
             Some(n) if n > 0 && n <= MAX_PIXELS => n,
             _ => return Err(ImageError::TooLarge { width, height }),
         };
+        let mut reader = dec.read_info().map_err(from_decoding)?;
         let size = reader.output_buffer_size().unwrap_or(n);
         if size != n {
             // 8-bit greyscale without transformations is one byte per pixel.
@@ -276,6 +278,40 @@ mod tests {
                 assert_eq!(img.pixels.len(), img.width * img.height);
             }
         }
+    }
+
+    /// CRC-32 (IEEE), bit by bit: enough to forge a header in a test.
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = 0xFFFF_FFFFu32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    (c >> 1) ^ 0xEDB8_8320
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+
+    #[test]
+    fn huge_declared_sizes_are_refused_without_allocating() {
+        // A valid IHDR for a 2^20 x 2^20 greyscale image, then nothing.
+        let mut chunk = b"IHDR".to_vec();
+        chunk.extend((1u32 << 20).to_be_bytes());
+        chunk.extend((1u32 << 20).to_be_bytes());
+        chunk.extend([8, 0, 0, 0, 0]);
+        let mut b = SIGNATURE.to_vec();
+        b.extend(13u32.to_be_bytes());
+        b.extend(&chunk);
+        b.extend(crc32(&chunk).to_be_bytes());
+        let r = GrayImage::from_png(&b);
+        assert!(matches!(r, Err(ImageError::TooLarge { .. })), "{r:?}");
+        // Our own writer's IHDR checks out with this CRC, so the forgery is a real header.
+        let good = noisy(3, 2, 1).to_png();
+        assert_eq!(crc32(&good[12..29]).to_be_bytes(), good[29..33]);
     }
 
     #[test]
