@@ -7,7 +7,16 @@
 //! This module knows the skill model and the spec only as data (`skills`, `spec`); it
 //! never looks inside the solver.
 
-use crate::skills::{ChaCha, SkillModel};
+pub mod blocks;
+pub mod layout;
+pub mod tasks;
+pub mod vials;
+
+#[cfg(test)]
+mod tests;
+
+use crate::skills::{ChaCha, Skill, SkillModel};
+use serde::{Deserialize, Serialize};
 
 /// A discrete configuration of a domain: the location (region) index of every object,
 /// in the domain's object order (blocks: red, blue, green; plates: blue, green; vials:
@@ -73,4 +82,46 @@ pub trait Domain: Send + Sync {
     fn ground_truth(&self) -> SkillModel;
     /// The base task and the unrealizable variants of `domains.md`.
     fn tasks(&self) -> Vec<TaskFile>;
+    /// The skill model task `task` (a [`TaskFile::name`]) is posed over: the ground
+    /// truth unless a variant changes the skills or the data (blocks' specs 3 and 4).
+    fn task_model(&self, _task: &str) -> SkillModel {
+        self.ground_truth()
+    }
+    /// The repair `domains.md` expects for each unrealizable task, as data.
+    fn expected_repairs(&self) -> Vec<ExpectedRepair> {
+        Vec::new()
+    }
+    /// How many transitions its data set has (paper Table 1).
+    fn transitions(&self) -> usize {
+        100
+    }
+}
+
+/// The repair expected for one unrealizable task: skills which, added to the task's
+/// model, make it realizable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectedRepair {
+    /// The task (a [`TaskFile::name`]).
+    pub task: String,
+    /// What the paper suggests, in words.
+    pub note: String,
+    /// The skills to add, over the task model's symbols.
+    pub add: Vec<Skill>,
+}
+
+/// The names of the domains, in the order `taskrepair datasets` writes them. A name
+/// [`by_name`] does not know yet (plates, until its branch lands) is skipped there.
+pub fn names() -> Vec<&'static str> {
+    vec!["blocks", "plates", "vials"]
+}
+
+/// The domain called `name`, if there is one.
+pub fn by_name(name: &str) -> Option<Box<dyn Domain>> {
+    match name {
+        "blocks" => Some(Box::new(blocks::Blocks::new())),
+        // plates: added by the plates branch
+        "vials" => Some(Box::new(vials::Vials::new())),
+        _ => None,
+    }
 }
