@@ -1,13 +1,14 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
 //! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`],
-//! [`compare`], [`fuzz`], [`encode`]); shared pieces are the backend choice
+//! [`compare`], [`fuzz`], [`encode`], [`datasets`]); shared pieces are the backend choice
 //! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
 //! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
 pub mod backend;
 pub mod bench;
 pub mod compare;
+pub mod datasets;
 pub mod encode;
 pub mod export;
 pub mod fuzz;
@@ -50,6 +51,9 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Encode a skill model (skills.json) and a task as a GR(1) spec (.structuredslugs).
     Encode(encode::EncodeArgs),
+    /// Regenerate datasets/<domain>/ (transitions, ground-truth model, tasks, expected
+    /// repairs) of the simulated domains from a seed.
+    Datasets(datasets::DatasetsArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
     /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
@@ -138,6 +142,7 @@ where
         Command::Synth(a) => synth::run(&a),
         Command::Export(a) => export::run(&a),
         Command::Encode(a) => encode::run(&a),
+        Command::Datasets(a) => datasets::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Fuzz(a) => fuzz::run(&a),

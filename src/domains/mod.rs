@@ -8,6 +8,9 @@
 //! never looks inside the solver.
 
 pub mod blocks;
+pub mod bundle;
+pub mod collect;
+pub mod dataset;
 pub mod layout;
 pub mod tasks;
 pub mod vials;
