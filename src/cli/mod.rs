@@ -1,7 +1,7 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
 //! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`],
-//! [`compare`], [`fuzz`], [`encode`], [`datasets`]); shared pieces are the backend choice
+//! [`compare`], [`fuzz`], [`encode`], [`datasets`], [`simulate`]); shared pieces are the backend choice
 //! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
 //! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
@@ -15,6 +15,7 @@ pub mod fuzz;
 pub mod jsonl;
 pub mod limits;
 pub mod output;
+pub mod simulate;
 pub mod slugs;
 pub mod synth;
 
@@ -54,6 +55,9 @@ pub enum Command {
     /// Regenerate datasets/<domain>/ (transitions, ground-truth model, tasks, expected
     /// repairs) of the simulated domains from a seed.
     Datasets(datasets::DatasetsArgs),
+    /// Run a synthesized strategy in closed loop on a simulated domain (exit code 0:
+    /// every run reached every goal, no violation, no ambiguous sensing; 2 otherwise).
+    Simulate(simulate::SimulateArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
     /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
@@ -143,6 +147,7 @@ where
         Command::Export(a) => export::run(&a),
         Command::Encode(a) => encode::run(&a),
         Command::Datasets(a) => datasets::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Fuzz(a) => fuzz::run(&a),

@@ -71,11 +71,18 @@ impl Layout {
             .collect()
     }
 
-    /// The sensed state: coordinates plus independent Gaussian noise.
+    /// The sensed state: coordinates plus independent Gaussian noise, redrawn beyond
+    /// [`NOISE_CUTOFF`] standard deviations (a tag detector's error is bounded).
     pub fn observe(&self, w: &World, rng: &mut ChaCha) -> Vec<f64> {
         self.coordinates(w)
             .into_iter()
-            .map(|c| c + self.noise_sd * std_normal(rng))
+            .map(|c| {
+                let mut z = std_normal(rng);
+                while z.abs() > NOISE_CUTOFF {
+                    z = std_normal(rng);
+                }
+                c + self.noise_sd * z
+            })
             .collect()
     }
 
@@ -103,6 +110,12 @@ impl Layout {
         }
     }
 }
+
+/// Sensor noise is cut at this many standard deviations. With untruncated noise about
+/// one coordinate in 1.7 million lands beyond the 5-sd grounding box of its location
+/// (blocks, 1,000 runs of 60 steps, seed 1: one reading matched no symbol); cut at 4
+/// sd a reading always stays inside, and the sd is 0.9993 of the nominal one.
+pub const NOISE_CUTOFF: f64 = 4.0;
 
 /// A standard normal draw (Box–Muller): no distribution crate needed, and the same
 /// stream on every platform.

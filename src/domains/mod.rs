@@ -11,7 +11,9 @@ pub mod blocks;
 pub mod bundle;
 pub mod collect;
 pub mod dataset;
+pub mod draw;
 pub mod layout;
+pub mod simulate;
 pub mod tasks;
 pub mod vials;
 

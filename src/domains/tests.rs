@@ -280,3 +280,99 @@ fn domains_registry() {
     }
     assert!(names().contains(&"plates"));
 }
+
+/// The base tasks in closed loop: every goal reached in every run, no violation, no
+/// sensing step matching no symbol or several (the note reports 1,000 runs).
+#[test]
+fn domains_simulate_base_tasks() {
+    for d in domains() {
+        let t = d
+            .tasks()
+            .into_iter()
+            .find(|t| t.name == "base")
+            .expect("base task");
+        let model = d.task_model(&t.name);
+        let spec = encode_task(&model, &t);
+        for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
+            let opts = SolveOptions {
+                semantics,
+                strategy: true,
+                ..SolveOptions::default()
+            };
+            let strategy = solve(&spec, &opts)
+                .expect("solves")
+                .strategy
+                .expect("realizable");
+            let sim = simulate::SimOptions {
+                runs: 50,
+                steps: 60,
+                seed: 7,
+                trace: true,
+                ..simulate::SimOptions::default()
+            };
+            let r = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim).expect("runs");
+            assert_eq!(r.runs.len(), 50);
+            assert_eq!(r.runs_all_goals, 50, "{}: {:?}", d.name(), r.total);
+            let t = &r.total;
+            assert_eq!(
+                (
+                    t.safety_violations,
+                    t.no_symbol_steps,
+                    t.ambiguous_steps,
+                    t.refused_skills
+                ),
+                (0, 0, 0, 0),
+                "{}",
+                d.name()
+            );
+            assert_eq!(t.steps, 50 * 60);
+            // The robot really moved: most steps ran a skill, and the user changed its
+            // inputs within runs.
+            let run = &r.runs[0];
+            assert!(run.skills.iter().filter(|s| *s != "-").count() > 20);
+            assert!(run.inputs.windows(2).any(|w| w[0] != w[1]));
+            let png = draw::run_png(d.as_ref(), run).expect("draws");
+            assert!(png.starts_with(b"\x89PNG"));
+        }
+    }
+}
+
+/// A model whose grounding boxes (±1.5 sd) are too narrow for the sensor: sensing matches no
+/// symbol and the loop reports it (the counters can fail).
+#[test]
+fn domains_simulate_reports_bad_sensing() {
+    let d = by_name("vials").expect("vials");
+    let t = d
+        .tasks()
+        .into_iter()
+        .find(|t| t.name == "base")
+        .expect("base");
+    let mut model = d.ground_truth();
+    for s in &mut model.symbols {
+        let (mean, _) = s.grounding.mean_sd();
+        s.bounds = Some(crate::skills::Bounds {
+            low: mean.iter().map(|m| m - 0.006).collect(),
+            high: mean.iter().map(|m| m + 0.006).collect(),
+        });
+    }
+    let spec = encode_task(&model, &t);
+    let opts = SolveOptions {
+        strategy: true,
+        ..SolveOptions::default()
+    };
+    let strategy = solve(&spec, &opts)
+        .expect("solves")
+        .strategy
+        .expect("realizable");
+    let sim = simulate::SimOptions {
+        runs: 5,
+        steps: 20,
+        ..simulate::SimOptions::default()
+    };
+    let r = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim).expect("runs");
+    assert!(
+        r.total.no_symbol_steps > 0 && r.total.safety_violations > 0,
+        "{:?}",
+        r.total
+    );
+}

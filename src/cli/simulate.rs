@@ -1,0 +1,154 @@
+//! `taskrepair simulate`: encode a domain's model and a task, synthesize a strategy and
+//! run it in closed loop on the domain's simulator (`domains::simulate`).
+
+use super::output::write_atomic;
+use super::{semantics, CliError, EXIT_UNREALIZABLE};
+use crate::domains::{self, draw, simulate};
+use crate::game::SolveOptions;
+use crate::skills::{encode::encode_with_predicates, Predicates, SkillModel};
+use std::path::PathBuf;
+
+/// Arguments of `taskrepair simulate`.
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// The domain (`blocks`, `vials`, ...).
+    pub domain: String,
+    /// A task of the domain by name (`base`, `unreal1`, ...) or a task file.
+    #[arg(long)]
+    pub task: String,
+    /// The skill model (default: the one the task is posed over, the ground truth).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Predicates for a task file (a named task brings its own).
+    #[arg(long, value_name = "FILE")]
+    pub predicates: Option<PathBuf>,
+    /// Runs.
+    #[arg(long, default_value_t = 100)]
+    pub runs: usize,
+    /// Steps per run.
+    #[arg(long, default_value_t = 60)]
+    pub steps: usize,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Synthesize under the robotics initial-state semantics.
+    #[arg(long)]
+    pub robotics_init: bool,
+    /// Print one JSON object (per run and total) instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the first run here: top view of the sensed positions, and a timeline with
+    /// one row per skill (cell coloured by the object moved) and per user input (black:
+    /// true).
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+}
+
+/// Runs `simulate`: 0 when every run reached every goal with no violation and no
+/// ambiguous sensing, 2 otherwise, 20 when the task is unrealizable.
+pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
+    let other = |e: String| CliError::Other(e);
+    let d = domains::by_name(&args.domain).ok_or_else(|| {
+        other(format!(
+            "unknown domain `{}` (known: {})",
+            args.domain,
+            domains::names().join(", ")
+        ))
+    })?;
+    let named = d.tasks().into_iter().find(|t| t.name == args.task);
+    let (text, file, mut preds, task_model) = match &named {
+        Some(t) => {
+            let p = match &t.predicates {
+                Some(p) => {
+                    Predicates::from_json(p)
+                        .map_err(|e| other(e.to_string()))?
+                        .predicates
+                }
+                None => Vec::new(),
+            };
+            (t.text.clone(), t.name.clone(), p, d.task_model(&t.name))
+        }
+        None => {
+            let path = PathBuf::from(&args.task);
+            let text = std::fs::read_to_string(&path).map_err(|e| CliError::io(&path, e))?;
+            (text, args.task.clone(), Vec::new(), d.ground_truth())
+        }
+    };
+    if let Some(p) = &args.predicates {
+        preds = Predicates::read_file(p)
+            .map_err(|e| other(e.to_string()))?
+            .predicates;
+    }
+    let model = match &args.model {
+        Some(p) => SkillModel::read_file(p).map_err(|e| other(e.to_string()))?,
+        None => task_model,
+    };
+    let spec =
+        encode_with_predicates(&model, &preds, &text, &file).map_err(|e| other(e.to_string()))?;
+    let opts = SolveOptions {
+        semantics: semantics(args.robotics_init),
+        strategy: true,
+        ..SolveOptions::default()
+    };
+    let sol = crate::game::solve(&spec, &opts)?;
+    let Some(strategy) = sol.strategy else {
+        eprintln!("{}: unrealizable, nothing to run", file);
+        return Ok(EXIT_UNREALIZABLE);
+    };
+    let sim = simulate::SimOptions {
+        runs: args.runs,
+        steps: args.steps,
+        seed: args.seed,
+        trace: args.png.is_some(),
+        ..simulate::SimOptions::default()
+    };
+    let report = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim)
+        .map_err(|e| other(e.to_string()))?;
+    if let (Some(p), Some(first)) = (&args.png, report.runs.first()) {
+        let bytes = draw::run_png(d.as_ref(), first).map_err(other)?;
+        write_atomic(p, &bytes)?;
+    }
+    let t = &report.total;
+    let ok = report.runs_all_goals == report.runs.len()
+        && t.safety_violations == 0
+        && t.ambiguous_steps == 0
+        && t.no_symbol_steps == 0;
+    if args.json {
+        let mut v = serde_json::to_value(&report).map_err(|e| other(e.to_string()))?;
+        v["strategy_nodes"] = strategy.nodes.len().into();
+        println!("{v}");
+    } else {
+        if report.runs.len() <= 20 {
+            for (i, r) in report.runs.iter().enumerate() {
+                println!(
+                    "run {i}: {} steps, goals reached {:?} (held {:?}), {} violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills",
+                    r.steps, r.goals_reached, r.goals_visited, r.safety_violations, r.no_symbol_steps, r.ambiguous_steps, r.refused_skills
+                );
+            }
+        }
+        let least: Vec<usize> = (0..report.goals)
+            .map(|g| {
+                report
+                    .runs
+                    .iter()
+                    .map(|r| r.goals_reached[g])
+                    .min()
+                    .unwrap_or(0)
+            })
+            .collect();
+        println!(
+            "{} runs x {} steps ({} strategy nodes): every goal reached in {} runs (fewest steps reaching each goal in a run {:?}); {} safety violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills (user inputs: {})",
+            report.runs.len(),
+            args.steps,
+            strategy.nodes.len(),
+            report.runs_all_goals,
+            least,
+            t.safety_violations,
+            t.no_symbol_steps,
+            t.ambiguous_steps,
+            t.refused_skills,
+            report.user_inputs.join(", ")
+        );
+    }
+    Ok(if ok { 0 } else { 2 })
+}

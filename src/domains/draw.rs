@@ -1,0 +1,192 @@
+//! `simulate --png`: one run drawn as a picture, pixel by pixel (no font, no plotting
+//! crate; the `png` crate encodes it).
+//!
+//! Top panel: the table seen from above (x down the image, y to the left, as from the
+//! robot); every sensed position of every object as a small dot in its colour, so the
+//! locations show as clusters, and the object's path from step to step as a faint line.
+//! Bottom panel, the timeline: one row per given skill, a cell per step filled in the
+//! colour of the object the skill moved (grey when nothing moved), and under it one row
+//! per user input, black where it is true.
+
+use super::simulate::RunReport;
+use super::Domain;
+
+const W: usize = 720;
+const MAP_H: usize = 360;
+const MARGIN: usize = 20;
+
+/// An RGB canvas.
+struct Canvas {
+    w: usize,
+    h: usize,
+    px: Vec<[u8; 3]>,
+}
+
+impl Canvas {
+    fn new(w: usize, h: usize) -> Canvas {
+        Canvas {
+            w,
+            h,
+            px: vec![[255, 255, 255]; w * h],
+        }
+    }
+
+    fn set(&mut self, x: i64, y: i64, c: [u8; 3]) {
+        if x >= 0 && y >= 0 && (x as usize) < self.w && (y as usize) < self.h {
+            self.px[y as usize * self.w + x as usize] = c;
+        }
+    }
+
+    fn rect(&mut self, x: usize, y: usize, w: usize, h: usize, c: [u8; 3]) {
+        for j in y..y + h {
+            for i in x..x + w {
+                self.set(i as i64, j as i64, c);
+            }
+        }
+    }
+
+    fn dot(&mut self, x: i64, y: i64, r: i64, c: [u8; 3]) {
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if dx * dx + dy * dy <= r * r {
+                    self.set(x + dx, y + dy, c);
+                }
+            }
+        }
+    }
+
+    fn line(&mut self, (x0, y0): (i64, i64), (x1, y1): (i64, i64), c: [u8; 3]) {
+        let n = (x1 - x0).abs().max((y1 - y0).abs()).max(1);
+        for k in 0..=n {
+            self.set(x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n, c);
+        }
+    }
+}
+
+/// A colour for an object named like a colour, else from a small palette.
+fn colour(name: &str, i: usize) -> [u8; 3] {
+    match name {
+        "red" => [210, 40, 40],
+        "blue" => [40, 70, 210],
+        "green" => [30, 160, 60],
+        "yellow" => [225, 180, 0],
+        _ => [[120, 60, 160], [0, 150, 160], [160, 100, 40]][i % 3],
+    }
+}
+
+fn lighter(c: [u8; 3]) -> [u8; 3] {
+    c.map(|v| v + (255 - v) / 2)
+}
+
+/// The objects of a state vector named `<object>_x`, `<object>_y`, ...: (name, x
+/// position, y position).
+fn objects(vars: &[String]) -> Vec<(String, usize, usize)> {
+    let mut out = Vec::new();
+    for (i, v) in vars.iter().enumerate() {
+        if let Some(o) = v.strip_suffix("_x") {
+            if let Some(j) = vars.iter().position(|w| *w == format!("{o}_y")) {
+                out.push((o.to_string(), i, j));
+            }
+        }
+    }
+    out
+}
+
+/// The run as PNG bytes.
+pub fn run_png(domain: &dyn Domain, run: &RunReport) -> Result<Vec<u8>, String> {
+    let skills = domain.skills();
+    let vars = domain.state_variables();
+    let objs = objects(&vars);
+    let row = if skills.len() > 24 { 4 } else { 10 };
+    let users = run.inputs.first().map_or(0, Vec::len);
+    let h = MAP_H + MARGIN + (skills.len() + users) * row + MARGIN + row;
+    let mut c = Canvas::new(W, h);
+    // Map: bounding box of all sensed positions.
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for s in &run.states {
+        for &(_, ix, iy) in &objs {
+            for (k, v) in [s[ix], s[iy]].into_iter().enumerate() {
+                lo[k] = lo[k].min(v);
+                hi[k] = hi[k].max(v);
+            }
+        }
+    }
+    if !objs.is_empty() && !run.states.is_empty() {
+        let span = |k: usize| (hi[k] - lo[k]).max(1e-6);
+        let scale = ((MAP_H - 2 * MARGIN) as f64 / span(0)).min((W - 2 * MARGIN) as f64 / span(1));
+        // x grows away from the robot (down the image), y to the robot's left.
+        let to_px = |x: f64, y: f64| -> (i64, i64) {
+            (
+                (W as f64 / 2.0 - (y - (lo[1] + hi[1]) / 2.0) * scale) as i64,
+                (MARGIN as f64 + (x - lo[0]) * scale) as i64,
+            )
+        };
+        for (i, (name, ix, iy)) in objs.iter().enumerate() {
+            let col = colour(name, i);
+            let pts: Vec<(i64, i64)> = run.states.iter().map(|s| to_px(s[*ix], s[*iy])).collect();
+            for p in pts.windows(2) {
+                // Offset each object's path a little so that shared moves stay visible.
+                let d = i as i64 * 2 - 2;
+                c.line(
+                    (p[0].0 + d, p[0].1 + d),
+                    (p[1].0 + d, p[1].1 + d),
+                    lighter(col),
+                );
+            }
+            for &(x, y) in &pts {
+                c.dot(x, y, 2, col);
+            }
+            if let Some(&(x, y)) = pts.last() {
+                c.dot(x, y, 6, col);
+            }
+        }
+    }
+    // Timeline.
+    let steps = run.skills.len().max(1);
+    let cell = ((W - 2 * MARGIN) / steps).max(1);
+    let top = MAP_H + MARGIN;
+    c.rect(MARGIN, top - 2, cell * steps, 1, [0, 0, 0]);
+    for (t, name) in run.skills.iter().enumerate() {
+        let Some(k) = skills.iter().position(|s| s == name) else {
+            continue;
+        };
+        // The object that moved: the one whose location changed.
+        let moved = match (run.worlds.get(t), run.worlds.get(t + 1)) {
+            (Some(a), Some(b)) => a.at.iter().zip(&b.at).position(|(x, y)| x != y),
+            _ => None,
+        };
+        let col = match moved {
+            Some(o) => objs.get(o).map_or([90, 90, 90], |(n, _, _)| colour(n, o)),
+            None => [170, 170, 170],
+        };
+        c.rect(
+            MARGIN + t * cell,
+            top + k * row,
+            cell.saturating_sub(1).max(1),
+            row - 1,
+            col,
+        );
+    }
+    for (t, u) in run.inputs.iter().skip(1).enumerate() {
+        for (j, &v) in u.iter().enumerate() {
+            if v == 1 {
+                let y = top + (skills.len() + j) * row + row / 2;
+                c.rect(MARGIN + t * cell, y, cell, row / 2, [0, 0, 0]);
+            }
+        }
+    }
+    encode(&c)
+}
+
+fn encode(c: &Canvas) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut out, c.w as u32, c.h as u32);
+        e.set_color(png::ColorType::Rgb);
+        e.set_depth(png::BitDepth::Eight);
+        let mut wr = e.write_header().map_err(|e| e.to_string())?;
+        let data: Vec<u8> = c.px.iter().flatten().copied().collect();
+        wr.write_image_data(&data).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}

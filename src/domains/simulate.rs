@@ -1,0 +1,407 @@
+//! Closed-loop execution of a synthesized strategy on a simulator (paper 7.6): sense
+//! the symbols from the noisy continuous state through the model's groundings, follow
+//! the strategy's reply to that input, execute the skill it chooses with the
+//! simulator's noise and nondeterminism, and drive the user's variables (Switch,
+//! React, ...) by a random environment that keeps to the spec's assumptions (it only
+//! picks inputs the strategy has a successor for, so every environment move is one the
+//! spec allows).
+//!
+//! Reported per run and in total: how often each liveness goal held (on a step, as
+//! Slugs reads liveness: on the transition), safety violations (the sensed input is not
+//! one the strategy allows from where it is: the world did something the model says
+//! cannot happen), steps where some factor matched no symbol, steps where some factor
+//! matched more than one, and skills the oracle refused.
+
+use super::{Domain, World};
+use crate::game::Strategy;
+use crate::logic::eval::{set_bit, Program};
+use crate::skills::grounding::seeded;
+use crate::skills::SkillModel;
+use crate::spec::Spec;
+use rand::Rng;
+use serde::Serialize;
+
+/// How to simulate.
+#[derive(Clone, Debug)]
+pub struct SimOptions {
+    /// Runs.
+    pub runs: usize,
+    /// Steps per run.
+    pub steps: usize,
+    /// Seed of the whole simulation.
+    pub seed: u64,
+    /// The user changes its inputs (to another value the strategy allows) a few steps
+    /// after the robot reached a goal, or after this many steps regardless.
+    pub max_hold: usize,
+    /// Keep the run's trace (worlds, skills) for drawing.
+    pub trace: bool,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            runs: 100,
+            steps: 60,
+            seed: 1,
+            max_hold: 40,
+            trace: false,
+        }
+    }
+}
+
+/// What one run did.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct RunReport {
+    /// Steps taken.
+    pub steps: usize,
+    /// Per liveness goal (spec order): steps on which it held (Slugs' reading; a goal
+    /// `Switch -> X` holds whenever Switch is false).
+    pub goals_visited: Vec<usize>,
+    /// Per liveness goal: steps on which it held because of the world, not only the
+    /// user's inputs (it would fail with every symbol false).
+    pub goals_reached: Vec<usize>,
+    /// Steps where the sensed input had no successor in the strategy.
+    pub safety_violations: usize,
+    /// Steps where some factor matched no symbol.
+    pub no_symbol_steps: usize,
+    /// Steps where some factor matched more than one symbol.
+    pub ambiguous_steps: usize,
+    /// Skills the strategy chose that the oracle refused.
+    pub refused_skills: usize,
+    /// Skills run, one per step (`-` when none).
+    #[serde(skip)]
+    pub skills: Vec<String>,
+    /// The sensed states, one per step plus the start.
+    #[serde(skip)]
+    pub states: Vec<Vec<f64>>,
+    /// The user inputs per step (0/1 each).
+    #[serde(skip)]
+    pub inputs: Vec<Vec<u8>>,
+    /// The true configurations, one per step plus the start.
+    #[serde(skip)]
+    pub worlds: Vec<World>,
+}
+
+/// All runs.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Report {
+    /// The liveness goals, as the spec writes them (by index: `goal 0`, ...).
+    pub goals: usize,
+    /// The user inputs the environment drove.
+    pub user_inputs: Vec<String>,
+    /// Per run.
+    pub runs: Vec<RunReport>,
+    /// Runs in which every goal was reached (not only held) at least once.
+    pub runs_all_goals: usize,
+    /// Sum over runs.
+    pub total: RunReport,
+}
+
+/// Why a simulation could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// Strategy, spec and model do not fit together.
+    #[error("{0}")]
+    Mismatch(String),
+    /// No random start satisfied the initial condition.
+    #[error("no start found: {0}")]
+    NoStart(String),
+    /// The model rejected a state (dimension or non-finite value).
+    #[error("{0}")]
+    Model(#[from] crate::skills::ModelError),
+}
+
+/// Positions of everything the loop reads and writes.
+struct Wiring {
+    /// Per model symbol: its variable position.
+    symbol_pos: Vec<usize>,
+    /// User inputs: variable positions.
+    user_pos: Vec<usize>,
+    /// Per skill variable position: the domain skill it runs.
+    skill_pos: Vec<(usize, usize)>,
+    n_env: usize,
+    words: usize,
+}
+
+fn wire(
+    domain: &dyn Domain,
+    model: &SkillModel,
+    spec: &Spec,
+    s: &Strategy,
+) -> Result<Wiring, SimError> {
+    let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
+    if names != s.variables {
+        return Err(SimError::Mismatch(
+            "the strategy's variables are not the spec's".into(),
+        ));
+    }
+    let pos = |n: &str| names.iter().position(|v| v == n);
+    let symbol_pos = model
+        .symbols
+        .iter()
+        .map(|sym| {
+            pos(&sym.name).ok_or_else(|| {
+                SimError::Mismatch(format!("symbol `{}` is not a spec variable", sym.name))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let n_env = spec.vocab.n_env();
+    let user_pos = (0..n_env).filter(|i| !symbol_pos.contains(i)).collect();
+    let given = domain.skills();
+    let mut skill_pos = Vec::new();
+    for v in model.skill_vars() {
+        let skill = &model.skills[v.skill].name;
+        let k = given.iter().position(|g| g == skill).ok_or_else(|| {
+            SimError::Mismatch(format!(
+                "skill `{skill}` of the model is not one the {} simulator can run",
+                domain.name()
+            ))
+        })?;
+        let p = pos(&v.name).ok_or_else(|| {
+            SimError::Mismatch(format!("skill `{}` is not a spec variable", v.name))
+        })?;
+        skill_pos.push((p, k));
+    }
+    Ok(Wiring {
+        symbol_pos,
+        user_pos,
+        skill_pos,
+        n_env,
+        words: spec.vocab.words().max(1),
+    })
+}
+
+fn pack(state: &[u8], words: usize) -> Vec<u64> {
+    let mut w = vec![0u64; words];
+    for (i, &b) in state.iter().enumerate() {
+        set_bit(&mut w, i, b == 1);
+    }
+    w
+}
+
+/// The environment part a sensed state gives: symbols from the groundings, user inputs
+/// as given; and whether some factor matched none / more than one symbol.
+fn sense(
+    model: &SkillModel,
+    wiring: &Wiring,
+    x: &[f64],
+    user: &[u8],
+) -> Result<(Vec<u8>, bool, bool), SimError> {
+    let holding = model.holding(x)?;
+    let mut env = vec![0u8; wiring.n_env];
+    for &s in &holding {
+        env[wiring.symbol_pos[s]] = 1;
+    }
+    for (k, &p) in wiring.user_pos.iter().enumerate() {
+        env[p] = user[k];
+    }
+    let mut none = false;
+    let mut many = false;
+    for f in 0..model.factors.len() {
+        let n = model
+            .symbols_of(f)
+            .iter()
+            .filter(|s| holding.contains(s))
+            .count();
+        none |= n == 0 && !model.symbols_of(f).is_empty();
+        many |= n > 1;
+    }
+    Ok((env, none, many))
+}
+
+/// Runs the strategy `s` of `spec` (the encoding of `model` plus a task) on `domain`.
+pub fn simulate(
+    domain: &dyn Domain,
+    model: &SkillModel,
+    spec: &Spec,
+    s: &Strategy,
+    opts: &SimOptions,
+) -> Result<Report, SimError> {
+    let wiring = wire(domain, model, spec, s)?;
+    let goals: Vec<Program> = spec
+        .sys_liveness
+        .iter()
+        .map(|l| Program::compile(&spec.arena, l.formula))
+        .collect();
+    let mut scratch = Vec::new();
+    let mut rng = seeded(opts.seed);
+    let mut report = Report {
+        goals: goals.len(),
+        user_inputs: wiring
+            .user_pos
+            .iter()
+            .map(|&p| s.variables[p].clone())
+            .collect(),
+        total: RunReport {
+            goals_visited: vec![0; goals.len()],
+            goals_reached: vec![0; goals.len()],
+            ..RunReport::default()
+        },
+        ..Report::default()
+    };
+    let env_of = |node: usize| &s.nodes[node].state[..wiring.n_env];
+    for _ in 0..opts.runs {
+        let mut run = RunReport {
+            goals_visited: vec![0; goals.len()],
+            goals_reached: vec![0; goals.len()],
+            ..RunReport::default()
+        };
+        // The user's state: steps since the last change, and after how many steps it
+        // changes again (set when a goal is reached).
+        let mut since = 0usize;
+        let mut hold = opts.max_hold;
+        // A random start the strategy has an initial node for.
+        let mut start = None;
+        for _ in 0..10_000 {
+            let world = domain.random_world(&mut rng);
+            let x = domain.observe(&world, &mut rng);
+            let user: Vec<u8> = wiring
+                .user_pos
+                .iter()
+                .map(|_| rng.gen_range(0..2))
+                .collect();
+            let (env, none, many) = sense(model, &wiring, &x, &user)?;
+            if let Some(&n) = s
+                .initial
+                .iter()
+                .find(|&&n| env_of(n as usize) == env.as_slice())
+            {
+                start = Some((world, x, user, n as usize, none, many));
+                break;
+            }
+        }
+        let Some((mut world, x, mut user, mut node, none, many)) = start else {
+            return Err(SimError::NoStart(format!(
+                "10000 random {} configurations matched no initial node of the strategy",
+                domain.name()
+            )));
+        };
+        run.no_symbol_steps += usize::from(none);
+        run.ambiguous_steps += usize::from(many);
+        if opts.trace {
+            run.states.push(x);
+            run.worlds.push(world.clone());
+            run.inputs.push(user.clone());
+        }
+        for _ in 0..opts.steps {
+            let cur = &s.nodes[node].state;
+            let running = wiring
+                .skill_pos
+                .iter()
+                .find(|&&(p, _)| cur[p] == 1)
+                .map(|&(_, k)| k);
+            if let Some(k) = running {
+                if domain.executable(&world).get(k) == Some(&true) {
+                    world = domain.execute(&world, k, &mut rng);
+                } else {
+                    run.refused_skills += 1;
+                }
+            }
+            let x = domain.observe(&world, &mut rng);
+            // The user: keep the inputs, or now and then take another value the
+            // strategy allows (so the spec's assumptions on them hold).
+            let (sensed, none, many) = sense(model, &wiring, &x, &user)?;
+            run.no_symbol_steps += usize::from(none);
+            run.ambiguous_steps += usize::from(many);
+            let matches_symbols = |m: usize| {
+                wiring
+                    .symbol_pos
+                    .iter()
+                    .all(|&p| s.nodes[m].state[p] == sensed[p])
+            };
+            let options: Vec<usize> = s.nodes[node]
+                .trans
+                .iter()
+                .map(|&m| m as usize)
+                .filter(|&m| matches_symbols(m))
+                .collect();
+            let keep: Vec<usize> = options
+                .iter()
+                .copied()
+                .filter(|&m| env_of(m) == sensed.as_slice())
+                .collect();
+            let change: Vec<usize> = options
+                .iter()
+                .copied()
+                .filter(|m| !keep.contains(m))
+                .collect();
+            since += 1;
+            let next = if options.is_empty() {
+                None
+            } else if !keep.is_empty() && (change.is_empty() || since < hold) {
+                Some(keep[0])
+            } else {
+                since = 0;
+                hold = opts.max_hold;
+                let pool = if change.is_empty() { &keep } else { &change };
+                Some(pool[rng.gen_range(0..pool.len())])
+            };
+            let Some(next) = next else {
+                // The world left what the strategy allows: count it and resynchronise
+                // on any node with this input, or stop the run.
+                run.safety_violations += 1;
+                match (0..s.nodes.len()).find(|&m| env_of(m) == sensed.as_slice()) {
+                    Some(m) => {
+                        node = m;
+                        run.steps += 1;
+                        continue;
+                    }
+                    None => break,
+                }
+            };
+            user = wiring
+                .user_pos
+                .iter()
+                .map(|&p| s.nodes[next].state[p])
+                .collect();
+            let (a, b) = (
+                pack(&s.nodes[node].state, wiring.words),
+                pack(&s.nodes[next].state, wiring.words),
+            );
+            let (mut a0, mut b0) = (a.clone(), b.clone());
+            for &p in &wiring.symbol_pos {
+                set_bit(&mut a0, p, false);
+                set_bit(&mut b0, p, false);
+            }
+            for (g, prog) in goals.iter().enumerate() {
+                if prog.eval(&a, &b, &mut scratch) {
+                    run.goals_visited[g] += 1;
+                    if !prog.eval(&a0, &b0, &mut scratch) {
+                        run.goals_reached[g] += 1;
+                        // A user who saw the robot finish changes its mind soon
+                        // (not on the step of a change: the goal then was the old one).
+                        if hold == opts.max_hold && since > 0 {
+                            hold = since + rng.gen_range(2..=6);
+                        }
+                    }
+                }
+            }
+            if opts.trace {
+                run.skills.push(match running {
+                    Some(k) => domain.skills()[k].clone(),
+                    None => "-".into(),
+                });
+                run.states.push(x);
+                run.worlds.push(world.clone());
+                run.inputs.push(user.clone());
+            }
+            node = next;
+            run.steps += 1;
+        }
+        let t = &mut report.total;
+        t.steps += run.steps;
+        t.safety_violations += run.safety_violations;
+        t.no_symbol_steps += run.no_symbol_steps;
+        t.ambiguous_steps += run.ambiguous_steps;
+        t.refused_skills += run.refused_skills;
+        for g in 0..goals.len() {
+            t.goals_visited[g] += run.goals_visited[g];
+            t.goals_reached[g] += run.goals_reached[g];
+        }
+        if run.goals_reached.iter().all(|&v| v > 0) {
+            report.runs_all_goals += 1;
+        }
+        report.runs.push(run);
+    }
+    Ok(report)
+}
