@@ -35,6 +35,14 @@ pub struct Predicates {
 }
 
 impl Predicates {
+    /// A set of predicates made in memory (not read from a file).
+    pub fn new(predicates: Vec<Predicate>) -> Predicates {
+        Predicates {
+            predicates,
+            source: None,
+        }
+    }
+
     /// Parses `predicates.json` text (checked against a model by [`ground`]).
     pub fn from_json(text: &str) -> Result<Predicates, ModelError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);

@@ -19,7 +19,7 @@ pub mod model;
 pub mod render;
 pub mod tasks;
 
-use super::{Domain, GrayImage, TaskFile, World};
+use super::{Domain, ExpectedRepair, GrayImage, TaskFile, World};
 use crate::skills::{ChaCha, SkillModel};
 use rand::Rng;
 
@@ -228,6 +228,15 @@ impl Domain for Plates {
 
     fn tasks(&self) -> Vec<TaskFile> {
         tasks::tasks()
+    }
+
+    fn expected_repairs(&self) -> Vec<ExpectedRepair> {
+        let r = tasks::expected_repair();
+        vec![ExpectedRepair {
+            task: r.task,
+            note: r.note,
+            add: r.add,
+        }]
     }
 }
 
