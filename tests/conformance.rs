@@ -19,6 +19,11 @@ use taskrepair::spec::Spec;
 /// Graph memory budget of the CI run: every instance under it is solved in seconds.
 const CI_MAX_GRAPH_BYTES: usize = 128 << 20;
 
+/// State budget of the CI run's stop check: with shared reply sets a graph of 128 MiB
+/// holds a few million states, which take tens of seconds to explore; every instance
+/// solved in CI has fewer than 120 000 reachable states.
+const CI_MAX_STATES: usize = 150_000;
+
 /// Solved by the explicit solver, but with 50-110 million edges each they take
 /// 15-100 s to solve and minutes more to certify: checked by the ignored test
 /// `large_instances_agree_with_slugs` (about 16 minutes for all five, both semantics).
@@ -145,6 +150,7 @@ fn run_one(
 fn stops_at_ci_budget(spec: &Spec, file: &str) -> Result<(), String> {
     let opts = SolveOptions {
         max_graph_bytes: CI_MAX_GRAPH_BYTES,
+        max_states: CI_MAX_STATES,
         ..SolveOptions::default()
     };
     match solve(spec, &opts) {

@@ -7,7 +7,7 @@ use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
 use super::slugs::{SlugsOutcome, SlugsRun, SlugsRunner};
 use super::{semantics, semantics_name, CliError, EXIT_ERROR};
-use crate::game::{GameError, SolveOptions, SolveStats};
+use crate::game::{self, GameError, Profile, Solution, SolveOptions, SolveStats};
 use crate::spec::Spec;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -44,6 +44,14 @@ pub struct BenchArgs {
     /// answered).
     #[arg(long, value_enum, default_value_t = Backend::Explicit)]
     pub backend: Backend,
+    /// Worker threads of our solver (a rayon pool of this size; 0: one per core), e.g.
+    /// `--threads 1` and `--threads 2` to measure what the second core brings.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub threads: usize,
+    /// Run each spec of ours in a child process (this program, one spec), so that the
+    /// peak memory column (`rss_MiB`) is that spec's alone rather than the run's so far.
+    #[arg(long)]
+    pub isolate: bool,
 }
 
 /// One spec to run.
@@ -196,27 +204,63 @@ pub(crate) type OneRun = (Ours, Option<SolveStats>, Option<Backend>, f64, f64);
 
 /// Reads and solves one spec; a panic in the reader or solver becomes an error row.
 pub(crate) fn solve_one(path: &Path, backend: Backend, opts: &SolveOptions) -> OneRun {
+    guarded(path, |spec| {
+        backend::solve(spec, backend, opts).map(|(sol, used)| (sol, used, None))
+    })
+    .0
+}
+
+/// [`solve_one`] with the explicit solver's [`Profile`] when it answered.
+pub(crate) fn solve_one_profiled(
+    path: &Path,
+    backend: Backend,
+    opts: &SolveOptions,
+) -> (OneRun, Option<Profile>) {
+    guarded(path, |spec| match backend {
+        Backend::Explicit => game::solve_profiled(spec, opts)
+            .map(|(sol, p)| (sol, Backend::Explicit, Some(p)))
+            .map_err(SolveError::from),
+        _ => backend::solve(spec, backend, opts).map(|(sol, used)| (sol, used, None)),
+    })
+}
+
+/// What a solver closure gives [`guarded`].
+type Solved = Result<(Solution, Backend, Option<Profile>), SolveError>;
+
+/// Reads `path` and runs `solve` on it, turning limits, errors and panics into rows.
+fn guarded(path: &Path, solve: impl FnOnce(&Spec) -> Solved) -> (OneRun, Option<Profile>) {
     let start = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| {
         let spec = Spec::read_file(path)?;
         let parsed = start.elapsed().as_secs_f64();
-        Ok::<_, CliError>((backend::solve(&spec, backend, opts), parsed))
+        Ok::<_, CliError>((solve(&spec), parsed))
     }));
     let seconds = start.elapsed().as_secs_f64();
     match result {
-        Ok(Ok((Ok((sol, used)), parse))) => (
-            Ours::Answer(sol.realizable),
-            Some(sol.stats),
-            Some(used),
-            seconds,
-            parse,
+        Ok(Ok((Ok((sol, used, profile)), parse))) => (
+            (
+                Ours::Answer(sol.realizable),
+                Some(sol.stats),
+                Some(used),
+                seconds,
+                parse,
+            ),
+            profile,
         ),
         Ok(Ok((Err(SolveError::Game(GameError::TimeLimit { .. })), parse))) => {
-            (Ours::TimeLimit, None, None, seconds, parse)
+            ((Ours::TimeLimit, None, None, seconds, parse), None)
         }
-        Ok(Ok((Err(e), parse))) if e.is_limit() => (Ours::StateLimit, None, None, seconds, parse),
-        Ok(Ok((Err(e), parse))) => (Ours::Error(e.to_string()), None, None, seconds, parse),
-        Ok(Err(e)) => (Ours::Error(e.to_string()), None, None, seconds, seconds),
+        Ok(Ok((Err(e), parse))) if e.is_limit() => {
+            ((Ours::StateLimit, None, None, seconds, parse), None)
+        }
+        Ok(Ok((Err(e), parse))) => (
+            (Ours::Error(e.to_string()), None, None, seconds, parse),
+            None,
+        ),
+        Ok(Err(e)) => (
+            (Ours::Error(e.to_string()), None, None, seconds, seconds),
+            None,
+        ),
         Err(p) => {
             let msg = p
                 .downcast_ref::<&str>()
@@ -224,14 +268,102 @@ pub(crate) fn solve_one(path: &Path, backend: Backend, opts: &SolveOptions) -> O
                 .or_else(|| p.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "panic".to_string());
             (
-                Ours::Error(format!("panicked: {msg}")),
+                (
+                    Ours::Error(format!("panicked: {msg}")),
+                    None,
+                    None,
+                    seconds,
+                    seconds,
+                ),
                 None,
-                None,
-                seconds,
-                seconds,
             )
         }
     }
+}
+
+/// Peak resident memory of this process so far in KiB (`VmHWM` of
+/// `/proc/self/status`), where the system reports it.
+pub(crate) fn peak_rss_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// One spec measured: the run, the explicit solver's profile, the peak RSS in KiB.
+type Measured = (OneRun, Option<Profile>, Option<u64>);
+
+/// Runs one spec of ours in a child process (`bench FILE --json` with the same
+/// options, without Slugs) and reads its row back, so its peak RSS is its own.
+fn run_isolated(path: &Path, args: &BenchArgs, opts: &SolveOptions) -> Measured {
+    let start = Instant::now();
+    let failed = |msg: String| {
+        let t = start.elapsed().as_secs_f64();
+        ((Ours::Error(msg), None, None, t, t), None, None)
+    };
+    let exe = match std::env::current_exe() {
+        Ok(e) => e,
+        Err(e) => return failed(format!("cannot find this program to run a child: {e}")),
+    };
+    let mut cmd = std::process::Command::new(exe);
+    cmd.arg("bench")
+        .arg(path)
+        .arg("--json")
+        .args(["--max-states", &opts.max_states.to_string()])
+        .args(["--max-memory", &(opts.max_graph_bytes >> 20).to_string()])
+        .args(["--backend", args.backend.name()])
+        .args(["--threads", &args.threads.to_string()])
+        .env_remove("SLUGS")
+        .env_remove("SLUGS_COMPILER")
+        .stdin(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
+    if args.robotics_init {
+        cmd.arg("--robotics-init");
+    }
+    if let Some(d) = opts.deadline {
+        let left = d.at.saturating_duration_since(Instant::now()).as_secs_f64();
+        cmd.args(["--time-limit", &format!("{:.3}", left.max(0.001))]);
+    }
+    let out = match cmd.output() {
+        Ok(o) => o,
+        Err(e) => return failed(format!("cannot run a child: {e}")),
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    let Some(doc) = text
+        .lines()
+        .rev()
+        .find_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+    else {
+        return failed(format!("the child stopped without a row ({})", out.status));
+    };
+    let ours = match doc["answer"].as_str() {
+        Some("realizable") => Ours::Answer(true),
+        Some("unrealizable") => Ours::Answer(false),
+        Some("state limit") => Ours::StateLimit,
+        Some("time limit") => Ours::TimeLimit,
+        _ => Ours::Error(doc["error"].as_str().unwrap_or("unknown").to_string()),
+    };
+    let stats: Option<SolveStats> = serde_json::from_value(doc["stats"].clone()).ok();
+    let profile: Option<Profile> = serde_json::from_value(doc["profile"].clone()).ok();
+    let used = doc["backend"]
+        .as_str()
+        .and_then(|b| <Backend as clap::ValueEnum>::from_str(b, true).ok());
+    let seconds = doc["seconds"].as_f64().unwrap_or(0.0);
+    let parse = doc["parse_seconds"].as_f64().unwrap_or(0.0);
+    (
+        (ours, stats, used, seconds, parse),
+        profile,
+        doc["rss_kib"].as_u64(),
+    )
+}
+
+/// Mebibytes with one decimal.
+fn mib(bytes: f64) -> String {
+    format!("{:.1}", bytes / f64::from(1 << 20))
+}
+
+/// A rate in millions per second with two decimals.
+fn mega_per_s(count: f64, seconds: f64) -> Option<String> {
+    (seconds > 0.0).then(|| format!("{:.2}M", count / seconds / 1e6))
 }
 
 /// Fixed-width table output.
@@ -276,9 +408,24 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         ..args.limits.solve_options(start)
     };
     let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()
+        .map_err(|e| CliError::Other(format!("cannot start {} threads: {e}", args.threads)))?;
 
     let mut header: Vec<String> = [
-        "spec", "answer", "expected", "agree", "ours_s", "backend", "states", "edges",
+        "spec",
+        "answer",
+        "expected",
+        "agree",
+        "ours_s",
+        "backend",
+        "states",
+        "edges",
+        "graph_MiB",
+        "rss_MiB",
+        "states/s",
+        "visits/s",
     ]
     .map(String::from)
     .to_vec();
@@ -292,7 +439,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         .max()
         .unwrap_or(0)
         .max(8);
-    let mut widths = vec![name_w, 12, exp_w, 5, 8, 8, 10, 10];
+    let mut widths = vec![name_w, 12, exp_w, 5, 8, 8, 10, 10, 9, 8, 8, 8];
     if runner.is_some() {
         widths.extend([8, 12, 7]);
     }
@@ -311,7 +458,13 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
             break;
         }
         eprintln!("[{}/{n}] {}", k + 1, job.name);
-        let (ours, stats, used, seconds, parse_seconds) = solve_one(&job.path, args.backend, &opts);
+        let ((ours, stats, used, seconds, parse_seconds), profile, rss_kib) = if args.isolate {
+            run_isolated(&job.path, args, &opts)
+        } else {
+            let (run, profile) =
+                pool.install(|| solve_one_profiled(&job.path, args.backend, &opts));
+            (run, profile, peak_rss_kib())
+        };
         if let Ours::Error(msg) = &ours {
             eprintln!("error: {msg}");
         }
@@ -377,6 +530,9 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
                 "seconds": seconds,
                 "parse_seconds": parse_seconds,
                 "stats": stats,
+                "profile": profile,
+                "rss_kib": rss_kib,
+                "isolated": args.isolate,
                 "slugs_answer": slugs.as_ref().map(|s| s.outcome.as_str()),
                 "slugs_seconds": slugs_seconds,
                 "slugs_timed_out": slugs_timed_out,
@@ -400,6 +556,18 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
                 used.map_or_else(dash, |b| b.name().to_string()),
                 stats.as_ref().map_or_else(dash, |s| s.states.to_string()),
                 stats.as_ref().map_or_else(dash, |s| s.edges.to_string()),
+                stats
+                    .as_ref()
+                    .map_or_else(dash, |s| mib(s.graph_bytes as f64)),
+                rss_kib.map_or_else(dash, |k| mib(k as f64 * 1024.0)),
+                stats
+                    .as_ref()
+                    .and_then(|s| mega_per_s(s.states as f64, s.build_seconds))
+                    .unwrap_or_else(dash),
+                profile
+                    .as_ref()
+                    .and_then(|p| mega_per_s(p.edge_visits as f64, p.fixpoint_seconds))
+                    .unwrap_or_else(dash),
             ];
             if let Some(s) = &slugs {
                 cells.push(match (&s.outcome, slugs_timed_out) {

@@ -15,8 +15,9 @@
 //! own memory takes over.
 
 use super::bitset::BitSet;
+use super::counters::SetCounters;
 use super::fixpoint::{mu_y, Ring, Winning};
-use super::graph::Graph;
+use super::graph::{Graph, Label};
 use super::strategy::{CounterNode, CounterStrategy, Strategy, StrategyNode};
 use crate::logic::get_bit;
 use hashbrown::HashMap;
@@ -27,8 +28,7 @@ fn bits(words: &[u64], n: usize) -> Vec<u8> {
 
 /// Builds the system strategy from the initial states in `win.z`.
 pub fn strategy(g: &Graph, win: &Winning, names: &[String]) -> Strategy {
-    let goals = g.guarantee_edges.len();
-    let assumptions = g.assumption_edges.len();
+    let goals = g.guarantees.len();
     let rings: Vec<Vec<Ring>> = (0..goals).map(|j| mu_y(g, &win.z, j, true).1).collect();
     let z = &win.z;
     let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
@@ -62,22 +62,22 @@ pub fn strategy(g: &Graph, win: &Winning, names: &[String]) -> Strategy {
     while head < todo.len() {
         let (s, j, me) = todo[head];
         head += 1;
-        let js = &g.guarantee_edges[j as usize];
+        let js = &g.guarantees[j as usize];
         let mut trans = Vec::new();
         for c in g.choices(s) {
-            let Some(e) = pick_reply(g, z, js, &rings[j as usize], assumptions, c) else {
+            let Some(e) = pick_reply(g, z, js, &rings[j as usize], c) else {
                 // Unreachable when s is winning for goal j; leave the move out so that
                 // the checker reports it rather than hiding it.
                 continue;
             };
-            let t = g.edge_target[e as usize];
+            let t = g.entry_target[e as usize];
             let mut k = j;
             let mut turns = 0;
             // Only a reply into Z may move the memory on: a reply taken from a ring of
             // goal j can fulfil goal j while landing in Y_j \ Z, where only goal j's
             // rings (not the next goal's) say how to go on.
             let into_z = z.contains(t as usize);
-            while into_z && turns < goals && g.guarantee_edges[k as usize].contains(e as usize) {
+            while into_z && turns < goals && g.guarantees[k as usize].holds(c, e) {
                 k = (k + 1) % goals as u32;
                 turns += 1;
             }
@@ -93,33 +93,26 @@ pub fn strategy(g: &Graph, win: &Winning, names: &[String]) -> Strategy {
     }
 }
 
-fn pick_reply(
-    g: &Graph,
-    z: &BitSet,
-    js: &BitSet,
-    rings: &[Ring],
-    assumptions: usize,
-    c: u32,
-) -> Option<u32> {
+/// The reply (an entry of `c`'s reply set) the strategy takes in choice node `c` for
+/// the current goal, or `None` when `c`'s state is not winning for it.
+fn pick_reply(g: &Graph, z: &BitSet, js: &Label, rings: &[Ring], c: u32) -> Option<u32> {
+    let target = |e: u32| g.entry_target[e as usize] as usize;
     // A reply fulfilling the goal into Z is in every T(j, r, i): take it first.
     if let Some(e) = g
         .edges(c)
-        .find(|&e| js.contains(e as usize) && z.contains(g.edge_target[e as usize] as usize))
+        .find(|&e| js.holds(c, e) && z.contains(target(e)))
     {
         return Some(e);
     }
     for ring in rings {
-        if let Some(e) = g
-            .edges(c)
-            .find(|&e| ring.y.contains(g.edge_target[e as usize] as usize))
-        {
+        if let Some(e) = g.edges(c).find(|&e| ring.y.contains(target(e))) {
             return Some(e);
         }
-        for i in 0..assumptions {
-            let je = &g.assumption_edges[i];
-            if let Some(e) = g.edges(c).find(|&e| {
-                !je.contains(e as usize) && ring.x[i].contains(g.edge_target[e as usize] as usize)
-            }) {
+        for (je, x) in g.assumptions.iter().zip(&ring.x) {
+            if let Some(e) = g
+                .edges(c)
+                .find(|&e| !je.holds(c, e) && x.contains(target(e)))
+            {
                 return Some(e);
             }
         }
@@ -137,32 +130,27 @@ struct EnvGame {
 fn env_game(g: &Graph, win: &Winning, k: usize, j: usize) -> EnvGame {
     let zk = &win.history[k];
     let (y, _) = mu_y(g, zk, j, false);
-    let js = &g.guarantee_edges[j];
+    let js = &g.guarantees[j];
     let n = g.n_states();
     // A reply is safe for the environment when it stays outside Y and, if it fulfils
-    // goal j, leaves Z_k.
-    let safe = |e: usize| {
-        let t = g.edge_target[e] as usize;
-        !y.contains(t) && (!js.contains(e) || !zk.contains(t))
+    // goal j, leaves Z_k. Class bit 0: Js_j at the choice node, bit 1: Je_i.
+    let safe = |cl: u8, e: u32| {
+        let t = g.entry_target[e as usize] as usize;
+        !y.contains(t) && (!js.in_class(cl & 1 != 0, e) || !zk.contains(t))
     };
     let mut attract = Vec::new();
-    for je in &g.assumption_edges {
+    for je in &g.assumptions {
+        let class_of = |c: u32| js.class_bit(c) as u8 | (je.class_bit(c) as u8) << 1;
+        let fair = |cl: u8, e: u32| je.in_class(cl & 2 != 0, e);
+        // A choice node is usable when all its replies are safe; it attracts once every
+        // safe reply that does not fulfil assumption i leads into the attractor.
+        let unsafe_replies = SetCounters::new(g, class_of, |cl, e| !safe(cl, e));
+        let mut pending = SetCounters::new(g, class_of, |cl, e| safe(cl, e) && !fair(cl, e));
+        let usable = |c: u32| unsafe_replies.is_zero(g, c);
         let mut choice_of = vec![u32::MAX; n];
-        let mut pending = vec![0u32; g.n_choices()];
-        let mut usable = vec![true; g.n_choices()];
         let mut queue = Vec::new();
         for c in 0..g.n_choices() as u32 {
-            let mut open = 0;
-            for e in g.edges(c) {
-                let e = e as usize;
-                if !safe(e) {
-                    usable[c as usize] = false;
-                } else if !je.contains(e) {
-                    open += 1;
-                }
-            }
-            pending[c as usize] = open;
-            if usable[c as usize] && open == 0 {
+            if usable(c) && pending.is_zero(g, c) {
                 let s = g.choice_state[c as usize] as usize;
                 if choice_of[s] == u32::MAX {
                     choice_of[s] = c;
@@ -175,19 +163,18 @@ fn env_game(g: &Graph, win: &Winning, k: usize, j: usize) -> EnvGame {
             let t = queue[head];
             head += 1;
             for &e in g.incoming(t) {
-                let e = e as usize;
-                if !safe(e) || je.contains(e) {
-                    continue;
-                }
-                let c = g.edge_choice[e] as usize;
-                pending[c] -= 1;
-                if pending[c] == 0 && usable[c] {
-                    let s = g.choice_state[c] as usize;
-                    if choice_of[s] == u32::MAX {
-                        choice_of[s] = c as u32;
-                        queue.push(s as u32);
-                    }
-                }
+                pending.lose(
+                    g,
+                    e,
+                    |cl, e| safe(cl, e) && !fair(cl, e),
+                    |c| {
+                        let s = g.choice_state[c as usize] as usize;
+                        if usable(c) && choice_of[s] == u32::MAX {
+                            choice_of[s] = c;
+                            queue.push(s as u32);
+                        }
+                    },
+                );
             }
         }
         attract.push(choice_of);
@@ -214,7 +201,7 @@ pub fn counter_strategy(
     start: &[u32],
     dead_group: Option<usize>,
 ) -> CounterStrategy {
-    let assumptions = g.assumption_edges.len() as u32;
+    let assumptions = g.assumptions.len() as u32;
     let mut games: HashMap<(u32, u32), EnvGame> = HashMap::new();
     let mut ids: HashMap<CKey, u32> = HashMap::new();
     let mut nodes: Vec<CounterNode> = Vec::new();
@@ -277,14 +264,14 @@ pub fn counter_strategy(
         if g.edges(c).is_empty() {
             trans.push(node_of(CKey::Dead { c }, &mut nodes, &mut todo));
         }
-        let js = &g.guarantee_edges[j as usize];
-        let je = &g.assumption_edges[i as usize];
+        let js = &g.guarantees[j as usize];
+        let je = &g.assumptions[i as usize];
         for e in g.edges(c) {
-            let t = g.edge_target[e as usize];
-            let next = if js.contains(e as usize) {
+            let t = g.entry_target[e as usize];
+            let next = if js.holds(c, e) {
                 live(t)
             } else {
-                let i2 = if je.contains(e as usize) {
+                let i2 = if je.holds(c, e) {
                     (i + 1) % assumptions
                 } else {
                     i

@@ -7,6 +7,7 @@
 //! removing a state decrements the counters of the choice nodes with edges into it.
 
 use super::bitset::BitSet;
+use super::counters::SetCounters;
 use super::graph::Graph;
 use super::{past, Deadline};
 use rayon::prelude::*;
@@ -33,54 +34,66 @@ pub struct Winning {
     pub removed_at: Vec<u32>,
     /// For a losing state: a guarantee j whose `Y_j(history[k])` misses it.
     pub blocked_goal: Vec<u32>,
+    /// Entries and choice nodes the counters looked at (attractor work).
+    pub visits: u64,
+    /// False when the loop stopped early because the answer was decided: `z` is then an
+    /// outer iterate, a superset of the winning region.
+    pub complete: bool,
 }
 
 /// The greatest fixpoint `νX. cox(good ∨ (¬Je_i ∧ X'))` where `good(e)` is
 /// `(Js_j(e) ∧ Z(t)) ∨ Y(t)`, computed by counter-based removal.
 pub fn nu_x(g: &Graph, z: &BitSet, y: &BitSet, goal: usize, assumption: usize) -> BitSet {
+    nu_x_counted(g, z, y, goal, assumption).0
+}
+
+/// [`nu_x`] and the number of entries and choice nodes it looked at.
+fn nu_x_counted(
+    g: &Graph,
+    z: &BitSet,
+    y: &BitSet,
+    goal: usize,
+    assumption: usize,
+) -> (BitSet, u64) {
     let n = g.n_states();
-    let js = &g.guarantee_edges[goal];
-    let je = &g.assumption_edges[assumption];
-    let good = |e: usize| {
-        let t = g.edge_target[e] as usize;
-        y.contains(t) || (js.contains(e) && z.contains(t))
+    let js = &g.guarantees[goal];
+    let je = &g.assumptions[assumption];
+    // Class bit 0: Js_j at the choice node, bit 1: Je_i (when stored per choice node).
+    let class_of = |c: u32| js.class_bit(c) as u8 | (je.class_bit(c) as u8) << 1;
+    let good = |k: u8, e: u32| {
+        let t = g.entry_target[e as usize] as usize;
+        y.contains(t) || (js.in_class(k & 1 != 0, e) && z.contains(t))
     };
-    let mut count = vec![0u32; g.n_choices()];
+    let fair = |k: u8, e: u32| je.in_class(k & 2 != 0, e);
+    // With X full, an edge counts when it is good or does not fulfil the assumption.
+    let mut counters = SetCounters::new(g, class_of, |k, e| good(k, e) || !fair(k, e));
     let mut x = BitSet::full(n);
     let mut queue: Vec<u32> = Vec::new();
-    for s in 0..n as u32 {
-        let mut dead = false;
-        for c in g.choices(s) {
-            let k = g
-                .edges(c)
-                .filter(|&e| good(e as usize) || !je.contains(e as usize))
-                .count() as u32;
-            count[c as usize] = k;
-            dead |= k == 0;
-        }
-        if dead {
-            x.remove(s as usize);
-            queue.push(s);
+    for c in 0..g.n_choices() as u32 {
+        if counters.is_zero(g, c) {
+            let s = g.choice_state[c as usize];
+            if x.remove(s as usize) {
+                queue.push(s);
+            }
         }
     }
     while let Some(t) = queue.pop() {
         for &e in g.incoming(t) {
-            let e = e as usize;
             // Only edges that were counted because their target was in X lose support.
-            if good(e) || je.contains(e) {
-                continue;
-            }
-            let c = g.edge_choice[e] as usize;
-            count[c] -= 1;
-            if count[c] == 0 {
-                let s = g.choice_state[c];
-                if x.remove(s as usize) {
-                    queue.push(s);
-                }
-            }
+            counters.lose(
+                g,
+                e,
+                |k, e| !good(k, e) && !fair(k, e),
+                |c| {
+                    let s = g.choice_state[c as usize];
+                    if x.remove(s as usize) {
+                        queue.push(s);
+                    }
+                },
+            );
         }
     }
-    x
+    (x, counters.visits)
 }
 
 /// The middle least fixpoint `μY. ∪_i νX_i` for guarantee `goal` relative to `z`;
@@ -99,15 +112,38 @@ pub fn mu_y_until(
     record: bool,
     deadline: Option<Deadline>,
 ) -> (BitSet, Vec<Ring>, Option<Deadline>) {
+    let m = mu_y_run(g, z, goal, record, deadline);
+    (m.y, m.rings, m.stopped)
+}
+
+/// What one middle fixpoint found, with its work count.
+struct MuY {
+    y: BitSet,
+    rings: Vec<Ring>,
+    stopped: Option<Deadline>,
+    visits: u64,
+}
+
+fn mu_y_run(g: &Graph, z: &BitSet, goal: usize, record: bool, deadline: Option<Deadline>) -> MuY {
     let n = g.n_states();
     let mut y = BitSet::new(n);
     let mut rings = Vec::new();
+    let mut visits = 0;
     loop {
         if past(deadline) {
-            return (y, rings, deadline);
+            return MuY {
+                y,
+                rings,
+                stopped: deadline,
+                visits,
+            };
         }
-        let xs: Vec<BitSet> = (0..g.assumption_edges.len())
-            .map(|i| nu_x(g, z, &y, goal, i))
+        let xs: Vec<BitSet> = (0..g.assumptions.len())
+            .map(|i| {
+                let (x, v) = nu_x_counted(g, z, &y, goal, i);
+                visits += v;
+                x
+            })
             .collect();
         let mut next = y.clone();
         for x in &xs {
@@ -121,7 +157,12 @@ pub fn mu_y_until(
             });
         }
         if stable {
-            return (y, rings, None);
+            return MuY {
+                y,
+                rings,
+                stopped: None,
+                visits,
+            };
         }
         y = next;
     }
@@ -130,38 +171,60 @@ pub fn mu_y_until(
 /// The winning region: the outer greatest fixpoint over Z, all guarantees of one
 /// iteration computed in parallel (they only read Z).
 pub fn winning(g: &Graph) -> Winning {
-    fixpoint(g, None).0
+    fixpoint(g, None, None).0
 }
 
 /// [`winning`] that gives up once `deadline` has passed (checked once per outer and per
 /// middle iteration), returning the deadline.
 pub fn winning_until(g: &Graph, deadline: Option<Deadline>) -> Result<Winning, Deadline> {
-    match fixpoint(g, deadline) {
+    winning_or_lost(g, deadline, None)
+}
+
+/// A test on the current outer iterate Z; true means the answer is already known.
+pub type Decided<'a> = &'a (dyn Fn(&BitSet) -> bool + Sync);
+
+/// [`winning_until`] that also stops as soon as `decided(Z)` holds for an outer iterate
+/// Z. Z only shrinks, so a condition that fails on Z (e.g. "the initial states are
+/// winning") fails on the winning region too: the returned [`Winning`] then has
+/// `complete == false` and its `z` is that iterate, a superset of the winning region.
+pub fn winning_or_lost(
+    g: &Graph,
+    deadline: Option<Deadline>,
+    decided: Option<Decided<'_>>,
+) -> Result<Winning, Deadline> {
+    match fixpoint(g, deadline, decided) {
         (w, None) => Ok(w),
         (_, Some(d)) => Err(d),
     }
 }
 
 /// The outer fixpoint; the second value is the deadline when it stopped the loop early.
-fn fixpoint(g: &Graph, deadline: Option<Deadline>) -> (Winning, Option<Deadline>) {
+fn fixpoint(
+    g: &Graph,
+    deadline: Option<Deadline>,
+    decided: Option<Decided<'_>>,
+) -> (Winning, Option<Deadline>) {
     let n = g.n_states();
-    let goals = g.guarantee_edges.len();
+    let goals = g.guarantees.len();
     let mut z = BitSet::full(n);
     let mut history = vec![z.clone()];
     let mut removed_at = vec![u32::MAX; n];
     let mut blocked_goal = vec![u32::MAX; n];
     let mut k = 0u32;
     let mut stopped = None;
-    loop {
-        let results: Vec<(BitSet, Vec<Ring>, Option<Deadline>)> = (0..goals)
+    let mut visits = 0u64;
+    let mut complete = !decided.is_some_and(|d| d(&z));
+    while complete {
+        let results: Vec<MuY> = (0..goals)
             .into_par_iter()
-            .map(|j| mu_y_until(g, &z, j, false, deadline))
+            .map(|j| mu_y_run(g, &z, j, false, deadline))
             .collect();
-        if let Some(d) = results.iter().find_map(|r| r.2) {
+        visits += results.iter().map(|r| r.visits).sum::<u64>();
+        if let Some(d) = results.iter().find_map(|r| r.stopped) {
             stopped = Some(d);
             break;
         }
-        let ys: Vec<BitSet> = results.into_iter().map(|r| r.0).collect();
+        let ys: Vec<BitSet> = results.into_iter().map(|r| r.y).collect();
         let mut next = z.clone();
         for y in &ys {
             next.intersect_with(y);
@@ -178,12 +241,15 @@ fn fixpoint(g: &Graph, deadline: Option<Deadline>) -> (Winning, Option<Deadline>
         z = next;
         history.push(z.clone());
         k += 1;
+        complete = !decided.is_some_and(|d| d(&z));
     }
     let w = Winning {
         z,
         history,
         removed_at,
         blocked_goal,
+        visits,
+        complete,
     };
     (w, stopped)
 }

@@ -3,6 +3,8 @@
 //! strategy / counter-strategy extraction.
 
 mod bitset;
+mod counters;
+mod explore;
 pub mod extract;
 pub mod fixpoint;
 pub mod graph;
@@ -11,7 +13,7 @@ mod states;
 pub mod strategy;
 
 pub use bitset::BitSet;
-pub use graph::Graph;
+pub use graph::{Graph, Label};
 
 pub use strategy::{CounterNode, CounterStrategy, Strategy, StrategyNode};
 
@@ -103,7 +105,7 @@ pub const DEFAULT_MAX_STATES: usize = 20_000_000;
 pub const DEFAULT_MAX_GRAPH_BYTES: usize = 12 << 30;
 
 /// Sizes and times of one solve.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolveStats {
     /// Reachable states (universal nodes).
     pub states: usize,
@@ -175,8 +177,56 @@ pub enum GameError {
     Unsupported(String),
 }
 
+/// Sizes and work counts of one explicit solve beyond [`SolveStats`] (for `bench`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Profile {
+    /// Distinct reply sets (shared by the choice nodes with the same key).
+    pub reply_sets: usize,
+    /// Stored reply-set entries (what is kept of the edges).
+    pub entries: usize,
+    /// Entries and choice nodes the fixpoint's counters looked at.
+    pub edge_visits: u64,
+    /// Seconds of the fixpoint alone (without extraction).
+    pub fixpoint_seconds: f64,
+    /// Whether the fixpoint stopped early once the answer was known (then
+    /// `winning_states` counts an outer iterate, a superset of the winning region).
+    pub early_exit: bool,
+    /// Worker threads of the rayon pool the solve ran in.
+    pub threads: usize,
+}
+
 /// Solves a spec explicitly.
+///
+/// Without a counter-strategy asked for, the fixpoint stops as soon as an outer iterate
+/// fails the initial condition (the answer is then unrealizable), and
+/// `stats.winning_states` counts that iterate.
 pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
+    solve_profiled(spec, opts).map(|(s, _)| s)
+}
+
+/// Initial states that fail the semantics' condition on `z`, if any: (the states the
+/// environment starts from, an initial group without states).
+fn losing_start(
+    g: &Graph,
+    z: &BitSet,
+    semantics: InitSemantics,
+) -> Option<(Vec<u32>, Option<usize>)> {
+    match semantics {
+        InitSemantics::Slugs => g.init.iter().enumerate().find_map(|(gi, grp)| {
+            (!grp.states.iter().any(|&s| z.contains(s as usize)))
+                .then(|| (grp.states.clone(), grp.states.is_empty().then_some(gi)))
+        }),
+        InitSemantics::Robotics => g
+            .init
+            .iter()
+            .flat_map(|grp| grp.states.iter())
+            .find(|&&s| !z.contains(s as usize))
+            .map(|&s| (vec![s], None)),
+    }
+}
+
+/// [`solve`] that also returns the [`Profile`] of the run.
+pub fn solve_profiled(spec: &Spec, opts: &SolveOptions) -> Result<(Solution, Profile), GameError> {
     let g = graph::explore_until(spec, opts.max_states, opts.max_graph_bytes, opts.deadline)?;
     let t = Instant::now();
     let timeout = |d: Deadline| GameError::TimeLimit {
@@ -185,35 +235,18 @@ pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
         edges: g.n_choices() + g.n_edges(),
         limit: d.limit,
     };
-    let win = fixpoint::winning_until(&g, opts.deadline).map_err(timeout)?;
+    let lost = |z: &BitSet| losing_start(&g, z, opts.semantics).is_some();
+    // A counter-strategy needs the exact winning region; otherwise an iterate that
+    // already fails the initial condition decides.
+    let decided: Option<fixpoint::Decided<'_>> = (!opts.counter_strategy).then_some(&lost);
+    let win = fixpoint::winning_or_lost(&g, opts.deadline, decided).map_err(timeout)?;
+    let fixpoint_seconds = t.elapsed().as_secs_f64();
     let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
 
-    // Which initial states fail the semantics' condition, if any.
-    let mut losing_start: Option<(Vec<u32>, Option<usize>)> = None;
-    match opts.semantics {
-        InitSemantics::Slugs => {
-            for (gi, grp) in g.init.iter().enumerate() {
-                if !grp.states.iter().any(|&s| win.z.contains(s as usize)) {
-                    let dead = grp.states.is_empty().then_some(gi);
-                    losing_start = Some((grp.states.clone(), dead));
-                    break;
-                }
-            }
-        }
-        InitSemantics::Robotics => {
-            if let Some(&s) = g
-                .init
-                .iter()
-                .flat_map(|grp| grp.states.iter())
-                .find(|&&s| !win.z.contains(s as usize))
-            {
-                losing_start = Some((vec![s], None));
-            }
-        }
-    }
-    let realizable = losing_start.is_none();
+    let losing = losing_start(&g, &win.z, opts.semantics);
+    let realizable = losing.is_none();
     let strategy = (realizable && opts.strategy).then(|| extract::strategy(&g, &win, &names));
-    let counter_strategy = match (&losing_start, opts.counter_strategy) {
+    let counter_strategy = match (&losing, opts.counter_strategy) {
         (Some((start, dead)), true) => {
             Some(extract::counter_strategy(&g, &win, &names, start, *dead))
         }
@@ -228,12 +261,23 @@ pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
         build_seconds: g.build_seconds,
         solve_seconds: t.elapsed().as_secs_f64(),
     };
-    Ok(Solution {
-        realizable,
-        stats,
-        strategy,
-        counter_strategy,
-    })
+    let profile = Profile {
+        reply_sets: g.n_sets(),
+        entries: g.n_entries(),
+        edge_visits: win.visits,
+        fixpoint_seconds,
+        early_exit: !win.complete,
+        threads: rayon::current_num_threads(),
+    };
+    Ok((
+        Solution {
+            realizable,
+            stats,
+            strategy,
+            counter_strategy,
+        },
+        profile,
+    ))
 }
 
 #[cfg(test)]

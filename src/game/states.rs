@@ -1,5 +1,6 @@
 //! Interning of packed states: every distinct valuation is stored once in one flat word
-//! array and gets a dense `u32` id.
+//! array and gets a dense `u32` id. The same store interns any fixed-width word strings
+//! (exploration uses one for the keys of reply sets).
 
 use hashbrown::HashTable;
 use std::hash::{BuildHasher, Hasher};
@@ -84,6 +85,11 @@ impl StateStore {
                 &self.data[s..s + words] == state
             })
             .copied()
+    }
+
+    /// The stored words, `words()` per id in id order (the index is dropped).
+    pub fn into_words(self) -> Vec<u64> {
+        self.data
     }
 
     /// Approximate heap bytes used.

@@ -275,6 +275,7 @@ impl FastEnumerator {
         let mut keyed_free = Vec::new();
         let mut keyed_fixed = Vec::new();
         let mut masks = Vec::new();
+        let mut pending_keyed: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
         let mut general = Vec::new();
         let mut gen_pairs = Vec::new();
         let free_lit = |l: u32| -> Option<u32> {
@@ -340,39 +341,56 @@ impl FastEnumerator {
                     }
                     continue;
                 }
-                // Key: a negative fixed literal if any (usually true, so rarely visited).
-                let ki = fixed.iter().position(|l| l & 1 == 1).unwrap_or(0);
-                let key = fixed.swap_remove(ki);
-                let id = keyed.len() as u32;
-                key_pairs.push((key, id));
-                let fs = keyed_free.len() as u32;
-                keyed_free.extend_from_slice(&free);
-                let free_r = (fs, keyed_free.len() as u32);
-                if fixed.len() > tuning.small_fixed {
-                    let w2 = 2 * words;
-                    let m = (masks.len() / (2 * w2)) as u32;
-                    let base = masks.len();
-                    masks.resize(base + 2 * w2, 0);
-                    for &l in &fixed {
-                        let slot = (l >> 1) as usize;
-                        let at = base + if l & 1 == 1 { w2 } else { 0 } + slot / 64;
-                        masks[at] |= 1u64 << (slot % 64);
-                    }
-                    let x = keyed_fixed.len() as u32;
-                    keyed.push(Keyed {
-                        free: free_r,
-                        fixed: (x, x),
-                        mask: Some(m),
-                    });
-                } else {
-                    let x = keyed_fixed.len() as u32;
-                    keyed_fixed.extend_from_slice(&fixed);
-                    keyed.push(Keyed {
-                        free: free_r,
-                        fixed: (x, keyed_fixed.len() as u32),
-                        mask: None,
-                    });
+                pending_keyed.push((free, fixed));
+            }
+        }
+        // Key of a keyed clause: a negative fixed literal if any (usually true, so the
+        // clause is rarely visited), and among those the one in the fewest keyed
+        // clauses. A literal guarding few clauses is specific (a skill's frame axioms
+        // carry its own `!m` and a shared `!o` of some object's location; `!m` is true
+        // in every state but the ones running that skill, `!o` fails wherever the
+        // object is), so keying on it visits the clause least often.
+        let mut uses: hashbrown::HashMap<u32, u32> = hashbrown::HashMap::new();
+        for (_, fixed) in &pending_keyed {
+            for &l in fixed {
+                *uses.entry(l).or_insert(0) += 1;
+            }
+        }
+        for (free, mut fixed) in pending_keyed {
+            let ki = (0..fixed.len())
+                .filter(|&i| fixed[i] & 1 == 1)
+                .min_by_key(|&i| (uses[&fixed[i]], i))
+                .unwrap_or(0);
+            let key = fixed.swap_remove(ki);
+            let id = keyed.len() as u32;
+            key_pairs.push((key, id));
+            let fs = keyed_free.len() as u32;
+            keyed_free.extend_from_slice(&free);
+            let free_r = (fs, keyed_free.len() as u32);
+            if fixed.len() > tuning.small_fixed {
+                let w2 = 2 * words;
+                let m = (masks.len() / (2 * w2)) as u32;
+                let base = masks.len();
+                masks.resize(base + 2 * w2, 0);
+                for &l in &fixed {
+                    let slot = (l >> 1) as usize;
+                    let at = base + if l & 1 == 1 { w2 } else { 0 } + slot / 64;
+                    masks[at] |= 1u64 << (slot % 64);
                 }
+                let x = keyed_fixed.len() as u32;
+                keyed.push(Keyed {
+                    free: free_r,
+                    fixed: (x, x),
+                    mask: Some(m),
+                });
+            } else {
+                let x = keyed_fixed.len() as u32;
+                keyed_fixed.extend_from_slice(&fixed);
+                keyed.push(Keyed {
+                    free: free_r,
+                    fixed: (x, keyed_fixed.len() as u32),
+                    mask: None,
+                });
             }
         }
         units.sort_unstable();
