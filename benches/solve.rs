@@ -11,11 +11,13 @@ use taskrepair::spec::Spec;
 
 const CONFORMANCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/conformance");
 
+/// A small and a medium instance of each folder (the medium ones take about a second,
+/// so a regression in exploration or in the fixpoint shows without minutes of runs).
 const INSTANCES: [(&str, &str); 4] = [
     ("families", "moving_obstacle_8x8_0glitches.structuredslugs"),
-    ("families", "factory_assembly_5x3_1_0errors.structuredslugs"),
-    ("skill-families", "pickplace_2x4.structuredslugs"),
+    ("families", "moving_obstacle_8x8_1glitches.structuredslugs"),
     ("skill-families", "pickplace_3x5.structuredslugs"),
+    ("skill-families", "pickplace_4x8.structuredslugs"),
 ];
 
 fn solve(c: &mut Criterion) {
@@ -39,9 +41,19 @@ fn solve(c: &mut Criterion) {
         };
         let opts = SolveOptions::default();
         let name = file.trim_end_matches(".structuredslugs");
-        group.bench_function(name, |b| {
-            b.iter(|| game::solve(&spec, &opts).expect("solves within the state limit"))
-        });
+        // Serial and on two threads: what the second core brings.
+        for threads in [1, 2] {
+            let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(threads).build() else {
+                eprintln!("skipping {threads} threads: no thread pool");
+                continue;
+            };
+            group.bench_function(format!("{name}/{threads}t"), |b| {
+                b.iter(|| {
+                    pool.install(|| game::solve(&spec, &opts))
+                        .expect("solves within the state limit")
+                })
+            });
+        }
     }
     group.finish();
 }

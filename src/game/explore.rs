@@ -17,6 +17,8 @@ use crate::logic::enumerate::{Enumerator, Target, Workspace};
 use crate::logic::succ::{FastEnumerator, FastWorkspace};
 use crate::logic::{set_bit, FormulaArena, NodeId, Player, Program, VarId};
 use crate::spec::Spec;
+use rayon::prelude::*;
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// A liveness formula compiled for labelling edges.
@@ -50,11 +52,11 @@ pub fn explore(spec: &Spec, max_states: usize, max_bytes: usize) -> Result<Graph
     explore_until(spec, max_states, max_bytes, None)
 }
 
-/// How often (in states interned or edges added) exploration looks at the clock: often
+/// How often (in states interned) initial-state enumeration looks at the clock: often
 /// enough to stop within milliseconds, rarely enough to cost nothing measurable.
 const CLOCK_EVERY: usize = 256;
 
-/// Counts exploration steps and looks at the clock every [`CLOCK_EVERY`] of them.
+/// Counts steps and looks at the clock every [`CLOCK_EVERY`] of them.
 struct Clock {
     ticks: usize,
     deadline: Option<Deadline>,
@@ -72,6 +74,130 @@ impl Clock {
     }
 }
 
+/// States per exploration chunk: enough work to share between threads, few enough
+/// that the chunk's buffered moves stay small.
+const CHUNK: usize = 4096;
+
+/// What exploration needs of the spec, shared by all threads.
+struct Context<'a> {
+    words: usize,
+    env_enum: &'a FastEnumerator,
+    sys_enum: &'a FastEnumerator,
+    goals: &'a [Goal],
+    /// Goals stored per choice node (they do not read y'), and per entry.
+    choice_ids: &'a [usize],
+    entry_ids: &'a [usize],
+    key_mask: &'a [u64],
+    deadline: Option<Deadline>,
+}
+
+/// Scratch memory of one thread.
+struct Worker {
+    env_ws: FastWorkspace,
+    sys_ws: FastWorkspace,
+    scratch: Vec<u8>,
+    replies: ReplyCache,
+}
+
+/// The environment moves of one state: per move its reply-set key (x', then the
+/// state's bits under the key mask) and its choice-level label values.
+struct Moves {
+    keys: Vec<u64>,
+    labels: Vec<bool>,
+    interrupted: bool,
+}
+
+/// The replies of one new reply set: the targets (x', y') and their entry-level labels.
+struct Replies {
+    targets: Vec<u64>,
+    labels: Vec<bool>,
+    interrupted: bool,
+    /// More replies than the budget had room for.
+    overflow: bool,
+}
+
+impl Context<'_> {
+    fn moves(&self, cur: &[u64], w: &mut Worker) -> Moves {
+        let words = self.words;
+        let zero = vec![0u64; words];
+        let Worker {
+            env_ws, scratch, ..
+        } = w;
+        // Unprimed liveness formulas depend on the source state only.
+        let here: Vec<Option<bool>> = self
+            .choice_ids
+            .iter()
+            .map(|&k| {
+                let g = &self.goals[k];
+                (!g.primed).then(|| g.program.eval(cur, &zero, scratch))
+            })
+            .collect();
+        let masked: Vec<u64> = cur.iter().zip(self.key_mask).map(|(a, m)| a & m).collect();
+        let mut keys = Vec::new();
+        let mut labels = Vec::new();
+        let interrupted = past(self.deadline);
+        if !interrupted {
+            self.env_enum
+                .for_each(cur, &zero, env_ws, &mut |xn: &[u64]| {
+                    keys.extend_from_slice(xn);
+                    keys.extend_from_slice(&masked);
+                    for (j, &k) in self.choice_ids.iter().enumerate() {
+                        let v =
+                            here[j].unwrap_or_else(|| self.goals[k].program.eval(cur, xn, scratch));
+                        labels.push(v);
+                    }
+                    true
+                });
+        }
+        Moves {
+            keys,
+            labels,
+            interrupted: interrupted || env_ws.interrupted,
+        }
+    }
+
+    fn replies(&self, cur: &[u64], xn: &[u64], room: usize, w: &mut Worker) -> Replies {
+        let Worker {
+            sys_ws,
+            scratch,
+            replies,
+            ..
+        } = w;
+        let mut targets = Vec::new();
+        let mut labels = Vec::new();
+        let mut n = 0usize;
+        let mut overflow = false;
+        replies.for_each(self.sys_enum, sys_ws, cur, xn, &mut |next: &[u64]| {
+            n += 1;
+            if n > room {
+                overflow = true;
+                return false;
+            }
+            targets.extend_from_slice(next);
+            for &k in self.entry_ids {
+                labels.push(self.goals[k].program.eval(cur, next, scratch));
+            }
+            true
+        });
+        Replies {
+            targets,
+            labels,
+            interrupted: sys_ws.interrupted,
+            overflow,
+        }
+    }
+}
+
+/// The time-limit error of exploration.
+fn time_limit(deadline: Option<Deadline>, states: usize, edges: usize) -> GameError {
+    GameError::TimeLimit {
+        phase: "exploring the game",
+        states,
+        edges,
+        limit: deadline.map_or(std::time::Duration::ZERO, |d| d.limit),
+    }
+}
+
 /// Bytes per item of the finished graph (see [`Graph::heap_bytes`]), so exploration can
 /// stop before the graph outgrows its memory budget.
 struct Budget {
@@ -84,6 +210,24 @@ struct Budget {
 }
 
 impl Budget {
+    /// How many more entries (each with a new state) surely fit, plus one; and whether
+    /// the state limit (rather than the memory budget) is the tighter bound.
+    fn entries_left(
+        &self,
+        states: usize,
+        choices: usize,
+        sets: usize,
+        entries: usize,
+    ) -> (usize, bool) {
+        let used = states * self.per_state
+            + choices * self.per_choice
+            + sets * self.per_set
+            + entries * self.per_entry;
+        let by_bytes = self.max_bytes.saturating_sub(used) / (self.per_entry + self.per_state);
+        let by_states = self.max_states.saturating_sub(states);
+        (by_bytes.min(by_states) + 1, by_states <= by_bytes)
+    }
+
     fn over(&self, states: usize, choices: usize, sets: usize, entries: usize) -> bool {
         states > self.max_states
             || states * self.per_state
@@ -101,6 +245,19 @@ pub fn explore_until(
     max_bytes: usize,
     deadline: Option<Deadline>,
 ) -> Result<Graph, GameError> {
+    explore_chunked(spec, max_states, max_bytes, deadline, CHUNK)
+}
+
+/// [`explore_until`] with `chunk` states per parallel step (tests use small chunks to
+/// cross many chunk boundaries on small games).
+pub(crate) fn explore_chunked(
+    spec: &Spec,
+    max_states: usize,
+    max_bytes: usize,
+    deadline: Option<Deadline>,
+    chunk: usize,
+) -> Result<Graph, GameError> {
+    let chunk_size = chunk.max(1);
     let start = Instant::now();
     let arena = &spec.arena;
     let words = spec.vocab.words();
@@ -128,7 +285,6 @@ pub fn explore_until(
     let env_enum = FastEnumerator::new(arena, &env_safety, env_vars, words, n_vars);
     let sys_safety = spec.sys_safety();
     let sys_enum = FastEnumerator::new(arena, &sys_safety, sys_vars, words, n_vars);
-    let mut replies = ReplyCache::new(arena, &sys_safety, &spec.vocab);
 
     let mut states = StateStore::new(words);
     let mut init = Vec::new();
@@ -178,6 +334,46 @@ pub fn explore_until(
         max_bytes,
     };
 
+    let choice_ids: Vec<usize> = (0..goals.len())
+        .filter(|&k| !goals[k].reads_sys_next)
+        .collect();
+    let entry_ids: Vec<usize> = (0..goals.len())
+        .filter(|&k| goals[k].reads_sys_next)
+        .collect();
+    let ctx = Context {
+        words,
+        env_enum: &env_enum,
+        sys_enum: &sys_enum,
+        goals: &goals,
+        choice_ids: &choice_ids,
+        entry_ids: &entry_ids,
+        key_mask: &key_mask,
+        deadline,
+    };
+    // One worker per thread of the pool (and one for a caller outside it), each locked
+    // only by its own thread.
+    let workers: Vec<Mutex<Worker>> = (0..rayon::current_num_threads() + 1)
+        .map(|_| {
+            let mut w = Worker {
+                env_ws: FastWorkspace::default(),
+                sys_ws: FastWorkspace::default(),
+                scratch: Vec::new(),
+                replies: ReplyCache::new(arena, &sys_safety, &spec.vocab),
+            };
+            w.env_ws.stop_at = deadline.map(|d| d.at);
+            w.sys_ws.stop_at = deadline.map(|d| d.at);
+            Mutex::new(w)
+        })
+        .collect();
+    let worker = || {
+        let i = rayon::current_thread_index().unwrap_or(workers.len() - 1);
+        // A worker is only ever locked by its own thread; a poisoned lock means a
+        // panic elsewhere in this exploration, whose scratch state is still usable.
+        workers[i.min(workers.len() - 1)]
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+    };
+
     let mut sets = StateStore::new(2 * words);
     let mut state_choices = vec![0u32];
     let mut choice_state: Vec<u32> = Vec::new();
@@ -185,105 +381,122 @@ pub fn explore_until(
     let mut set_entries = vec![0u32];
     let mut entry_target: Vec<u32> = Vec::new();
     let mut n_edges = 0usize;
-    let mut env_ws = FastWorkspace::default();
-    env_ws.stop_at = deadline.map(|d| d.at);
-    let mut sys_ws = FastWorkspace::default();
-    sys_ws.stop_at = deadline.map(|d| d.at);
-    let mut scratch = Vec::new();
-    let zero = vec![0u64; words];
-    let mut key = vec![0u64; 2 * words];
-    let mut overflow = false;
-    let mut timed_out = false;
-    let mut clock = Clock::new(deadline);
-
-    let mut s = 0u32;
-    while (s as usize) < states.len() {
-        let cur: Vec<u64> = states.get(s).to_vec();
-        // Unprimed liveness formulas depend on the source state only.
-        let here: Vec<Option<bool>> = goals
-            .iter()
-            .map(|g| (!g.primed).then(|| g.program.eval(&cur, &zero, &mut scratch)))
-            .collect();
-        for i in 0..words {
-            key[words + i] = cur[i] & key_mask[i];
+    // The state limit when `by_states` or the states exceed it, else the memory budget.
+    let limit_error = |by_states: bool, states: usize, edges: usize| {
+        if by_states || states > max_states {
+            GameError::StateLimit {
+                states,
+                edges,
+                limit: max_states,
+            }
+        } else {
+            GameError::MemoryLimit {
+                states,
+                edges,
+                limit_bytes: max_bytes,
+            }
         }
-        env_enum.for_each(&cur, &zero, &mut env_ws, &mut |xn: &[u64]| {
-            choice_state.push(s);
-            for (k, g) in goals.iter().enumerate().filter(|(_, g)| !g.reads_sys_next) {
-                let v = here[k].unwrap_or_else(|| g.program.eval(&cur, xn, &mut scratch));
-                bits[k].push(v);
+    };
+
+    // States are processed in id order, a chunk at a time: the environment moves of a
+    // chunk's states in parallel, then (in order) their reply sets are looked up, the
+    // new sets' replies enumerated in parallel, and their targets interned in set order.
+    // Set and state ids are those of a one-state-at-a-time exploration, whatever the
+    // number of threads.
+    let mut next = 0usize;
+    while next < states.len() {
+        let chunk = next..states.len().min(next + chunk_size);
+        next = chunk.end;
+        let store = &states;
+        let moved: Vec<Moves> = chunk
+            .clone()
+            .into_par_iter()
+            .map(|s| ctx.moves(store.get(s as u32), &mut worker()))
+            .collect();
+        if moved.iter().any(|m| m.interrupted) || past(deadline) {
+            return Err(time_limit(
+                deadline,
+                states.len(),
+                choice_state.len() + n_edges,
+            ));
+        }
+        // (set id, state that first met it, its move index) of the sets new here.
+        let mut fresh: Vec<(u32, u32, usize)> = Vec::new();
+        let cl = choice_ids.len();
+        for (s, m) in chunk.clone().zip(&moved) {
+            for (i, key) in m.keys.chunks_exact(2 * words).enumerate() {
+                choice_state.push(s as u32);
+                for (j, &k) in choice_ids.iter().enumerate() {
+                    bits[k].push(m.labels[i * cl + j]);
+                }
+                let (r, new) = sets.intern(key);
+                choice_set.push(r);
+                if new {
+                    fresh.push((r, s as u32, i));
+                }
             }
-            key[..words].copy_from_slice(xn);
-            let (r, new) = sets.intern(&key);
-            choice_set.push(r);
-            if new {
-                replies.for_each(&sys_enum, &mut sys_ws, &cur, xn, &mut |next: &[u64]| {
-                    let (t, _) = states.intern(next);
-                    entry_target.push(t);
-                    for (k, g) in goals.iter().enumerate().filter(|(_, g)| g.reads_sys_next) {
-                        let v = here[k].unwrap_or_else(|| g.program.eval(&cur, next, &mut scratch));
-                        bits[k].push(v);
-                    }
-                    if budget.over(
-                        states.len(),
-                        choice_state.len(),
-                        sets.len(),
-                        entry_target.len(),
-                    ) {
-                        overflow = true;
-                        return false;
-                    }
-                    if clock.step() {
-                        timed_out = true;
-                        return false;
-                    }
-                    true
-                });
-                set_entries.push(entry_target.len() as u32);
-                timed_out |= sys_ws.interrupted;
-            }
-            n_edges += (set_entries[r as usize + 1] - set_entries[r as usize]) as usize;
+            state_choices.push(choice_state.len() as u32);
             if budget.over(
                 states.len(),
                 choice_state.len(),
                 sets.len(),
                 entry_target.len(),
             ) {
-                overflow = true;
+                return Err(limit_error(false, states.len(), n_edges));
             }
-            if clock.step() {
-                timed_out = true;
+        }
+        // Replies of the new sets; each may add at most what is left of the budget.
+        let (room, states_bound) = budget.entries_left(
+            states.len(),
+            choice_state.len(),
+            sets.len(),
+            entry_target.len(),
+        );
+        let replied: Vec<Replies> = fresh
+            .par_iter()
+            .map(|&(_, s, i)| {
+                let key = &moved[s as usize - chunk.start].keys[i * 2 * words..(i + 1) * 2 * words];
+                ctx.replies(store.get(s), &key[..words], room, &mut worker())
+            })
+            .collect();
+        if replied.iter().any(|r| r.interrupted) || past(deadline) {
+            return Err(time_limit(
+                deadline,
+                states.len(),
+                choice_state.len() + n_edges,
+            ));
+        }
+        let el = entry_ids.len();
+        for r in &replied {
+            if r.overflow {
+                // Some reply set alone has more replies than the budget has room for.
+                return Err(limit_error(states_bound, states.len(), n_edges));
             }
-            !overflow && !timed_out
-        });
-        timed_out |= env_ws.interrupted;
-        // States without environment moves add no ticks above: count the state itself.
-        timed_out |= clock.step();
-        if let Some(d) = deadline.filter(|_| timed_out) {
-            return Err(GameError::TimeLimit {
-                phase: "exploring the game",
-                states: states.len(),
-                edges: choice_state.len() + n_edges,
-                limit: d.limit,
-            });
-        }
-        if overflow {
-            return Err(if states.len() > max_states {
-                GameError::StateLimit {
-                    states: states.len(),
-                    edges: n_edges,
-                    limit: max_states,
+            for (i, next) in r.targets.chunks_exact(words).enumerate() {
+                let (t, _) = states.intern(next);
+                entry_target.push(t);
+                for (j, &k) in entry_ids.iter().enumerate() {
+                    bits[k].push(r.labels[i * el + j]);
                 }
-            } else {
-                GameError::MemoryLimit {
-                    states: states.len(),
-                    edges: n_edges,
-                    limit_bytes: max_bytes,
-                }
-            });
+            }
+            set_entries.push(entry_target.len() as u32);
+            if budget.over(
+                states.len(),
+                choice_state.len(),
+                sets.len(),
+                entry_target.len(),
+            ) {
+                return Err(limit_error(false, states.len(), n_edges));
+            }
         }
-        state_choices.push(choice_state.len() as u32);
-        s += 1;
+        for &r in &choice_set[choice_set.len()
+            - moved
+                .iter()
+                .map(|m| m.keys.len() / (2 * words))
+                .sum::<usize>()..]
+        {
+            n_edges += (set_entries[r as usize + 1] - set_entries[r as usize]) as usize;
+        }
     }
 
     let n_states = states.len();

@@ -154,3 +154,61 @@ fn deep_formulas_solve_on_a_small_stack() {
         assert!(sol.is_ok(), "{name}: {sol:?}");
     }
 }
+
+/// Every field of two graphs, compared one by one (the graph has no `PartialEq`: its
+/// state index is a hash table).
+fn same_graph(a: &Graph, b: &Graph) -> bool {
+    a.n_states() == b.n_states()
+        && (0..a.n_states() as u32).all(|s| a.states.get(s) == b.states.get(s))
+        && a.state_choices == b.state_choices
+        && a.choice_state == b.choice_state
+        && a.choice_set == b.choice_set
+        && a.set_key == b.set_key
+        && a.set_entries == b.set_entries
+        && a.entry_target == b.entry_target
+        && a.set_users == b.set_users
+        && a.rev_entries == b.rev_entries
+        && a.assumptions == b.assumptions
+        && a.guarantees == b.guarantees
+}
+
+fn example(name: &str, text: &str) -> Spec {
+    crate::spec::structured::parse(text, name).expect("bundled example parses")
+}
+
+/// Exploration on one thread and on two, in chunks of 1, 7 and 4096 states, gives the
+/// same graph (state ids, reply sets, labels) and the same answers.
+#[test]
+fn parallel_exploration_equals_serial() {
+    let mut specs: Vec<Spec> = small_games().into_iter().map(|g| g.spec).collect();
+    specs.push(example(
+        "pickplace_2x3",
+        include_str!("../../datasets/examples/pickplace_2x3.structuredslugs"),
+    ));
+    specs.push(example(
+        "patrol",
+        include_str!("../../datasets/examples/patrol.structuredslugs"),
+    ));
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("thread pool")
+    };
+    let (one, two) = (pool(1), pool(2));
+    for spec in &specs {
+        let serial = one
+            .install(|| explore::explore_chunked(spec, 1 << 20, 1 << 30, None, 4096))
+            .expect("explores");
+        assert!(serial.n_states() > 0);
+        for chunk in [1, 7, 4096] {
+            let par = two
+                .install(|| explore::explore_chunked(spec, 1 << 20, 1 << 30, None, chunk))
+                .expect("explores");
+            assert!(same_graph(&serial, &par), "chunk {chunk}");
+        }
+        let a = one.install(|| solve_both(spec));
+        let b = two.install(|| solve_both(spec));
+        assert_eq!(a, b);
+    }
+}
