@@ -322,7 +322,7 @@ fn dataset_image_path_writes_pngs_and_reads_them_back() {
     let first = image_name(0);
     std::fs::write(tmp.join(&first), b"not a png").expect("write");
     let e = read_transitions_with(&tmp.join("transitions.csv"), &t.skills).expect_err("not png");
-    assert!(matches!(e.kind, DatasetErrorKind::NotPng(_)), "{e}");
+    assert!(matches!(e.kind, DatasetErrorKind::NotPng(..)), "{e}");
     assert_eq!((e.line, e.col), (2, 5));
     std::fs::remove_file(tmp.join(&first)).expect("rm");
     let e = read_transitions(&tmp.join("transitions.csv")).expect_err("missing");

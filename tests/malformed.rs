@@ -659,3 +659,60 @@ fn malformed_skill_models_give_the_expected_errors() {
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The malformed datasets (`tests/malformed-datasets/<case>/transitions.csv` with its
+/// `skills.txt` and images): each gives exactly the error in `errors.tsv`, with the file,
+/// line and column where the fault is in the CSV, never a panic.
+#[test]
+fn malformed_datasets_give_the_expected_errors() {
+    use taskrepair::domains::dataset::read_transitions;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/malformed-datasets");
+    let mut cases: Vec<String> = std::fs::read_dir(&dir)
+        .expect("tests/malformed-datasets exists")
+        .map(|e| e.expect("entry"))
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    cases.sort();
+    assert!(cases.len() >= 20, "only {} cases", cases.len());
+    let prefix = format!("{}/", dir.display());
+    let run = |case: &str| -> String {
+        let path = dir.join(case).join("transitions.csv");
+        match std::panic::catch_unwind(|| read_transitions(&path)) {
+            Ok(Ok(t)) => panic!("{case}: accepted with {} rows", t.rows.len()),
+            Ok(Err(e)) => e.to_string().replace(&prefix, ""),
+            Err(_) => panic!("{case}: the reader panicked"),
+        }
+    };
+    let tsv = dir.join("errors.tsv");
+    if std::env::var_os("MALFORMED_BLESS").is_some() {
+        let mut out = String::from("case\terror\n");
+        for c in &cases {
+            out.push_str(&format!("{c}\t{}\n", run(c)));
+        }
+        std::fs::write(&tsv, out).expect("write errors.tsv");
+    }
+    let expected: Vec<(String, String)> = std::fs::read_to_string(&tsv)
+        .expect("errors.tsv")
+        .lines()
+        .skip(1)
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let (f, m) = l.split_once('\t').expect("two columns");
+            (f.to_string(), m.to_string())
+        })
+        .collect();
+    assert_eq!(
+        expected.iter().map(|(f, _)| f).collect::<Vec<_>>(),
+        cases.iter().collect::<Vec<_>>(),
+        "errors.tsv must list exactly the cases, sorted"
+    );
+    let mut failures = Vec::new();
+    for (c, want) in &expected {
+        let got = run(c);
+        if &got != want {
+            failures.push(format!("{c}\n  want: {want}\n  got:  {got}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -7,6 +7,9 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+/// An image file beyond this size is refused (a 120 x 72 camera image is a few KB).
+pub const MAX_IMAGE_BYTES: u64 = 16 << 20;
+
 /// A transitions file is read whole; beyond this size it is refused.
 pub const MAX_CSV_BYTES: u64 = 256 << 20;
 
@@ -55,6 +58,9 @@ pub enum DatasetErrorKind {
     /// A file could not be read.
     #[error("cannot read: {0}")]
     Io(String),
+    /// The file is not UTF-8 (the byte offset of the first bad byte).
+    #[error("file is not valid UTF-8 (first bad byte at offset {0})")]
+    NotUtf8(usize),
     /// The file is empty.
     #[error("missing header (expected `episode,step,pre_...,skill,post_...,executable`)")]
     MissingHeader,
@@ -82,8 +88,11 @@ pub enum DatasetErrorKind {
     #[error("image file missing: {0}")]
     MissingImage(String),
     /// A referenced image file is not a PNG.
-    #[error("not a PNG file: {0}")]
-    NotPng(String),
+    #[error("not a usable image: {0}: {1}")]
+    NotPng(String, String),
+    /// An image name that is absolute or climbs out of the dataset's folder.
+    #[error("image path `{0}` leaves the dataset's folder")]
+    ImageOutside(String),
 }
 
 /// An error at a place in a file (line and column 1-based; 0 when not about a cell).
@@ -125,7 +134,21 @@ fn read_text(path: &Path) -> Result<String, DatasetError> {
             meta.len()
         )));
     }
-    std::fs::read_to_string(path).map_err(|e| err(e.to_string()))
+    let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+    String::from_utf8(bytes).map_err(|e| {
+        // Name the line and column of the first bad byte, as the spec readers do.
+        let at = e.utf8_error().valid_up_to();
+        let before = &e.as_bytes()[..at];
+        let line = before.iter().filter(|&&c| c == b'\n').count() + 1;
+        let start = before.iter().rposition(|&c| c == b'\n').map_or(0, |p| p + 1);
+        let col = String::from_utf8_lossy(&before[start..]).chars().count() + 1;
+        DatasetError {
+            file: path.display().to_string(),
+            line,
+            col,
+            kind: DatasetErrorKind::NotUtf8(at),
+        }
+    })
 }
 
 /// Reads `path`, with the given skills from `skills.txt` in the same folder.
@@ -265,22 +288,49 @@ pub fn parse(
         let reading = |from: usize| -> Result<Observation, DatasetError> {
             if images {
                 let (col, name) = c[from];
-                let p = dir.join(name);
-                let mut magic = [0u8; 8];
-                let ok = std::fs::File::open(&p)
+                // Images are named relative to the dataset's folder; a name that leaves
+                // it (absolute, or through `..`) is refused rather than followed.
+                let rel = Path::new(name);
+                if rel.is_absolute()
+                    || rel
+                        .components()
+                        .any(|c| !matches!(c, std::path::Component::Normal(_)))
+                {
+                    return Err(at(
+                        line,
+                        col,
+                        DatasetErrorKind::ImageOutside(name.to_string()),
+                    ));
+                }
+                let p = dir.join(rel);
+                let bytes = std::fs::File::open(&p)
+                    .and_then(|f| {
+                        let mut b = Vec::new();
+                        std::io::Read::read_to_end(
+                            &mut std::io::Read::take(f, MAX_IMAGE_BYTES + 1),
+                            &mut b,
+                        )?;
+                        Ok(b)
+                    })
                     .map_err(|_| {
                         at(
                             line,
                             col,
                             DatasetErrorKind::MissingImage(p.display().to_string()),
                         )
-                    })
-                    .map(|mut f| std::io::Read::read_exact(&mut f, &mut magic).is_ok())?;
-                if !ok || &magic != b"\x89PNG\r\n\x1a\n" {
+                    })?;
+                // Decoded in full, so that a truncated or corrupt image is found here,
+                // at its row, and not later inside the learner.
+                let decoded = if bytes.len() as u64 > MAX_IMAGE_BYTES {
+                    Err(format!("more than {MAX_IMAGE_BYTES} bytes"))
+                } else {
+                    super::GrayImage::from_png(&bytes).map_err(|e| e.to_string())
+                };
+                if let Err(why) = decoded {
                     return Err(at(
                         line,
                         col,
-                        DatasetErrorKind::NotPng(p.display().to_string()),
+                        DatasetErrorKind::NotPng(p.display().to_string(), why),
                     ));
                 }
                 return Ok(Observation::Image(p));
