@@ -9,6 +9,7 @@ pub mod check;
 pub mod cli;
 pub mod domains;
 pub mod game;
+pub mod learn;
 pub mod logic;
 pub mod skills;
 pub mod spec;

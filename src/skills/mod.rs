@@ -327,10 +327,9 @@ impl SkillModel {
             grounding::validate(&s.grounding, d, &format!("{p}.grounding"))?;
             match &s.bounds {
                 Some(b) => grounding::validate_bounds(b, d, &format!("{p}.box"))?,
-                None => grounding::check_width(
-                    &s.grounding.five_sd_box(),
-                    &format!("{p}.grounding"),
-                )?,
+                None => {
+                    grounding::check_width(&s.grounding.five_sd_box(), &format!("{p}.grounding"))?
+                }
             }
         }
         let mut skills: HashMap<&str, ()> = HashMap::new();

@@ -1,0 +1,1 @@
+//! Step 8 (stub until written below).

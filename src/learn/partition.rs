@@ -1,0 +1,253 @@
+//! Step 2: partitions and outcomes. The rows of one skill are grouped by effect mask,
+//! each group's post-states are clustered with DBSCAN (linfa-clustering) into effect
+//! clusters, and effect clusters whose start states mix (the same starts lead to
+//! either) become the outcomes of one partition; clusters whose starts are apart
+//! (different starts give different effects) stay separate partitions.
+
+use super::masks::Noise;
+use super::{LearnError, LearnOptions, Transitions};
+use linfa::traits::Transformer;
+use linfa::ParamGuard;
+use linfa_clustering::Dbscan;
+use ndarray::Array2;
+
+/// One outcome j of a partition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnedOutcome {
+    /// Its effect mask (which variables change).
+    pub mask: Vec<bool>,
+    /// The rows that ended in it.
+    pub rows: Vec<usize>,
+    /// Its share of the partition's rows.
+    pub frequency: f64,
+}
+
+/// One partition of a skill.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnedPartition {
+    /// The skill (index into [`Transitions::skills`]).
+    pub skill: usize,
+    /// Its outcomes, by first row.
+    pub outcomes: Vec<LearnedOutcome>,
+}
+
+impl LearnedPartition {
+    /// All rows of the partition, ascending.
+    pub fn rows(&self) -> Vec<usize> {
+        let mut r: Vec<usize> = self
+            .outcomes
+            .iter()
+            .flat_map(|o| o.rows.iter().copied())
+            .collect();
+        r.sort_unstable();
+        r
+    }
+}
+
+/// The partitions of all skills, in skill order and, within a skill, by first row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Partitions {
+    /// The partitions.
+    pub partitions: Vec<LearnedPartition>,
+    /// Rows left out as noise (in DBSCAN noise or in a mask group too small to cluster).
+    pub noise_rows: usize,
+}
+
+/// An effect cluster: rows of one skill with one mask and nearby post-states.
+struct Cluster {
+    mask: Vec<bool>,
+    rows: Vec<usize>,
+}
+
+/// Partitions every skill's rows.
+pub fn partition(
+    data: &Transitions,
+    masks: &[Vec<bool>],
+    noise: &Noise,
+    opts: &LearnOptions,
+) -> Result<Partitions, LearnError> {
+    let mut out = Partitions {
+        partitions: Vec::new(),
+        noise_rows: 0,
+    };
+    for a in 0..data.skills.len() {
+        // Mask groups in order of first appearance, so the result does not depend on
+        // hashing.
+        let mut groups: Vec<(Vec<bool>, Vec<usize>)> = Vec::new();
+        for (i, r) in data.rows.iter().enumerate() {
+            if r.skill != a {
+                continue;
+            }
+            match groups.iter_mut().find(|(m, _)| *m == masks[i]) {
+                Some((_, rows)) => rows.push(i),
+                None => groups.push((masks[i].clone(), vec![i])),
+            }
+        }
+        let mut clusters = Vec::new();
+        for (mask, rows) in groups {
+            if rows.len() < opts.dbscan_min_points {
+                out.noise_rows += rows.len();
+                continue;
+            }
+            let (found, noisy) = effect_clusters(data, &mask, &rows, noise, opts)?;
+            out.noise_rows += noisy;
+            clusters.extend(found);
+        }
+        out.partitions
+            .extend(group_by_start(data, a, clusters, noise, opts));
+    }
+    Ok(out)
+}
+
+/// DBSCAN over the post-states of one mask group, on the changed variables, in units of
+/// their noise sd. A group that changes nothing is one cluster.
+fn effect_clusters(
+    data: &Transitions,
+    mask: &[bool],
+    rows: &[usize],
+    noise: &Noise,
+    opts: &LearnOptions,
+) -> Result<(Vec<Cluster>, usize), LearnError> {
+    let vars: Vec<usize> = (0..mask.len()).filter(|&i| mask[i]).collect();
+    if vars.is_empty() {
+        return Ok((
+            vec![Cluster {
+                mask: mask.to_vec(),
+                rows: rows.to_vec(),
+            }],
+            0,
+        ));
+    }
+    let x = Array2::from_shape_fn((rows.len(), vars.len()), |(r, c)| {
+        data.rows[rows[r]].post[vars[c]] / noise.obs_sd[vars[c]]
+    });
+    let params = Dbscan::params(opts.dbscan_min_points.max(2))
+        .tolerance(opts.dbscan_eps)
+        .check()
+        .map_err(|e| LearnError::Input(format!("DBSCAN parameters: {e}")))?;
+    let labels = params.transform(&x);
+    let mut by_label: Vec<(usize, Vec<usize>)> = Vec::new();
+    let mut noisy = 0;
+    for (k, l) in labels.iter().enumerate() {
+        match l {
+            None => noisy += 1,
+            Some(c) => match by_label.iter_mut().find(|(lab, _)| lab == c) {
+                Some((_, v)) => v.push(rows[k]),
+                None => by_label.push((*c, vec![rows[k]])),
+            },
+        }
+    }
+    Ok((
+        by_label
+            .into_iter()
+            .map(|(_, rows)| Cluster {
+                mask: mask.to_vec(),
+                rows,
+            })
+            .collect(),
+        noisy,
+    ))
+}
+
+/// Squared distance of two states in noise units.
+fn dist2(a: &[f64], b: &[f64], sd: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(sd)
+        .map(|((x, y), s)| ((x - y) / s).powi(2))
+        .sum()
+}
+
+/// For two clusters: the smaller of the two shares of start states whose nearest other
+/// start state (over both clusters) is in their own cluster. Near 1 when the starts are
+/// apart; near the other cluster's frequency or below when they mix.
+fn own_neighbour_share(data: &Transitions, a: &[usize], b: &[usize], sd: &[f64]) -> f64 {
+    let all: Vec<(usize, bool)> = a
+        .iter()
+        .map(|&r| (r, true))
+        .chain(b.iter().map(|&r| (r, false)))
+        .collect();
+    let (mut same_a, mut same_b) = (0usize, 0usize);
+    for (i, &(ri, side)) in all.iter().enumerate() {
+        let mut best = (f64::INFINITY, side);
+        for (j, &(rj, s)) in all.iter().enumerate() {
+            if i == j {
+                continue;
+            }
+            let d = dist2(&data.rows[ri].pre, &data.rows[rj].pre, sd);
+            if d < best.0 {
+                best = (d, s);
+            }
+        }
+        if best.1 == side {
+            if side {
+                same_a += 1;
+            } else {
+                same_b += 1;
+            }
+        }
+    }
+    let sa = same_a as f64 / a.len().max(1) as f64;
+    let sb = same_b as f64 / b.len().max(1) as f64;
+    sa.min(sb)
+}
+
+fn find(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
+}
+
+/// Joins effect clusters whose starts mix into partitions (union–find), and orders
+/// partitions and outcomes by their first row.
+fn group_by_start(
+    data: &Transitions,
+    skill: usize,
+    mut clusters: Vec<Cluster>,
+    noise: &Noise,
+    opts: &LearnOptions,
+) -> Vec<LearnedPartition> {
+    clusters.sort_by_key(|c| c.rows.first().copied().unwrap_or(usize::MAX));
+    let n = clusters.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    for i in 0..n {
+        for j in i + 1..n {
+            let share =
+                own_neighbour_share(data, &clusters[i].rows, &clusters[j].rows, &noise.obs_sd);
+            if share < opts.start_separation {
+                let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+        }
+    }
+    let mut out: Vec<(usize, LearnedPartition)> = Vec::new();
+    for (i, c) in clusters.into_iter().enumerate() {
+        let root = find(&mut parent, i);
+        let outcome = LearnedOutcome {
+            mask: c.mask,
+            rows: c.rows,
+            frequency: 0.0,
+        };
+        match out.iter_mut().find(|(r, _)| *r == root) {
+            Some((_, p)) => p.outcomes.push(outcome),
+            None => out.push((
+                root,
+                LearnedPartition {
+                    skill,
+                    outcomes: vec![outcome],
+                },
+            )),
+        }
+    }
+    out.into_iter()
+        .map(|(_, mut p)| {
+            let total: usize = p.outcomes.iter().map(|o| o.rows.len()).sum();
+            for o in &mut p.outcomes {
+                o.frequency = o.rows.len() as f64 / total.max(1) as f64;
+            }
+            p
+        })
+        .collect()
+}

@@ -1,0 +1,343 @@
+//! Steps 5–6: preconditions. Per partition an RBF SVM with Platt probabilities
+//! (linfa-svm) separates its start states (positives) from the states where its skill
+//! was not executable and the starts of the skill's other partitions (negatives). The
+//! precondition mask is chosen by backward feature selection over factors on a seeded
+//! hold-out split; σ_pre is every combination of one symbol per mask factor whose
+//! grounding samples the classifier accepts on average.
+
+use super::partition::LearnedPartition;
+use super::{LearnError, LearnOptions, Transitions};
+use crate::skills::{grounding::seeded, ChaCha, SkillModel};
+use linfa::dataset::{Dataset, Pr};
+use linfa::traits::{Fit, Predict};
+use linfa_svm::Svm;
+use ndarray::{Array1, Array2};
+use rand::seq::SliceRandom;
+
+/// The learned precondition of one partition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnedPrecondition {
+    /// The factors (indices) of its precondition mask.
+    pub mask: Vec<usize>,
+    /// σ_pre as symbol names (each combination one symbol per mask factor); `[[]]` when
+    /// the skill was executable wherever it was recorded (no negatives).
+    pub combinations: Vec<Vec<String>>,
+    /// Balanced accuracy of the chosen classifier on the hold-out split.
+    pub holdout_accuracy: f64,
+}
+
+/// At most this many candidate combinations per partition; beyond it the product of
+/// the mask factors' symbol sets is too large to sample (reported, not truncated).
+pub const MAX_COMBINATIONS: usize = 100_000;
+
+/// A trained classifier over some state variables, on z-scored features.
+struct Classifier {
+    vars: Vec<usize>,
+    mean: Vec<f64>,
+    sd: Vec<f64>,
+    svm: Model,
+}
+
+enum Model {
+    Prob(Svm<f64, Pr>),
+    Sign(Svm<f64, bool>),
+    /// One class only in the training data.
+    Constant(f64),
+}
+
+impl Classifier {
+    fn features(&self, state: &[f64]) -> Array1<f64> {
+        Array1::from_iter(
+            self.vars
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| (state[v] - self.mean[k]) / self.sd[k]),
+        )
+    }
+
+    /// The probability that `state` (a full state vector) is in the precondition.
+    fn prob(&self, state: &[f64]) -> f64 {
+        let x = self.features(state);
+        match &self.svm {
+            Model::Prob(m) => f64::from(*m.predict(x.view())),
+            Model::Sign(m) => {
+                if m.predict(x.view()) {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Model::Constant(p) => *p,
+        }
+    }
+}
+
+/// Trains a classifier on `(state, label)` examples over the given variables.
+fn train(
+    examples: &[(&[f64], bool)],
+    vars: &[usize],
+    scale: &(Vec<f64>, Vec<f64>),
+    opts: &LearnOptions,
+) -> Result<Classifier, LearnError> {
+    let mean: Vec<f64> = vars.iter().map(|&v| scale.0[v]).collect();
+    let sd: Vec<f64> = vars.iter().map(|&v| scale.1[v]).collect();
+    let mut c = Classifier {
+        vars: vars.to_vec(),
+        mean,
+        sd,
+        svm: Model::Constant(0.0),
+    };
+    let pos = examples.iter().filter(|e| e.1).count();
+    if pos == 0 || pos == examples.len() || vars.is_empty() {
+        c.svm = Model::Constant(pos as f64 / examples.len().max(1) as f64);
+        return Ok(c);
+    }
+    let x = Array2::from_shape_fn((examples.len(), vars.len()), |(i, k)| {
+        (examples[i].0[vars[k]] - c.mean[k]) / c.sd[k]
+    });
+    let y = Array1::from_iter(examples.iter().map(|e| e.1));
+    let ds = Dataset::new(x, y);
+    let eps = 1.0 / opts.svm_gamma;
+    let fitted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        match Svm::<f64, Pr>::params()
+            .pos_neg_weights(opts.svm_c, opts.svm_c)
+            .gaussian_kernel(eps)
+            .eps(1e-3)
+            .fit(&ds)
+        {
+            Ok(m) => Ok(Model::Prob(m)),
+            // Platt scaling can fail to converge; the plain decision still classifies.
+            Err(_) => Svm::<f64, bool>::params()
+                .pos_neg_weights(opts.svm_c, opts.svm_c)
+                .gaussian_kernel(eps)
+                .eps(1e-3)
+                .fit(&ds)
+                .map(Model::Sign)
+                .map_err(|e| e.to_string()),
+        }
+    }));
+    c.svm = match fitted {
+        Ok(Ok(m)) => m,
+        Ok(Err(e)) => {
+            return Err(LearnError::Numerical {
+                stage: "precondition SVM",
+                message: e,
+            })
+        }
+        Err(_) => {
+            return Err(LearnError::Numerical {
+                stage: "precondition SVM",
+                message: "the SVM library panicked".into(),
+            })
+        }
+    };
+    Ok(c)
+}
+
+/// Balanced accuracy (mean of the true-positive and true-negative rates).
+fn balanced_accuracy(c: &Classifier, examples: &[(&[f64], bool)]) -> f64 {
+    let (mut tp, mut p, mut tn, mut n) = (0usize, 0usize, 0usize, 0usize);
+    for (x, label) in examples {
+        let yes = c.prob(x) > 0.5;
+        if *label {
+            p += 1;
+            tp += usize::from(yes);
+        } else {
+            n += 1;
+            tn += usize::from(!yes);
+        }
+    }
+    let rate = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
+    (rate(tp, p) + rate(tn, n)) / 2.0
+}
+
+/// Per-variable mean and sd over all start states (the SVM's feature scaling).
+fn scaling(data: &Transitions) -> (Vec<f64>, Vec<f64>) {
+    let n = data.state_variables.len();
+    let m = data.rows.len().max(1) as f64;
+    let mean: Vec<f64> = (0..n)
+        .map(|i| data.rows.iter().map(|r| r.pre[i]).sum::<f64>() / m)
+        .collect();
+    let sd = (0..n)
+        .map(|i| {
+            let v = data
+                .rows
+                .iter()
+                .map(|r| (r.pre[i] - mean[i]).powi(2))
+                .sum::<f64>()
+                / m;
+            v.sqrt().max(1e-12 * mean[i].abs().max(1.0))
+        })
+        .collect();
+    (mean, sd)
+}
+
+/// Learns the preconditions of all partitions, in partition order.
+pub fn preconditions(
+    data: &Transitions,
+    partitions: &[LearnedPartition],
+    factors: &[Vec<usize>],
+    model: &SkillModel,
+    opts: &LearnOptions,
+) -> Result<Vec<LearnedPrecondition>, LearnError> {
+    let scale = scaling(data);
+    let mut out = Vec::with_capacity(partitions.len());
+    for (p, part) in partitions.iter().enumerate() {
+        let mut rng = seeded(opts.seed ^ (p as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let own = part.rows();
+        let mut pos: Vec<&[f64]> = own.iter().map(|&r| data.rows[r].pre.as_slice()).collect();
+        let mut neg: Vec<&[f64]> = data
+            .rows
+            .iter()
+            .filter(|r| !r.executable[part.skill])
+            .map(|r| r.pre.as_slice())
+            .collect();
+        for (q, other) in partitions.iter().enumerate() {
+            if q != p && other.skill == part.skill {
+                neg.extend(other.rows().iter().map(|&r| data.rows[r].pre.as_slice()));
+            }
+        }
+        if neg.is_empty() {
+            out.push(LearnedPrecondition {
+                mask: Vec::new(),
+                combinations: vec![Vec::new()],
+                holdout_accuracy: 1.0,
+            });
+            continue;
+        }
+        // Bound the SVM's cost: at most half the budget for either class.
+        let half = (opts.svm_max_points / 2).max(1);
+        pos.shuffle(&mut rng);
+        neg.shuffle(&mut rng);
+        let keep_pos = pos
+            .len()
+            .min(half.max(opts.svm_max_points.saturating_sub(neg.len())));
+        let keep_neg = neg
+            .len()
+            .min(opts.svm_max_points.saturating_sub(keep_pos).max(1));
+        pos.truncate(keep_pos.max(1));
+        neg.truncate(keep_neg);
+        let mut examples: Vec<(&[f64], bool)> = pos
+            .iter()
+            .map(|&x| (x, true))
+            .chain(neg.iter().map(|&x| (x, false)))
+            .collect();
+        examples.shuffle(&mut rng);
+        // Hold-out split for feature selection: a third, stratified by taking every
+        // third example of the shuffled list.
+        let (train_set, test_set): (Vec<_>, Vec<_>) = if examples.len() >= 9 {
+            let (a, b): (Vec<_>, Vec<_>) =
+                examples.iter().enumerate().partition(|(i, _)| i % 3 != 0);
+            (
+                a.into_iter().map(|(_, e)| *e).collect(),
+                b.into_iter().map(|(_, e)| *e).collect(),
+            )
+        } else {
+            (examples.clone(), examples.clone())
+        };
+        let vars_of = |mask: &[usize]| -> Vec<usize> {
+            let mut v: Vec<usize> = mask
+                .iter()
+                .flat_map(|&f| factors[f].iter().copied())
+                .collect();
+            v.sort_unstable();
+            v
+        };
+        let mut mask: Vec<usize> = (0..factors.len()).collect();
+        let full = train(&train_set, &vars_of(&mask), &scale, opts)?;
+        let full_acc = balanced_accuracy(&full, &test_set);
+        let mut acc = full_acc;
+        for f in 0..factors.len() {
+            let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
+            let c = train(&train_set, &vars_of(&trial), &scale, opts)?;
+            let a = balanced_accuracy(&c, &test_set);
+            if a >= full_acc - opts.selection_tolerance {
+                mask = trial;
+                acc = a;
+            }
+        }
+        let classifier = train(&examples, &vars_of(&mask), &scale, opts)?;
+        let combinations = sample_combinations(model, &mask, &classifier, opts, &mut rng)?;
+        out.push(LearnedPrecondition {
+            mask,
+            combinations,
+            holdout_accuracy: acc,
+        });
+    }
+    Ok(out)
+}
+
+/// σ_pre: the combinations (one symbol per mask factor) whose grounding samples the
+/// classifier accepts with mean probability above the threshold.
+fn sample_combinations(
+    model: &SkillModel,
+    mask: &[usize],
+    classifier: &Classifier,
+    opts: &LearnOptions,
+    rng: &mut ChaCha,
+) -> Result<Vec<Vec<String>>, LearnError> {
+    let per_factor: Vec<Vec<usize>> = mask.iter().map(|&f| model.symbols_of(f)).collect();
+    let total = per_factor
+        .iter()
+        .try_fold(1usize, |acc, s| acc.checked_mul(s.len()))
+        .unwrap_or(usize::MAX);
+    if total > MAX_COMBINATIONS {
+        return Err(LearnError::Input(format!(
+            "a precondition mask of {} factors has {total} symbol combinations (more than {MAX_COMBINATIONS})",
+            mask.len()
+        )));
+    }
+    if mask.is_empty() {
+        // No factor matters: the classifier is constant; keep "always" when it accepts.
+        let p = classifier.prob(&vec![0.0; model.state_variables.len()]);
+        return Ok(if p > opts.precondition_threshold {
+            vec![Vec::new()]
+        } else {
+            Vec::new()
+        });
+    }
+    let mut out = Vec::new();
+    let mut idx = vec![0usize; per_factor.len()];
+    let mut state = vec![0.0; model.state_variables.len()];
+    let samples = opts.precondition_samples.max(1);
+    'combos: loop {
+        if per_factor.iter().any(Vec::is_empty) {
+            break;
+        }
+        let combo: Vec<usize> = idx.iter().zip(&per_factor).map(|(&k, s)| s[k]).collect();
+        let mut sum = 0.0;
+        for _ in 0..samples {
+            for &s in &combo {
+                let Some(f) = model.factor_of(s) else {
+                    continue;
+                };
+                for (pos, v) in model
+                    .factor_positions(f)
+                    .into_iter()
+                    .zip(model.sample(s, rng))
+                {
+                    state[pos] = v;
+                }
+            }
+            sum += classifier.prob(&state);
+        }
+        if sum / samples as f64 > opts.precondition_threshold {
+            out.push(
+                combo
+                    .iter()
+                    .map(|&s| model.symbols[s].name.clone())
+                    .collect(),
+            );
+        }
+        // Next combination (odometer order).
+        for k in (0..idx.len()).rev() {
+            idx[k] += 1;
+            if idx[k] < per_factor[k].len() {
+                continue 'combos;
+            }
+            idx[k] = 0;
+        }
+        break;
+    }
+    Ok(out)
+}

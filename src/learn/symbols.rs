@@ -1,0 +1,345 @@
+//! Step 4: symbols. One candidate per (partition, outcome, factor of the outcome's
+//! mask): the post-states of the outcome's rows projected on the factor, with a
+//! Gaussian or KDE density and its 5-sd grounding box. Candidates of one factor merge
+//! when their data agree (two-sample Kolmogorov–Smirnov test from statrs in 1-D; similar
+//! mean and sd per component in more dimensions), and also when their boxes still
+//! overlap afterwards: the encoding's mutual exclusion assumes disjoint symbols of a
+//! factor (the paper notes its examples never had overlapping unmerged symbols).
+
+use super::partition::LearnedPartition;
+use super::{DensityKind, LearnError, LearnOptions, Transitions};
+use crate::skills::{Bounds, Grounding, Symbol};
+use statrs::stats_tests::ks_test::{ks_twosample, KSTwoSampleAlternativeMethod};
+use statrs::stats_tests::NaNPolicy;
+
+/// A learned symbol over one factor.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnedSymbol {
+    /// Index of its factor.
+    pub factor: usize,
+    /// Its position among its factor's symbols (by the mean's first component).
+    pub index: usize,
+    /// The (partition, outcome) pairs whose data it holds.
+    pub sources: Vec<(usize, usize)>,
+    /// Its data: post-states projected on the factor.
+    pub data: Vec<Vec<f64>>,
+    /// The fitted density.
+    pub grounding: Grounding,
+    /// Its grounding box (5 sd around the mean).
+    pub bounds: Bounds,
+}
+
+impl LearnedSymbol {
+    /// The spec name: the factor's name and the symbol's index.
+    pub fn name(&self, factor_names: &[String]) -> String {
+        format!("{}_{}", factor_names[self.factor], self.index)
+    }
+
+    /// As a model symbol (with its box stored).
+    pub fn to_symbol(&self, factor_names: &[String]) -> Symbol {
+        Symbol {
+            name: self.name(factor_names),
+            factor: factor_names[self.factor].clone(),
+            grounding: self.grounding.clone(),
+            bounds: Some(self.bounds.clone()),
+        }
+    }
+}
+
+/// The symbols and which symbol each outcome makes true on each factor.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Symbols {
+    /// All symbols, by factor and then index.
+    pub symbols: Vec<LearnedSymbol>,
+    /// Per partition, per outcome: the symbols (indices into `symbols`) it makes true,
+    /// one per factor of its mask.
+    pub assignment: Vec<Vec<Vec<usize>>>,
+    /// Candidates before merging.
+    pub before_merging: usize,
+    /// Merges made only because boxes overlapped.
+    pub overlap_merges: usize,
+}
+
+/// Learns and merges the symbols.
+pub fn symbols(
+    data: &Transitions,
+    partitions: &[LearnedPartition],
+    factors: &[Vec<usize>],
+    opts: &LearnOptions,
+) -> Result<Symbols, LearnError> {
+    let floor = sd_floor(data, factors);
+    let mut out = Symbols {
+        symbols: Vec::new(),
+        assignment: partitions
+            .iter()
+            .map(|p| vec![Vec::new(); p.outcomes.len()])
+            .collect(),
+        before_merging: 0,
+        overlap_merges: 0,
+    };
+    for (f, vars) in factors.iter().enumerate() {
+        // Candidates in (partition, outcome) order.
+        let mut groups: Vec<Group> = Vec::new();
+        for (p, part) in partitions.iter().enumerate() {
+            for (o, out_) in part.outcomes.iter().enumerate() {
+                if vars.iter().all(|&v| out_.mask[v]) {
+                    let pts = out_
+                        .rows
+                        .iter()
+                        .map(|&r| vars.iter().map(|&v| data.rows[r].post[v]).collect())
+                        .collect();
+                    groups.push(Group::new(vec![(p, o)], pts, &floor[f], opts.density));
+                }
+            }
+        }
+        out.before_merging += groups.len();
+        merge(&mut groups, &floor[f], opts, &mut out.overlap_merges);
+        // Index by the mean's first component so names read in spatial order.
+        groups.sort_by(|a, b| a.mean[0].total_cmp(&b.mean[0]));
+        for (k, g) in groups.into_iter().enumerate() {
+            let id = out.symbols.len();
+            for &(p, o) in &g.sources {
+                out.assignment[p][o].push(id);
+            }
+            out.symbols.push(LearnedSymbol {
+                factor: f,
+                index: k,
+                sources: g.sources,
+                data: g.data,
+                grounding: g.grounding,
+                bounds: g.bounds,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// A candidate or merged symbol during merging.
+struct Group {
+    sources: Vec<(usize, usize)>,
+    data: Vec<Vec<f64>>,
+    mean: Vec<f64>,
+    sd: Vec<f64>,
+    grounding: Grounding,
+    bounds: Bounds,
+}
+
+impl Group {
+    fn new(
+        sources: Vec<(usize, usize)>,
+        data: Vec<Vec<f64>>,
+        floor: &[f64],
+        kind: DensityKind,
+    ) -> Group {
+        let grounding = fit(&data, floor, kind);
+        let (mean, sd) = grounding.mean_sd();
+        let bounds = grounding.five_sd_box();
+        Group {
+            sources,
+            data,
+            mean,
+            sd,
+            grounding,
+            bounds,
+        }
+    }
+}
+
+/// The smallest sd per component of each factor: a thousandth of the variable's spread
+/// over all states, so that noise-free data still gives a valid, non-empty box.
+fn sd_floor(data: &Transitions, factors: &[Vec<usize>]) -> Vec<Vec<f64>> {
+    factors
+        .iter()
+        .map(|vars| {
+            vars.iter()
+                .map(|&v| {
+                    let (lo, hi) = data
+                        .rows
+                        .iter()
+                        .flat_map(|r| [r.pre[v], r.post[v]])
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                            (lo.min(x), hi.max(x))
+                        });
+                    let spread = (hi - lo).max(lo.abs().max(hi.abs()) * 1e-6).max(1e-12);
+                    spread * 1e-3
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn mean_of(data: &[Vec<f64>]) -> Vec<f64> {
+    let n = data.len().max(1) as f64;
+    let d = data.first().map_or(0, Vec::len);
+    (0..d)
+        .map(|i| data.iter().map(|x| x[i]).sum::<f64>() / n)
+        .collect()
+}
+
+/// Fits the density: a Gaussian (sample covariance, diagonal raised to at least the
+/// floor's variance) or a KDE with a cross-validated bandwidth.
+fn fit(data: &[Vec<f64>], floor: &[f64], kind: DensityKind) -> Grounding {
+    let d = floor.len();
+    let mean = mean_of(data);
+    let n = data.len();
+    let denom = n.saturating_sub(1).max(1) as f64;
+    let mut cov = vec![vec![0.0; d]; d];
+    for i in 0..d {
+        for j in 0..=i {
+            let c = data
+                .iter()
+                .map(|x| (x[i] - mean[i]) * (x[j] - mean[j]))
+                .sum::<f64>()
+                / denom;
+            cov[i][j] = c;
+            cov[j][i] = c;
+        }
+    }
+    for i in 0..d {
+        cov[i][i] += floor[i] * floor[i];
+    }
+    match kind {
+        DensityKind::Gaussian => {
+            // Shrink the off-diagonal a little so the matrix is safely positive definite
+            // even when n ≤ d (e.g. two points in 2-D).
+            for (i, row) in cov.iter_mut().enumerate() {
+                for (j, c) in row.iter_mut().enumerate() {
+                    if i != j {
+                        *c *= 0.99;
+                    }
+                }
+            }
+            Grounding::Gaussian {
+                mean,
+                covariance: cov,
+            }
+        }
+        DensityKind::Kde => {
+            let sd: f64 = (0..d).map(|i| cov[i][i].sqrt()).sum::<f64>() / d.max(1) as f64;
+            let floor_min = floor
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+                .max(1e-300);
+            let silverman = (1.06 * sd * (n.max(1) as f64).powf(-0.2)).max(floor_min);
+            Grounding::Kde {
+                samples: data.to_vec(),
+                bandwidth: kde_bandwidth(data, silverman),
+            }
+        }
+    }
+}
+
+/// The bandwidth among multiples of Silverman's rule with the best 3-fold
+/// cross-validated log-likelihood (the paper's 7.3 for the plates); Silverman's alone
+/// below 6 points.
+fn kde_bandwidth(data: &[Vec<f64>], silverman: f64) -> f64 {
+    if data.len() < 6 {
+        return silverman;
+    }
+    let mut best = (f64::NEG_INFINITY, silverman);
+    for mult in [0.25, 0.5, 1.0, 2.0] {
+        let h = silverman * mult;
+        let mut ll = 0.0;
+        for fold in 0..3 {
+            let train: Vec<&Vec<f64>> = data
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| i % 3 != fold)
+                .map(|(_, x)| x)
+                .collect();
+            for x in data.iter().enumerate().filter(|(i, _)| i % 3 == fold) {
+                ll += log_kde(&train, x.1, h);
+            }
+        }
+        if ll > best.0 {
+            best = (ll, h);
+        }
+    }
+    best.1
+}
+
+/// log of the KDE density at x (up to the constant −d/2 log 2π), computed stably.
+fn log_kde(train: &[&Vec<f64>], x: &[f64], h: f64) -> f64 {
+    let d = x.len() as f64;
+    let e: Vec<f64> = train
+        .iter()
+        .map(|t| -t.iter().zip(x).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / (2.0 * h * h))
+        .collect();
+    let m = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let s: f64 = e.iter().map(|v| (v - m).exp()).sum();
+    m + (s / train.len().max(1) as f64).ln() - d * h.ln()
+}
+
+/// Whether two groups' data look like one distribution.
+fn same_distribution(a: &Group, b: &Group, opts: &LearnOptions) -> bool {
+    if a.mean.len() == 1 {
+        let x: Vec<f64> = a.data.iter().map(|p| p[0]).collect();
+        let y: Vec<f64> = b.data.iter().map(|p| p[0]).collect();
+        if x.len() < 2 || y.len() < 2 {
+            return false;
+        }
+        let method = if x.len() * y.len() <= 10_000 {
+            KSTwoSampleAlternativeMethod::TwoSidedExact
+        } else {
+            KSTwoSampleAlternativeMethod::TwoSidedAsymptotic
+        };
+        match ks_twosample(x, y, method, NaNPolicy::Error) {
+            Ok((_, p)) => p > opts.ks_alpha,
+            Err(_) => false,
+        }
+    } else {
+        // Means within two pooled sds and sds within a factor of two, per component.
+        (0..a.mean.len()).all(|i| {
+            let pooled = ((a.sd[i].powi(2) + b.sd[i].powi(2)) / 2.0).sqrt();
+            let ratio = a.sd[i].max(b.sd[i]) / a.sd[i].min(b.sd[i]).max(1e-300);
+            (a.mean[i] - b.mean[i]).abs() < 2.0 * pooled && ratio < 2.0
+        })
+    }
+}
+
+/// Whether two open boxes intersect.
+fn boxes_overlap(a: &Bounds, b: &Bounds) -> bool {
+    (0..a.low.len()).all(|i| a.low[i] < b.high[i] && b.low[i] < a.high[i])
+}
+
+/// Merges pairs until no two groups agree or overlap; a merged group is refitted on the
+/// pooled data. Statistical agreement is tried before overlap so the report counts
+/// overlap merges only where the tests said "different".
+fn merge(groups: &mut Vec<Group>, floor: &[f64], opts: &LearnOptions, overlap_merges: &mut usize) {
+    loop {
+        let mut found = None;
+        'stat: for i in 0..groups.len() {
+            for j in i + 1..groups.len() {
+                if same_distribution(&groups[i], &groups[j], opts) {
+                    found = Some((i, j, false));
+                    break 'stat;
+                }
+            }
+        }
+        if found.is_none() {
+            'ov: for i in 0..groups.len() {
+                for j in i + 1..groups.len() {
+                    if boxes_overlap(&groups[i].bounds, &groups[j].bounds) {
+                        found = Some((i, j, true));
+                        break 'ov;
+                    }
+                }
+            }
+        }
+        let Some((i, j, by_overlap)) = found else {
+            return;
+        };
+        if by_overlap {
+            *overlap_merges += 1;
+        }
+        let b = groups.remove(j);
+        let a = &groups[i];
+        let mut sources = a.sources.clone();
+        sources.extend(b.sources);
+        sources.sort_unstable();
+        let mut data = a.data.clone();
+        data.extend(b.data);
+        groups[i] = Group::new(sources, data, floor, opts.density);
+    }
+}
