@@ -306,3 +306,113 @@ fn learn_rejects_malformed_input() {
         Err(LearnError::Input(_))
     ));
 }
+
+/// Plates seen by a camera: two plates (bright and mid-grey squares) each in one of three
+/// regions of a 24 × 16 image, pixel noise sd 3 grey levels. Skills move plate k from
+/// region i to i + 1 (mod 3), executable when it is there: 6 skills, 6 partitions.
+mod images {
+    use super::*;
+    use crate::learn::ica::{reduce, IcaProjection, PAPER_COMPONENTS};
+
+    const W: usize = 24;
+    const H: usize = 16;
+
+    fn render(w: (usize, usize), rng: &mut ChaCha) -> Vec<f64> {
+        let mut im = vec![50.0; W * H];
+        for (plate, (region, grey)) in [(w.0, 200.0), (w.1, 120.0)].into_iter().enumerate() {
+            let (x0, y0) = (2 + 8 * region, 2 + 8 * plate);
+            for y in y0..y0 + 5 {
+                for x in x0..x0 + 5 {
+                    im[y * W + x] = grey;
+                }
+            }
+        }
+        im.iter().map(|v| v + 3.0 * normal(rng)).collect()
+    }
+
+    fn executable(w: (usize, usize)) -> Vec<bool> {
+        (0..6)
+            .map(|a| if a < 3 { w.0 == a } else { w.1 == a - 3 })
+            .collect()
+    }
+
+    fn collect(n: usize, seed: u64) -> Transitions {
+        let mut rng = seeded(seed);
+        let mut rows = Vec::new();
+        let mut w = (0, 0);
+        for _ in 0..n {
+            let ex = executable(w);
+            let choices: Vec<usize> = (0..6).filter(|&a| ex[a]).collect();
+            let a = choices[rng.gen_range(0..choices.len())];
+            let next = if a < 3 {
+                ((w.0 + 1) % 3, w.1)
+            } else {
+                (w.0, (w.1 + 1) % 3)
+            };
+            rows.push(Row {
+                pre: render(w, &mut rng),
+                skill: a,
+                post: render(next, &mut rng),
+                executable: ex,
+            });
+            w = next;
+        }
+        Transitions {
+            state_variables: (0..W * H).map(|i| format!("px{i}")).collect(),
+            skills: (0..6)
+                .map(|a| format!("plate{}_from{}", a / 3, a % 3))
+                .collect(),
+            rows,
+        }
+    }
+
+    #[test]
+    fn learn_ica_projection_is_kept_and_deterministic() {
+        let data = collect(60, 4);
+        let (reduced, p) = reduce(&data, PAPER_COMPONENTS, 1).expect("reduces");
+        assert_eq!(reduced.state_variables.len(), 5);
+        assert_eq!(p.rows.len(), 5);
+        // Sensing a training image again with the stored projection gives its row.
+        let again = p.project(&data.rows[7].post).expect("projects");
+        for (a, b) in again.iter().zip(&reduced.rows[7].post) {
+            assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+        }
+        // The projection survives JSON and the same seed gives the same projection.
+        let text = serde_json::to_string(&p).expect("serializes");
+        let back: IcaProjection = serde_json::from_str(&text).expect("reads");
+        let a = back.project(&data.rows[3].pre).expect("projects");
+        let b = p.project(&data.rows[3].pre).expect("projects");
+        assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9));
+        let (_, q) = reduce(&data, PAPER_COMPONENTS, 1).expect("reduces");
+        assert!(p == q, "the same seed gave another projection");
+        assert!(p.project(&[0.0; 3]).is_err());
+    }
+
+    #[test]
+    fn learn_from_images_matches_the_oracle() {
+        // Four components: the signal here is 4-dimensional (two plates, three regions
+        // each); a fifth would be pure pixel noise scaled to unit variance, which the
+        // noise estimate cannot tell from signal (see the report of issue 6).
+        let data = collect(150, 8);
+        let (reduced, p) = reduce(&data, 4, 1).expect("reduces");
+        let (m, report) = learn(&reduced, &LearnOptions::default()).expect("learns");
+        // Per plate: {c0} takes 2 values and {c1} 3 (from region 2 only one component
+        // moves), so 2 factors and 5 symbols.
+        assert_eq!(report.factors, 4);
+        assert_eq!(report.symbols, 10);
+        assert_eq!(report.partitions, 6);
+        let mut rng = seeded(77);
+        let mut wrong = 0;
+        for _ in 0..300 {
+            let w = (rng.gen_range(0..3), rng.gen_range(0..3));
+            let x = p.project(&render(w, &mut rng)).expect("projects");
+            let truth = executable(w);
+            for (a, t) in truth.iter().enumerate() {
+                if model_allows(&m, a, &x) != *t {
+                    wrong += 1;
+                }
+            }
+        }
+        assert!(wrong <= 18, "{wrong} of 1800 precondition answers wrong");
+    }
+}
