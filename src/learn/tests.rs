@@ -416,3 +416,172 @@ mod images {
         assert!(wrong <= 18, "{wrong} of 1800 precondition answers wrong");
     }
 }
+
+/// The Baxter Blocks world of `../shared/design/domains.md` (three blocks, eight skills,
+/// 1040 transitions), simulated here in a few lines until `domains` lands: the learner
+/// should find its 20 partitions, 7 factors ({x, y} and {z} of red and blue; x, y and z
+/// of green apart) and 17 symbols, each one block on one factor.
+mod blocks {
+    use super::*;
+
+    // Locations: A, AT, D, E (red/blue); F, G, C, B (green).
+    const AT: [[f64; 3]; 8] = [
+        [0.65, 0.10, 0.00],
+        [0.65, 0.10, 0.05],
+        [0.55, 0.30, 0.00],
+        [0.75, 0.30, 0.00],
+        [0.55, -0.45, 0.00],
+        [0.70, -0.45, 0.00],
+        [0.70, -0.30, 0.08],
+        [0.70, -0.15, 0.00],
+    ];
+    const A: usize = 0;
+    const T: usize = 1;
+    const D: usize = 2;
+    const E: usize = 3;
+    const F: usize = 4;
+    const G: usize = 5;
+    const C: usize = 6;
+    const B: usize = 7;
+    const NAMES: [&str; 8] = [
+        "d-to-a", "e-to-a", "a-to-d", "a-to-e", "f-to-c", "g-to-c", "c-to-b", "b-to-f",
+    ];
+
+    /// (red, blue, green) locations.
+    type W = [usize; 3];
+
+    fn random(rng: &mut ChaCha) -> W {
+        loop {
+            let (r, b) = (rng.gen_range(0..4), rng.gen_range(0..4));
+            let ok = r != b && (r != T || b == A) && (b != T || r == A);
+            if ok {
+                return [r, b, rng.gen_range(4..8)];
+            }
+        }
+    }
+
+    /// The red/blue block at `loc`, if any.
+    fn at(w: W, loc: usize) -> Option<usize> {
+        (0..2).find(|&k| w[k] == loc)
+    }
+
+    /// The top red/blue block at A/AT.
+    fn top(w: W) -> Option<usize> {
+        at(w, T).or(at(w, A))
+    }
+
+    fn executable(w: W) -> Vec<bool> {
+        let free = |l| at(w, l).is_none();
+        vec![
+            at(w, D).is_some() && free(T),
+            at(w, E).is_some() && free(T),
+            top(w).is_some() && free(D),
+            top(w).is_some() && free(E),
+            w[2] == F,
+            w[2] == G,
+            w[2] == C,
+            w[2] == B,
+        ]
+    }
+
+    fn execute(mut w: W, a: usize, rng: &mut ChaCha) -> W {
+        let dest = |w: W| if at(w, A).is_some() { T } else { A };
+        match a {
+            0 | 1 => {
+                let k = at(w, if a == 0 { D } else { E }).unwrap_or(0);
+                w[k] = dest(w);
+            }
+            2 | 3 => {
+                let k = top(w).unwrap_or(0);
+                w[k] = if a == 2 { D } else { E };
+            }
+            4 => w[2] = if rng.gen::<f64>() < 0.7 { C } else { G },
+            5 => w[2] = if rng.gen::<f64>() < 0.6 { C } else { G },
+            6 => w[2] = B,
+            _ => w[2] = F,
+        }
+        w
+    }
+
+    fn observe(w: W, rng: &mut ChaCha) -> Vec<f64> {
+        w.iter()
+            .flat_map(|&l| AT[l])
+            .map(|x| x + NOISE * normal(rng))
+            .collect::<Vec<f64>>()
+    }
+
+    fn collect(episodes: usize, seed: u64) -> Transitions {
+        let mut rng = seeded(seed);
+        let mut rows = Vec::new();
+        for _ in 0..episodes {
+            let mut w = random(&mut rng);
+            for _ in 0..20 {
+                let ex = executable(w);
+                let choices: Vec<usize> = (0..8).filter(|&a| ex[a]).collect();
+                let a = choices[rng.gen_range(0..choices.len())];
+                let next = execute(w, a, &mut rng);
+                rows.push(Row {
+                    pre: observe(w, &mut rng),
+                    skill: a,
+                    post: observe(next, &mut rng),
+                    executable: ex,
+                });
+                w = next;
+            }
+        }
+        let vars = ["red", "blue", "green"]
+            .iter()
+            .flat_map(|b| ["x", "y", "z"].map(|a| format!("{b}_{a}")))
+            .collect();
+        Transitions {
+            state_variables: vars,
+            skills: NAMES.map(String::from).to_vec(),
+            rows,
+        }
+    }
+
+    #[test]
+    fn learn_blocks_world_structure_and_preconditions() {
+        let data = collect(52, 2026);
+        let (m, report) = learn(&data, &LearnOptions::default()).expect("learns");
+        assert_eq!(report.partitions, 20, "{report:?}");
+        assert_eq!(report.factors, 7, "{:?}", m.factors);
+        assert_eq!(report.symbols, 17, "{report:?}");
+        let per_skill: Vec<usize> = m.skills.iter().map(|s| s.partitions.len()).collect();
+        assert_eq!(per_skill, vec![4, 4, 4, 4, 1, 1, 1, 1]);
+        // f-to-c and g-to-c keep their two outcomes.
+        assert_eq!(m.skills[4].partitions[0].outcomes.len(), 2);
+        assert_eq!(m.skills[5].partitions[0].outcomes.len(), 2);
+        // Every factor is over one block.
+        for f in &m.factors {
+            let block = f.variables[0].split('_').next().expect("name");
+            assert!(f.variables.iter().all(|v| v.starts_with(block)), "{f:?}");
+        }
+        // Preconditions against the oracle on fresh states.
+        let mut rng = seeded(31);
+        let (mut tp, mut fp, mut fneg) = ([0usize; 8], [0usize; 8], [0usize; 8]);
+        for _ in 0..3000 {
+            let w = random(&mut rng);
+            let x = observe(w, &mut rng);
+            for (a, t) in executable(w).into_iter().enumerate() {
+                match (t, model_allows(&m, a, &x)) {
+                    (true, true) => tp[a] += 1,
+                    (false, true) => fp[a] += 1,
+                    (true, false) => fneg[a] += 1,
+                    _ => {}
+                }
+            }
+        }
+        for a in 0..8 {
+            let precision = tp[a] as f64 / (tp[a] + fp[a]).max(1) as f64;
+            let recall = tp[a] as f64 / (tp[a] + fneg[a]).max(1) as f64;
+            assert!(
+                precision >= 0.99 && recall >= 0.99,
+                "{}: precision {precision}, recall {recall}",
+                NAMES[a]
+            );
+        }
+        encode_skills(&m).expect("encodes");
+        eprintln!("blocks: {:?}", report.times);
+    }
+}
