@@ -1,7 +1,7 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
 //! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`],
-//! [`compare`], [`fuzz`], [`encode`]); shared pieces are the backend choice
+//! [`compare`], [`fuzz`], [`encode`], [`learn`]); shared pieces are the backend choice
 //! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
 //! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
@@ -12,6 +12,7 @@ pub mod encode;
 pub mod export;
 pub mod fuzz;
 pub mod jsonl;
+pub mod learn;
 pub mod limits;
 pub mod output;
 pub mod slugs;
@@ -50,6 +51,8 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Encode a skill model (skills.json) and a task as a GR(1) spec (.structuredslugs).
     Encode(encode::EncodeArgs),
+    /// Learn a skill model (skills.json) from a dataset folder's transitions.csv.
+    Learn(learn::LearnArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
     /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
@@ -138,6 +141,7 @@ where
         Command::Synth(a) => synth::run(&a),
         Command::Export(a) => export::run(&a),
         Command::Encode(a) => encode::run(&a),
+        Command::Learn(a) => learn::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Fuzz(a) => fuzz::run(&a),

@@ -7,7 +7,8 @@
 //! One small module per stage, each a plain function over plain data:
 //! [`masks`] (step 1), [`partition`] (2), [`factors`] (3), [`symbols`] (4: densities and
 //! merging), [`precondition`] (5–6: SVM, feature selection, σ_pre sampling), [`effects`]
-//! (7: False and stay sets), and [`ica`] (8: images to independent components).
+//! (7: False and stay sets), and [`ica`] (8: images to independent components);
+//! [`evaluate`] measures learned preconditions against an oracle.
 //! [`learn`] runs them in order. Everything random takes a generator seeded from
 //! [`LearnOptions::seed`], so a run is deterministic.
 //!
@@ -15,6 +16,7 @@
 
 pub mod effects;
 mod error;
+pub mod evaluate;
 pub mod factors;
 pub mod ica;
 pub mod masks;
@@ -78,7 +80,7 @@ pub enum DensityKind {
 /// millimetre noise (the blocks and vials domains).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LearnOptions {
-    /// Seed of every random choice (SVM subsampling, hold-out split, σ_pre sampling).
+    /// Seed of every random choice (SVM subsampling and folds, σ_pre sampling).
     pub seed: u64,
     /// Effect-mask tolerance.
     pub mask: MaskTolerance,
@@ -103,13 +105,31 @@ pub struct LearnOptions {
     /// At most this many training points per classifier (subsampled, seeded), which
     /// bounds the SVM's quadratic cost.
     pub svm_max_points: usize,
-    /// Feature selection drops a factor when hold-out accuracy falls by at most this.
+    /// Feature selection drops a factor when 3-fold cross-validated balanced accuracy falls by at most this.
     pub selection_tolerance: f64,
     /// Draws per candidate symbol combination when computing σ_pre.
     pub precondition_samples: usize,
-    /// A combination is in σ_pre when the classifier's mean probability over its draws
-    /// is above this.
+    /// A combination is in σ_pre when the classifier's mean score over its draws is
+    /// above this.
     pub precondition_threshold: f64,
+    /// What the classifier's score of a state is.
+    pub score: Score,
+}
+
+/// How a precondition classifier scores a state (for σ_pre sampling and for the
+/// cross-validated accuracy of feature selection).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Score {
+    /// 1 inside the SVM's decision boundary, 0 outside: the mean over a combination's
+    /// draws is the share of its grounding the classifier accepts. Used as a fallback
+    /// where Platt scores leave σ_pre empty: Platt scaling fitted on the training data
+    /// (linfa does not cross-validate it) gave real start states 0.42–0.6 on the vials
+    /// data. As the default it let more combinations through (precision 0.80 on the
+    /// blocks test world).
+    Vote,
+    /// The Platt probability of the SVM's decision value (the default, as in
+    /// algorithms.md §5 step 6).
+    Platt,
 }
 
 impl Default for LearnOptions {
@@ -128,6 +148,7 @@ impl Default for LearnOptions {
             selection_tolerance: 0.01,
             precondition_samples: 100,
             precondition_threshold: 0.5,
+            score: Score::Platt,
         }
     }
 }

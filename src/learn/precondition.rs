@@ -2,11 +2,11 @@
 //! (linfa-svm) separates its start states (positives) from the states where its skill
 //! was not executable and the starts of the skill's other partitions (negatives). The
 //! precondition mask is chosen by backward feature selection over factors on a seeded
-//! hold-out split; σ_pre is every combination of one symbol per mask factor whose
+//! 3-fold cross-validation; σ_pre is every combination of one symbol per mask factor whose
 //! grounding samples the classifier accepts on average.
 
 use super::partition::LearnedPartition;
-use super::{LearnError, LearnOptions, Transitions};
+use super::{LearnError, LearnOptions, Score, Transitions};
 use crate::skills::{grounding::seeded, ChaCha, SkillModel};
 use linfa::dataset::{Dataset, Pr};
 use linfa::traits::{Fit, Predict};
@@ -22,8 +22,8 @@ pub struct LearnedPrecondition {
     /// σ_pre as symbol names (each combination one symbol per mask factor); `[[]]` when
     /// the skill was executable wherever it was recorded (no negatives).
     pub combinations: Vec<Vec<String>>,
-    /// Balanced accuracy of the chosen classifier on the hold-out split.
-    pub holdout_accuracy: f64,
+    /// 3-fold cross-validated balanced accuracy of the chosen mask.
+    pub cv_accuracy: f64,
 }
 
 /// At most this many candidate combinations per partition; beyond it the product of
@@ -36,6 +36,7 @@ struct Classifier {
     mean: Vec<f64>,
     sd: Vec<f64>,
     svm: Model,
+    score: Score,
 }
 
 enum Model {
@@ -55,10 +56,18 @@ impl Classifier {
         )
     }
 
-    /// The probability that `state` (a full state vector) is in the precondition.
+    /// The score of `state` (a full state vector): with [`Score::Vote`] 1 or 0 by the
+    /// side of the decision boundary, with [`Score::Platt`] the Platt probability.
     fn prob(&self, state: &[f64]) -> f64 {
         let x = self.features(state);
         match &self.svm {
+            Model::Prob(m) if self.score == Score::Vote => {
+                if m.weighted_sum(&x) - m.rho > 0.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
             Model::Prob(m) => f64::from(*m.predict(x.view())),
             Model::Sign(m) => {
                 if m.predict(x.view()) {
@@ -86,6 +95,7 @@ fn train(
         mean,
         sd,
         svm: Model::Constant(0.0),
+        score: opts.score,
     };
     let pos = examples.iter().filter(|e| e.1).count();
     if pos == 0 || pos == examples.len() || vars.is_empty() {
@@ -98,9 +108,14 @@ fn train(
     let y = Array1::from_iter(examples.iter().map(|e| e.1));
     let ds = Dataset::new(x, y);
     let eps = 1.0 / opts.svm_gamma;
+    // Balanced class weights: a partition's starts are usually far fewer than the
+    // negatives, and equal weights would let the SVM give the rare class up.
+    let n = examples.len() as f64;
+    let c_pos = opts.svm_c * n / (2.0 * pos as f64);
+    let c_neg = opts.svm_c * n / (2.0 * (examples.len() - pos) as f64);
     let fitted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         match Svm::<f64, Pr>::params()
-            .pos_neg_weights(opts.svm_c, opts.svm_c)
+            .pos_neg_weights(c_pos, c_neg)
             .gaussian_kernel(eps)
             .eps(1e-3)
             .fit(&ds)
@@ -108,7 +123,7 @@ fn train(
             Ok(m) => Ok(Model::Prob(m)),
             // Platt scaling can fail to converge; the plain decision still classifies.
             Err(_) => Svm::<f64, bool>::params()
-                .pos_neg_weights(opts.svm_c, opts.svm_c)
+                .pos_neg_weights(c_pos, c_neg)
                 .gaussian_kernel(eps)
                 .eps(1e-3)
                 .fit(&ds)
@@ -201,7 +216,7 @@ pub fn preconditions(
             out.push(LearnedPrecondition {
                 mask: Vec::new(),
                 combinations: vec![Vec::new()],
-                holdout_accuracy: 1.0,
+                cv_accuracy: 1.0,
             });
             continue;
         }
@@ -223,18 +238,6 @@ pub fn preconditions(
             .chain(neg.iter().map(|&x| (x, false)))
             .collect();
         examples.shuffle(&mut rng);
-        // Hold-out split for feature selection: a third, stratified by taking every
-        // third example of the shuffled list.
-        let (train_set, test_set): (Vec<_>, Vec<_>) = if examples.len() >= 9 {
-            let (a, b): (Vec<_>, Vec<_>) =
-                examples.iter().enumerate().partition(|(i, _)| i % 3 != 0);
-            (
-                a.into_iter().map(|(_, e)| *e).collect(),
-                b.into_iter().map(|(_, e)| *e).collect(),
-            )
-        } else {
-            (examples.clone(), examples.clone())
-        };
         let vars_of = |mask: &[usize]| -> Vec<usize> {
             let mut v: Vec<usize> = mask
                 .iter()
@@ -243,25 +246,52 @@ pub fn preconditions(
             v.sort_unstable();
             v
         };
+        // 3-fold cross-validated balanced accuracy (folds: every third example of the
+        // shuffled list); one hold-out third was too noisy with a dozen positives.
+        let cv = |mask: &[usize]| -> Result<f64, LearnError> {
+            if examples.len() < 9 {
+                let c = train(&examples, &vars_of(mask), &scale, opts)?;
+                return Ok(balanced_accuracy(&c, &examples));
+            }
+            let mut sum = 0.0;
+            for k in 0..3 {
+                let split = |keep: bool| -> Vec<(&[f64], bool)> {
+                    examples
+                        .iter()
+                        .enumerate()
+                        .filter(|(i, _)| (i % 3 == k) != keep)
+                        .map(|(_, e)| *e)
+                        .collect()
+                };
+                let c = train(&split(true), &vars_of(mask), &scale, opts)?;
+                sum += balanced_accuracy(&c, &split(false));
+            }
+            Ok(sum / 3.0)
+        };
         let mut mask: Vec<usize> = (0..factors.len()).collect();
-        let full = train(&train_set, &vars_of(&mask), &scale, opts)?;
-        let full_acc = balanced_accuracy(&full, &test_set);
+        let full_acc = cv(&mask)?;
         let mut acc = full_acc;
         for f in 0..factors.len() {
             let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
-            let c = train(&train_set, &vars_of(&trial), &scale, opts)?;
-            let a = balanced_accuracy(&c, &test_set);
+            let a = cv(&trial)?;
             if a >= full_acc - opts.selection_tolerance {
                 mask = trial;
                 acc = a;
             }
         }
-        let classifier = train(&examples, &vars_of(&mask), &scale, opts)?;
-        let combinations = sample_combinations(model, &mask, &classifier, opts, &mut rng)?;
+        let mut classifier = train(&examples, &vars_of(&mask), &scale, opts)?;
+        let mut combinations = sample_combinations(model, &mask, &classifier, opts, &mut rng)?;
+        if combinations.is_empty() && classifier.score == Score::Platt {
+            // The partition was seen to run, so some combination must allow it; Platt
+            // probabilities fitted on few positives can sit below the threshold
+            // everywhere (seen on the vials data), the decision boundary does not.
+            classifier.score = Score::Vote;
+            combinations = sample_combinations(model, &mask, &classifier, opts, &mut rng)?;
+        }
         out.push(LearnedPrecondition {
             mask,
             combinations,
-            holdout_accuracy: acc,
+            cv_accuracy: acc,
         });
     }
     Ok(out)
