@@ -114,6 +114,22 @@ pub struct LearnOptions {
     pub precondition_threshold: f64,
     /// What the classifier's score of a state is.
     pub score: Score,
+    /// How the precondition mask is chosen.
+    pub selection: MaskSelection,
+}
+
+/// How a partition's precondition mask is chosen (backward elimination over factors,
+/// in factor order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MaskSelection {
+    /// Drop a factor when the symbols of the remaining ones still separate every
+    /// positive from every negative example (the default: on the vials data the
+    /// cross-validated variant dropped the factor of a vial blocking the destination,
+    /// whose few negatives moved the accuracy by less than the noise of the estimate).
+    Consistency,
+    /// Drop a factor when 3-fold cross-validated balanced accuracy falls by at most
+    /// [`LearnOptions::selection_tolerance`].
+    CrossValidated,
 }
 
 /// How a precondition classifier scores a state (for σ_pre sampling and for the
@@ -149,6 +165,7 @@ impl Default for LearnOptions {
             precondition_samples: 100,
             precondition_threshold: 0.5,
             score: Score::Platt,
+            selection: MaskSelection::Consistency,
         }
     }
 }

@@ -1,12 +1,16 @@
 //! Steps 5–6: preconditions. Per partition an RBF SVM with Platt probabilities
-//! (linfa-svm) separates its start states (positives) from the states where its skill
+//! (linfa-svm) separates its start states (positives; for a skill of one partition also
+//! the states where the oracle allowed it) from the states where its skill
 //! was not executable and the starts of the skill's other partitions (negatives). The
-//! precondition mask is chosen by backward feature selection over factors on a seeded
-//! 3-fold cross-validation; σ_pre is every combination of one symbol per mask factor whose
-//! grounding samples the classifier accepts on average.
+//! precondition mask is chosen by backward elimination over factors: by default a
+//! factor goes when the symbols of the others still separate every positive from every
+//! negative example ([`MaskSelection::Consistency`]), else by 3-fold cross-validated
+//! balanced accuracy. σ_pre is every combination of one symbol per mask factor whose
+//! grounding samples the classifier accepts on average; combinations the data already
+//! settles (read only where the partition ran, or where it could not) are not sampled.
 
 use super::partition::LearnedPartition;
-use super::{LearnError, LearnOptions, Score, Transitions};
+use super::{LearnError, LearnOptions, MaskSelection, Score, Transitions};
 use crate::skills::{grounding::seeded, ChaCha, SkillModel};
 use linfa::dataset::{Dataset, Pr};
 use linfa::traits::{Fit, Predict};
@@ -201,6 +205,17 @@ pub fn preconditions(
         let mut rng = seeded(opts.seed ^ (p as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let own = part.rows();
         let mut pos: Vec<&[f64]> = own.iter().map(|&r| data.rows[r].pre.as_slice()).collect();
+        // A skill with one partition may run wherever the oracle allowed it, also where
+        // another skill was picked: those states are positives too. (With several
+        // partitions it is unknown which one such a state belongs to.)
+        if partitions.iter().filter(|q| q.skill == part.skill).count() == 1 {
+            pos.extend(
+                data.rows
+                    .iter()
+                    .filter(|r| r.executable[part.skill] && r.skill != part.skill)
+                    .map(|r| r.pre.as_slice()),
+            );
+        }
         let mut neg: Vec<&[f64]> = data
             .rows
             .iter()
@@ -220,6 +235,15 @@ pub fn preconditions(
             });
             continue;
         }
+        // The symbol reading of every example, before subsampling: the consistency
+        // test and the observed combinations need the rare near-miss negatives (a vial
+        // blocking the destination) that subsampling would likely drop.
+        let labelled: Vec<(&[f64], bool)> = pos
+            .iter()
+            .map(|&x| (x, true))
+            .chain(neg.iter().map(|&x| (x, false)))
+            .collect();
+        let all_tuples = symbol_tuples(model, &labelled)?;
         // Bound the SVM's cost: at most half the budget for either class.
         let half = (opts.svm_max_points / 2).max(1);
         pos.shuffle(&mut rng);
@@ -269,24 +293,41 @@ pub fn preconditions(
             Ok(sum / 3.0)
         };
         let mut mask: Vec<usize> = (0..factors.len()).collect();
-        let full_acc = cv(&mask)?;
-        let mut acc = full_acc;
-        for f in 0..factors.len() {
-            let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
-            let a = cv(&trial)?;
-            if a >= full_acc - opts.selection_tolerance {
-                mask = trial;
-                acc = a;
+        let acc;
+        match opts.selection {
+            MaskSelection::Consistency => {
+                for f in 0..factors.len() {
+                    let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
+                    if consistent(&all_tuples, &trial) {
+                        mask = trial;
+                    }
+                }
+                acc = cv(&mask)?;
+            }
+            MaskSelection::CrossValidated => {
+                let full_acc = cv(&mask)?;
+                let mut best = full_acc;
+                for f in 0..factors.len() {
+                    let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
+                    let a = cv(&trial)?;
+                    if a >= full_acc - opts.selection_tolerance {
+                        mask = trial;
+                        best = a;
+                    }
+                }
+                acc = best;
             }
         }
         let mut classifier = train(&examples, &vars_of(&mask), &scale, opts)?;
-        let mut combinations = sample_combinations(model, &mask, &classifier, opts, &mut rng)?;
+        let seen = observed_only_at_positives(&all_tuples, &mask);
+        let mut combinations =
+            sample_combinations(model, &mask, &classifier, &seen, opts, &mut rng)?;
         if combinations.is_empty() && classifier.score == Score::Platt {
             // The partition was seen to run, so some combination must allow it; Platt
             // probabilities fitted on few positives can sit below the threshold
             // everywhere (seen on the vials data), the decision boundary does not.
             classifier.score = Score::Vote;
-            combinations = sample_combinations(model, &mask, &classifier, opts, &mut rng)?;
+            combinations = sample_combinations(model, &mask, &classifier, &seen, opts, &mut rng)?;
         }
         out.push(LearnedPrecondition {
             mask,
@@ -297,12 +338,87 @@ pub fn preconditions(
     Ok(out)
 }
 
+/// A state read as symbols (per factor, the first symbol holding there, if any) with
+/// its label.
+type Tuple = (Vec<Option<usize>>, bool);
+
+/// Per example: for each factor, the first symbol holding there (`None` when none
+/// does), with its label.
+fn symbol_tuples(
+    model: &SkillModel,
+    examples: &[(&[f64], bool)],
+) -> Result<Vec<Tuple>, LearnError> {
+    examples
+        .iter()
+        .map(|(x, label)| {
+            let holding = model.holding(x)?;
+            let t = (0..model.factors.len())
+                .map(|f| {
+                    holding
+                        .iter()
+                        .copied()
+                        .find(|&s| model.factor_of(s) == Some(f))
+                })
+                .collect();
+            Ok((t, *label))
+        })
+        .collect()
+}
+
+/// Whether no positive and negative example read the same symbols on `mask`'s factors,
+/// i.e. the symbols of the mask still tell them apart.
+fn consistent(tuples: &[Tuple], mask: &[usize]) -> bool {
+    let key = |t: &[Option<usize>]| -> Vec<Option<usize>> { mask.iter().map(|&f| t[f]).collect() };
+    let positives: hashbrown::HashSet<Vec<Option<usize>>> = tuples
+        .iter()
+        .filter(|(_, l)| *l)
+        .map(|(t, _)| key(t))
+        .collect();
+    !tuples
+        .iter()
+        .any(|(t, l)| !*l && positives.contains(&key(t)))
+}
+
+/// The symbol combinations on `mask` (one symbol per factor, all present) that some
+/// positive example reads and no negative one does.
+fn observed_only_at_positives(tuples: &[(Vec<Option<usize>>, bool)], mask: &[usize]) -> Observed {
+    let key = |t: &[Option<usize>]| -> Option<Vec<usize>> { mask.iter().map(|&f| t[f]).collect() };
+    let negatives: hashbrown::HashSet<Vec<usize>> = tuples
+        .iter()
+        .filter(|(_, l)| !*l)
+        .filter_map(|(t, _)| key(t))
+        .collect();
+    let positives = tuples
+        .iter()
+        .filter(|(_, l)| *l)
+        .filter_map(|(t, _)| key(t))
+        .filter(|k| !negatives.contains(k))
+        .collect();
+    Observed {
+        positives,
+        negatives,
+    }
+}
+
+/// Symbol combinations on a mask read in the data.
+struct Observed {
+    /// Read at some positive and at no negative: accepted without sampling.
+    positives: hashbrown::HashSet<Vec<usize>>,
+    /// Read at some negative (a state where the partition could not run): rejected
+    /// without sampling, which also keeps σ_pre consistent with the data.
+    negatives: hashbrown::HashSet<Vec<usize>>,
+}
+
 /// σ_pre: the combinations (one symbol per mask factor) whose grounding samples the
-/// classifier accepts with mean probability above the threshold.
+/// classifier accepts with mean score above the threshold; combinations the data
+/// settles are not sampled: those read where the partition ran and never where it
+/// could not are in (the RBF classifier is local and may reject a combination it saw a
+/// handful of times), those read where it could not run are out.
 fn sample_combinations(
     model: &SkillModel,
     mask: &[usize],
     classifier: &Classifier,
+    seen: &Observed,
     opts: &LearnOptions,
     rng: &mut ChaCha,
 ) -> Result<Vec<Vec<String>>, LearnError> {
@@ -335,8 +451,14 @@ fn sample_combinations(
             break;
         }
         let combo: Vec<usize> = idx.iter().zip(&per_factor).map(|(&k, s)| s[k]).collect();
-        let mut sum = 0.0;
-        for _ in 0..samples {
+        let (mut sum, draws) = if seen.positives.contains(&combo) {
+            (f64::INFINITY, 0)
+        } else if seen.negatives.contains(&combo) {
+            (0.0, 0)
+        } else {
+            (0.0, samples)
+        };
+        for _ in 0..draws {
             for &s in &combo {
                 let Some(f) = model.factor_of(s) else {
                     continue;
