@@ -1,7 +1,7 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
 //! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`],
-//! [`compare`], [`fuzz`], [`encode`], [`datasets`], [`simulate`]); shared pieces are the backend choice
+//! [`compare`], [`fuzz`], [`encode`], [`datasets`], [`simulate`], [`learn`]); shared pieces are the backend choice
 //! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
 //! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
@@ -13,6 +13,7 @@ pub mod encode;
 pub mod export;
 pub mod fuzz;
 pub mod jsonl;
+pub mod learn;
 pub mod limits;
 pub mod output;
 pub mod simulate;
@@ -58,6 +59,8 @@ pub enum Command {
     /// Run a synthesized strategy in closed loop on a simulated domain (exit code 0:
     /// every run reached every goal, no violation, no ambiguous sensing; 2 otherwise).
     Simulate(simulate::SimulateArgs),
+    /// Learn a skill model (skills.json) from a dataset folder's transitions.csv.
+    Learn(learn::LearnArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
     /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
@@ -148,6 +151,7 @@ where
         Command::Encode(a) => encode::run(&a),
         Command::Datasets(a) => datasets::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Learn(a) => learn::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Fuzz(a) => fuzz::run(&a),

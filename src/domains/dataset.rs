@@ -140,7 +140,10 @@ fn read_text(path: &Path) -> Result<String, DatasetError> {
         let at = e.utf8_error().valid_up_to();
         let before = &e.as_bytes()[..at];
         let line = before.iter().filter(|&&c| c == b'\n').count() + 1;
-        let start = before.iter().rposition(|&c| c == b'\n').map_or(0, |p| p + 1);
+        let start = before
+            .iter()
+            .rposition(|&c| c == b'\n')
+            .map_or(0, |p| p + 1);
         let col = String::from_utf8_lossy(&before[start..]).chars().count() + 1;
         DatasetError {
             file: path.display().to_string(),
