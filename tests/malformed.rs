@@ -713,6 +713,13 @@ fn malformed_datasets_give_the_expected_errors() {
         if &got != want {
             failures.push(format!("{c}\n  want: {want}\n  got:  {got}"));
         }
+        // The command that reads datasets says the same, exits 1 and writes nothing.
+        let o = run_in(&dir, &["learn", c, "-o", "out.tmp"], LIMIT);
+        let got = single_error(&o, &format!("learn {c}"));
+        if &got != want {
+            failures.push(format!("learn {c}\n  want: {want}\n  got:  {got}"));
+        }
     }
+    assert!(!dir.join("out.tmp").exists(), "learn wrote a file for bad input");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

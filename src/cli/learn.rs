@@ -1,16 +1,15 @@
 //! `taskrepair learn DIR`: learn a skill model from `DIR/transitions.csv` and write it
 //! as `skills.json`; `--report` prints the Table-1 figures and the time per stage.
 //!
-//! The CSV is the one `domains` writes: `episode,step,pre_<var>…,skill,post_<var>…,
-//! executable`, with `executable` the `;`-joined names of the skills the oracle allowed,
-//! and the given skills listed one per line in `DIR/skills.txt` (when that file is
-//! absent, the skills named in the CSV, in order of first mention). The reader below is
-//! a minimal private one, to be replaced by `domains::dataset::read_transitions` when
-//! that lands; it reads numeric states only (not the camera datasets' PNG cells).
+//! The CSV is the one `domains` writes (`episode,step,pre_<var>…,skill,post_<var>…,
+//! executable`, the given skills in `DIR/skills.txt`), read by
+//! `domains::dataset::read_transitions`; numeric states only for now (camera datasets
+//! are refused with a clear error until ICA is wired to the command line).
 
 use super::output::write_or_stdout;
 use super::CliError;
 use crate::learn::evaluate::agreement;
+use crate::domains::dataset::{self, read_transitions, Observation};
 use crate::learn::{learn, LearnOptions, LearnReport, Row, Transitions};
 use std::path::{Path, PathBuf};
 
@@ -29,9 +28,6 @@ pub struct LearnArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
 }
-
-/// A transitions file larger than this is refused rather than read whole.
-const MAX_CSV_BYTES: u64 = 256 << 20;
 
 /// Runs `learn`; returns 0.
 pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
@@ -103,176 +99,44 @@ pub fn format_report(r: &LearnReport) -> String {
     )
 }
 
-fn other(file: &Path, line: usize, col: usize, msg: impl std::fmt::Display) -> CliError {
-    CliError::Other(format!("{}:{line}:{col}: {msg}", file.display()))
+/// Reads `dir/transitions.csv` with its `skills.txt` through the dataset reader (errors
+/// name file, line and column) into the learner's rows.
+pub fn read_dir(dir: &Path) -> Result<Transitions, CliError> {
+    let data = read_transitions(&dir.join("transitions.csv"))
+        .map_err(|e| CliError::Other(e.to_string()))?;
+    to_rows(data, dir)
 }
 
-/// Reads `dir/transitions.csv` (and `dir/skills.txt` if present).
-pub fn read_dir(dir: &Path) -> Result<Transitions, CliError> {
-    let csv = dir.join("transitions.csv");
-    let meta = std::fs::metadata(&csv).map_err(|e| CliError::io(&csv, e))?;
-    if meta.len() > MAX_CSV_BYTES {
+/// The learner's input from a read dataset: numeric readings, executable flags per skill.
+fn to_rows(data: dataset::Transitions, dir: &Path) -> Result<Transitions, CliError> {
+    if data.images {
         return Err(CliError::Other(format!(
-            "{}: larger than {MAX_CSV_BYTES} bytes",
-            csv.display()
+            "{}: a camera dataset (images); learning from images (ICA) is not wired to the \
+             command line yet",
+            dir.display()
         )));
     }
-    let text = std::fs::read_to_string(&csv).map_err(|e| CliError::io(&csv, e))?;
-    let skills_file = dir.join("skills.txt");
-    let given: Option<Vec<String>> = match std::fs::read_to_string(&skills_file) {
-        Ok(s) => Some(
-            s.lines()
-                .map(str::trim)
-                .filter(|l| !l.is_empty())
-                .map(String::from)
-                .collect(),
-        ),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-        Err(e) => return Err(CliError::io(&skills_file, e)),
-    };
-    parse_csv(&text, &csv, given)
-}
-
-/// Parses the CSV text; `given` fixes the skill list (else it grows as names appear).
-pub fn parse_csv(
-    text: &str,
-    file: &Path,
-    given: Option<Vec<String>>,
-) -> Result<Transitions, CliError> {
-    let mut lines = text.lines().enumerate();
-    let Some((_, header)) = lines.next() else {
-        return Err(other(file, 1, 1, "empty file, expected a header"));
-    };
-    let names: Vec<&str> = header.trim_end_matches('\r').split(',').collect();
-    let n = names.len();
-    let bad_header = || {
-        other(
-            file,
-            1,
-            1,
-            "expected `episode,step,pre_<var>...,skill,post_<var>...,executable`",
-        )
-    };
-    if n < 6
-        || !n.is_multiple_of(2)
-        || names[0] != "episode"
-        || names[1] != "step"
-        || names[n - 1] != "executable"
-    {
-        return Err(bad_header());
-    }
-    let k = (n - 4) / 2;
-    if names[2 + k] != "skill" {
-        return Err(bad_header());
-    }
-    let mut vars = Vec::with_capacity(k);
-    for i in 0..k {
-        let (Some(pre), Some(post)) = (
-            names[2 + i].strip_prefix("pre_"),
-            names[3 + k + i].strip_prefix("post_"),
-        ) else {
-            return Err(bad_header());
-        };
-        if pre != post {
-            return Err(bad_header());
-        }
-        vars.push(pre.to_string());
-    }
-    if vars == ["image"] {
-        return Err(other(
-            file,
-            1,
-            1,
-            "camera datasets (PNG cells) need the domains reader, which this command does not have yet",
-        ));
-    }
-    let fixed = given.is_some();
-    let mut skills = given.unwrap_or_default();
-    // (pre, skill, post, executable skills) per row, before the skill list is final.
-    type RawRow = (Vec<f64>, usize, Vec<f64>, Vec<usize>);
-    let mut raw: Vec<RawRow> = Vec::new();
-    for (i, line) in lines {
-        let line = line.trim_end_matches('\r');
-        if line.is_empty() {
+    let n = data.skills.len();
+    let mut rows = Vec::with_capacity(data.rows.len());
+    for t in data.rows {
+        let (Observation::State(pre), Observation::State(post)) = (t.pre, t.post) else {
+            // `images` is false, so the reader produced numbers for every reading.
             continue;
-        }
-        let ln = i + 1;
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != n {
-            return Err(other(
-                file,
-                ln,
-                1,
-                format!("{} cells, expected {n}", cells.len()),
-            ));
-        }
-        let col_of = |c: usize| {
-            cells[..c]
-                .iter()
-                .map(|s| s.chars().count() + 1)
-                .sum::<usize>()
-                + 1
         };
-        let mut skill_index = |name: &str, c: usize| -> Result<usize, CliError> {
-            if let Some(p) = skills.iter().position(|s| s == name) {
-                return Ok(p);
-            }
-            if fixed || name.is_empty() {
-                return Err(other(
-                    file,
-                    ln,
-                    col_of(c),
-                    format!("unknown skill `{name}`"),
-                ));
-            }
-            skills.push(name.to_string());
-            Ok(skills.len() - 1)
-        };
-        let num = |c: usize| -> Result<f64, CliError> {
-            match cells[c].trim().parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => Err(other(
-                    file,
-                    ln,
-                    col_of(c),
-                    format!("not a finite number: `{}`", cells[c]),
-                )),
-            }
-        };
-        let pre = (0..k).map(|j| num(2 + j)).collect::<Result<Vec<_>, _>>()?;
-        let post = (0..k)
-            .map(|j| num(3 + k + j))
-            .collect::<Result<Vec<_>, _>>()?;
-        let skill = skill_index(cells[2 + k].trim(), 2 + k)?;
-        let mut ex = Vec::new();
-        for name in cells[n - 1]
-            .split(';')
-            .map(str::trim)
-            .filter(|s| !s.is_empty())
-        {
-            ex.push(skill_index(name, n - 1)?);
+        let mut executable = vec![false; n];
+        for k in t.executable {
+            executable[k] = true;
         }
-        raw.push((pre, skill, post, ex));
+        rows.push(Row {
+            pre,
+            skill: t.skill,
+            post,
+            executable,
+        });
     }
-    let m = skills.len();
-    let rows = raw
-        .into_iter()
-        .map(|(pre, skill, post, ex)| {
-            let mut executable = vec![false; m];
-            for e in ex {
-                executable[e] = true;
-            }
-            Row {
-                pre,
-                skill,
-                post,
-                executable,
-            }
-        })
-        .collect();
     Ok(Transitions {
-        state_variables: vars,
-        skills,
+        state_variables: data.state_variables,
+        skills: data.skills,
         rows,
     })
 }
@@ -282,24 +146,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn learn_csv_reader_reads_and_locates_errors() {
-        let head = "episode,step,pre_x,pre_y,skill,post_x,post_y,executable\n";
-        let ok = format!("{head}0,0,0.1,0.2,go,0.3,0.2,go;back\n0,1,0.3,0.2,back,0.1,0.2,back\n");
-        let t = parse_csv(&ok, Path::new("t.csv"), None).expect("reads");
-        assert_eq!(t.state_variables, ["x", "y"]);
-        assert_eq!(t.skills, ["go", "back"]);
-        assert_eq!(t.rows[1].executable, [false, true]);
-        assert_eq!(t.rows[0].post, [0.3, 0.2]);
-        let e = parse_csv(
-            &format!("{head}0,0,0.1,oops,go,0.3,0.2,go\n"),
-            Path::new("t.csv"),
-            None,
-        )
-        .expect_err("bad number");
-        assert_eq!(e.to_string(), "t.csv:2:9: not a finite number: `oops`");
-        let e = parse_csv(&ok, Path::new("t.csv"), Some(vec!["go".into()])).expect_err("unknown");
-        assert!(e.to_string().starts_with("t.csv:2:"), "{e}");
-        let e = parse_csv("episode,step\n", Path::new("t.csv"), None).expect_err("header");
-        assert!(e.to_string().starts_with("t.csv:1:1:"), "{e}");
+    fn learn_reads_the_bundled_blocks_dataset() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/blocks");
+        let t = read_dir(&dir).expect("reads");
+        assert_eq!(t.rows.len(), 1050);
+        assert_eq!(t.state_variables.len(), 9);
+        assert!(t.rows.iter().all(|r| r.executable[r.skill]));
+        let plates = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/plates");
+        let e = read_dir(&plates).expect_err("images are not wired yet");
+        assert!(e.to_string().contains("camera dataset"), "{e}");
     }
 }
