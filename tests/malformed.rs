@@ -720,6 +720,9 @@ fn malformed_datasets_give_the_expected_errors() {
             failures.push(format!("learn {c}\n  want: {want}\n  got:  {got}"));
         }
     }
-    assert!(!dir.join("out.tmp").exists(), "learn wrote a file for bad input");
+    assert!(
+        !dir.join("out.tmp").exists(),
+        "learn wrote a file for bad input"
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

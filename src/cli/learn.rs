@@ -8,8 +8,8 @@
 
 use super::output::write_or_stdout;
 use super::CliError;
-use crate::learn::evaluate::agreement;
 use crate::domains::dataset::{self, read_transitions, Observation};
+use crate::learn::evaluate::agreement;
 use crate::learn::{learn, LearnOptions, LearnReport, Row, Transitions};
 use std::path::{Path, PathBuf};
 
