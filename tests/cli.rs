@@ -354,3 +354,35 @@ fn fuzz_runs_reproducibly_and_agrees() {
     );
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
+
+#[test]
+fn simulate_stops_at_the_time_limit_and_keeps_its_runs() {
+    let t = std::time::Instant::now();
+    let o = run(&[
+        "simulate",
+        "blocks",
+        "--task",
+        "base",
+        "--runs",
+        "100000000",
+        "--time-limit",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 3, "{}", text(&o.stderr));
+    assert!(
+        t.elapsed().as_secs_f64() < 30.0,
+        "did not stop soon after the limit"
+    );
+    assert!(
+        text(&o.stderr).contains("time limit reached"),
+        "{}",
+        text(&o.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(text(&o.stdout).trim()).expect("one JSON object");
+    let runs = v["runs"].as_array().expect("runs").len();
+    assert!(runs > 0 && runs < 100_000_000, "{runs} runs");
+    assert_eq!(v["stopped_by_deadline"], true);
+    assert_eq!(v["runs_all_goals"].as_u64(), Some(runs as u64));
+}

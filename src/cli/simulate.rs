@@ -1,6 +1,7 @@
 //! `taskrepair simulate`: encode a domain's model and a task, synthesize a strategy and
 //! run it in closed loop on the domain's simulator (`domains::simulate`).
 
+use super::limits::{Limits, EXIT_LIMIT};
 use super::output::write_atomic;
 use super::{semantics, CliError, EXIT_UNREALIZABLE};
 use crate::domains::{self, draw, simulate};
@@ -42,11 +43,16 @@ pub struct SimulateArgs {
     /// true).
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
+    /// Limits on synthesis (states, memory) and on the whole command (time: no new run
+    /// starts after it; the runs done are reported and the exit code is 3).
+    #[command(flatten)]
+    pub limits: Limits,
 }
 
 /// Runs `simulate`: 0 when every run reached every goal with no violation and no
 /// ambiguous sensing, 2 otherwise, 20 when the task is unrealizable.
 pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
+    let start = std::time::Instant::now();
     let other = |e: String| CliError::Other(e);
     let d = domains::by_name(&args.domain).ok_or_else(|| {
         other(format!(
@@ -88,7 +94,7 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
         strategy: true,
-        ..SolveOptions::default()
+        ..args.limits.solve_options(start)
     };
     let sol = crate::game::solve(&spec, &opts)?;
     let Some(strategy) = sol.strategy else {
@@ -100,6 +106,7 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         steps: args.steps,
         seed: args.seed,
         trace: args.png.is_some(),
+        deadline: args.limits.deadline(start),
         ..simulate::SimOptions::default()
     };
     let report = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim)
@@ -149,6 +156,14 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
             t.refused_skills,
             report.user_inputs.join(", ")
         );
+    }
+    if report.stopped_by_deadline {
+        eprintln!(
+            "time limit reached: {} of {} runs done (reported above)",
+            report.runs.len(),
+            args.runs
+        );
+        return Ok(EXIT_LIMIT);
     }
     Ok(if ok { 0 } else { 2 })
 }

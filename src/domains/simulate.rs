@@ -13,7 +13,7 @@
 //! matched more than one, and skills the oracle refused.
 
 use super::{Domain, World};
-use crate::game::Strategy;
+use crate::game::{Deadline, Strategy};
 use crate::logic::eval::{set_bit, Partial, Program, Tri};
 use crate::skills::grounding::seeded;
 use crate::skills::SkillModel;
@@ -35,6 +35,8 @@ pub struct SimOptions {
     pub max_hold: usize,
     /// Keep the run's trace (worlds, skills) for drawing.
     pub trace: bool,
+    /// Stop starting new runs after this (the runs done so far are kept and reported).
+    pub deadline: Option<Deadline>,
 }
 
 impl Default for SimOptions {
@@ -45,6 +47,7 @@ impl Default for SimOptions {
             seed: 1,
             max_hold: 40,
             trace: false,
+            deadline: None,
         }
     }
 }
@@ -95,6 +98,8 @@ pub struct Report {
     pub runs_all_goals: usize,
     /// Sum over runs.
     pub total: RunReport,
+    /// Whether the deadline stopped the simulation before all runs were done.
+    pub stopped_by_deadline: bool,
 }
 
 /// Why a simulation could not run.
@@ -241,6 +246,10 @@ pub fn simulate(
     };
     let env_of = |node: usize| &s.nodes[node].state[..wiring.n_env];
     for _ in 0..opts.runs {
+        if opts.deadline.as_ref().is_some_and(Deadline::passed) {
+            report.stopped_by_deadline = true;
+            break;
+        }
         let mut run = RunReport {
             goals_visited: vec![0; goals.len()],
             goals_reached: vec![0; goals.len()],
