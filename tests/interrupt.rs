@@ -241,3 +241,181 @@ fn synth_time_limit_stops_exploration() {
     assert!(secs < 5.0, "stopped after {secs} s");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Polls `path` until it holds at least `n` complete lines (or a minute passed).
+fn wait_for_lines(path: &Path, n: usize) {
+    let start = Instant::now();
+    loop {
+        let lines = std::fs::read_to_string(path)
+            .map(|t| t.matches('\n').count())
+            .unwrap_or(0);
+        if lines >= n {
+            return;
+        }
+        assert!(start.elapsed() < Duration::from_secs(60), "fuzz too slow");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Checks the lines of a fuzz stream: specs numbered 0, 1, ... from `seed`, each a
+/// finished comparison of both solvers.
+fn check_fuzz_lines(rows: &[serde_json::Value], seed: u64) {
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r["k"], k as u64, "{r}");
+        assert_eq!(r["seed"], seed + k as u64, "{r}");
+        let status = r["status"].as_str().expect("a status");
+        assert!(status == "agree" || status == "time limit", "{r}");
+        if status == "agree" {
+            for sem in ["slugs", "robotics"] {
+                let a = &r["answers"][sem];
+                assert_eq!(a["explicit"], a["bdd"], "{r}");
+                let ans = a["explicit"].as_str().expect("an answer");
+                assert!(ans == "realizable" || ans == "unrealizable", "{r}");
+            }
+        }
+    }
+}
+
+/// Starts a long `fuzz --jsonl FILE`, waits for some lines, sends `signal` and checks
+/// that the file holds only complete, valid lines.
+fn interrupt_fuzz(test: &str, signal: i32) {
+    let dir = std::env::temp_dir().join(format!("taskrepair-int-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fuzz.jsonl");
+    let mut child = bin()
+        .args([
+            "fuzz",
+            "--count",
+            "100000000",
+            "--seed",
+            "11",
+            "--max-vars",
+            "8",
+        ])
+        .arg("--jsonl")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("failures"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start fuzz");
+    wait_for_lines(&file, 30);
+    // SAFETY: kill(2) on the child's pid, which we own and have not reaped yet.
+    let r = unsafe { kill(child.id() as i32, signal) };
+    assert_eq!(r, 0, "kill failed");
+    let status = child.wait().expect("wait");
+    assert_eq!(status.signal(), Some(signal), "{status:?}");
+    let rows = read_jsonl(&file);
+    assert!(rows.len() >= 30, "{} lines", rows.len());
+    check_fuzz_lines(&rows, 11);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fuzz_jsonl_survives_sigint() {
+    interrupt_fuzz("fuzz-sigint", SIGINT);
+}
+
+#[test]
+fn fuzz_jsonl_survives_sigkill() {
+    interrupt_fuzz("fuzz-sigkill", SIGKILL);
+}
+
+#[test]
+fn fuzz_time_limit_keeps_its_lines_and_exits_3() {
+    let dir = std::env::temp_dir().join(format!("taskrepair-int-{}-fuzz-tl", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fuzz.jsonl");
+    let t = Instant::now();
+    let o = bin()
+        .args([
+            "fuzz",
+            "--count",
+            "100000000",
+            "--seed",
+            "5",
+            "--time-limit",
+            "1",
+        ])
+        .arg("--jsonl")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("failures"))
+        .output()
+        .expect("run fuzz");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("error: time limit reached (--time-limit 1)"),
+        "{err}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    let rows = read_jsonl(&file);
+    assert!(!rows.is_empty(), "no line in a second");
+    check_fuzz_lines(&rows, 5);
+    // stdout's summary counts the finished specs.
+    let out = String::from_utf8_lossy(&o.stdout);
+    let finished = rows.iter().filter(|r| r["status"] == "agree").count();
+    assert!(
+        out.starts_with(&format!("{finished} of 100000000 random specs checked")),
+        "{out} vs {finished}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn compare_time_limit_keeps_finished_rows() {
+    let n = 200;
+    let dir = many_specs("compare-tl", n);
+    let file = dir.join("rows.jsonl");
+    let o = bin()
+        .args(["compare", "--time-limit", "1", "--jsonl"])
+        .arg(&file)
+        .arg(dir.join("specs"))
+        .output()
+        .expect("run compare");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("error: time limit reached (--time-limit 1)"),
+        "{err}"
+    );
+    let rows = read_jsonl(&file);
+    assert!(!rows.is_empty() && rows.len() < n, "{} rows", rows.len());
+    for r in &rows[..rows.len() - 1] {
+        for b in ["explicit", "bdd", "auto"] {
+            assert_eq!(r["backends"][b]["answer"], "realizable", "{r}");
+        }
+        assert_eq!(r["agree"], "yes", "{r}");
+    }
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(table.lines().count(), rows.len() + 1, "{table}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bdd_limits_exit_3_with_a_message() {
+    let p = example("pickplace_2x3.structuredslugs");
+    let o = bin()
+        .args(["synth", "--backend", "bdd", "--max-memory", "0"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.starts_with("error: memory limit reached: --max-memory 0 MiB"),
+        "{err}"
+    );
+    let o = bin()
+        .args(["synth", "--backend", "bdd", "--time-limit", "0.000001"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.starts_with("error: time limit reached while "), "{err}");
+}

@@ -10,6 +10,9 @@ use super::{BddError, Game};
 use crate::game::{Strategy, StrategyNode};
 use hashbrown::HashMap;
 
+/// The phase named in a time-limit error here.
+const EXTRACTING: &str = "extracting the strategy from the BDDs";
+
 /// The candidate transition sets for one guarantee, best first.
 fn candidates<M: Manager>(m: &M, g: &Game<M>, z: &M::F, j: usize) -> Result<Vec<M::F>, BddError> {
     let z_next = m.to_next(z)?;
@@ -27,6 +30,7 @@ fn candidates<M: Manager>(m: &M, g: &Game<M>, z: &M::F, j: usize) -> Result<Vec<
             let not_je = m.not(je)?;
             let mut x = m.tt();
             loop {
+                g.check(EXTRACTING)?;
                 let x_next = m.to_next(&x)?;
                 let stay = m.and(&x_next, &not_je)?;
                 let t = m.or(&live, &stay)?;
@@ -161,6 +165,7 @@ pub fn strategy<M: Manager>(
     }
     let mut head = 0;
     while head < todo.len() {
+        g.check(EXTRACTING)?;
         let (s, j, me) = todo[head].clone();
         head += 1;
         let fix = fix_cur(&s);

@@ -19,10 +19,10 @@ pub use biodivine::Biodivine;
 pub use manager::{Manager, Quant};
 pub use oxidd_mgr::Oxidd;
 
-use crate::game::{InitSemantics, Solution, SolveOptions, SolveStats};
+use crate::game::{Deadline, InitSemantics, Solution, SolveOptions, SolveStats};
 use crate::logic::{FormulaArena, Node, NodeId, Player};
 use crate::spec::{Section, Spec};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Why the symbolic solver could not answer.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -30,9 +30,27 @@ pub enum BddError {
     /// More variables than the BDD library can number.
     #[error("too many variables for the BDD backend: {0}")]
     TooManyVariables(usize),
-    /// The BDD library ran out of nodes.
+    /// The BDD library ran out of nodes (internal: [`solve_on`] retries with a larger
+    /// node store, and reports [`BddError::NodeLimit`] when none is allowed).
     #[error("the BDD backend ran out of memory")]
     OutOfMemory,
+    /// The largest node store `--max-memory` allows was full.
+    #[error("{}", node_limit_message(*nodes, *limit_bytes))]
+    NodeLimit {
+        /// Nodes of the last store tried (0: not even the smallest fits the budget).
+        nodes: usize,
+        /// The budget in force, in bytes.
+        limit_bytes: usize,
+    },
+    /// `SolveOptions::deadline` passed.
+    #[error("time limit reached while {phase} (limit --time-limit {})", limit.as_secs_f64())]
+    TimeLimit {
+        /// What was running (`building the BDDs`, `solving the game with BDDs`,
+        /// `extracting the strategy`).
+        phase: &'static str,
+        /// The limit in force.
+        limit: Duration,
+    },
     /// Something the BDD backend does not do (yet).
     #[error("not supported by the BDD backend: {0}")]
     Unsupported(String),
@@ -66,7 +84,60 @@ pub enum Library {
 /// The store sizes after the first one (which depends on the number of variables).
 const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
 
-/// [`solve`] on a chosen library.
+/// Bytes one OxiDD node costs with its share of the unique table and of the apply
+/// cache (as many entries as nodes): measured as the peak RSS over the store size on
+/// factory_assembly_9x3 (643 MB at 16 Mi nodes, ~40 bytes), rounded up.
+pub const BYTES_PER_NODE: usize = 48;
+
+/// The node stores to try, smallest first, for a spec of `n` variables under a budget
+/// of `limit_bytes`: the first by the number of variables, then the larger steps of
+/// [`OXIDD_CAPACITIES`], each only if it fits the budget (a budget below the first size
+/// gives one store of what it allows).
+fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
+    let allowed = limit_bytes / BYTES_PER_NODE;
+    // Start small for small specs (the fuzzer's, the differential tests', the
+    // 8x8 grids): allocating a large store costs more than solving them.
+    let first = if n <= 16 {
+        1 << 16
+    } else if n <= 26 {
+        1 << 22
+    } else {
+        1 << 24
+    };
+    if allowed < first {
+        // Below a few thousand nodes not even the variables and cubes fit.
+        return if allowed >= 1 << 12 {
+            vec![allowed]
+        } else {
+            vec![]
+        };
+    }
+    std::iter::once(first)
+        .chain(
+            OXIDD_CAPACITIES
+                .into_iter()
+                .filter(|&c| c > first && c <= allowed),
+        )
+        .collect()
+}
+
+/// The time-limit error of `phase` if `deadline` has passed.
+pub(crate) fn check_deadline(
+    deadline: Option<Deadline>,
+    phase: &'static str,
+) -> Result<(), BddError> {
+    match deadline {
+        Some(d) if d.passed() => Err(BddError::TimeLimit {
+            phase,
+            limit: d.limit,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// [`solve`] on a chosen library. With OxiDD, `opts.max_graph_bytes` bounds the node
+/// store ([`BddError::NodeLimit`] beyond it, never an out-of-memory kill);
+/// `opts.deadline` is looked at between BDD operations ([`BddError::TimeLimit`]).
 pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
     let pos = Some(order::force_order(spec));
@@ -77,26 +148,23 @@ pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Soluti
             // (measured on a shared 2-core machine), and one thread keeps the
             // comparison with single-threaded Slugs fair.
             let threads = 1;
-            let mut last = BddError::OutOfMemory;
-            // Start small for small specs (the fuzzer's, the differential tests', the
-            // 8x8 grids): allocating a large store costs more than solving them.
-            let first = if n <= 16 {
-                1 << 16
-            } else if n <= 26 {
-                1 << 22
-            } else {
-                1 << 24
-            };
-            let caps =
-                std::iter::once(first).chain(OXIDD_CAPACITIES.into_iter().filter(|&c| c > first));
-            for cap in caps {
-                let m = Oxidd::new(n, n_env, pos.clone(), cap, threads)?;
+            let mut tried = 0;
+            for cap in capacities(n, opts.max_graph_bytes) {
+                check_deadline(opts.deadline, "building the BDDs")?;
+                tried = cap;
+                let m = match Oxidd::new(n, n_env, pos.clone(), cap, threads) {
+                    Err(BddError::OutOfMemory) => continue,
+                    other => other?,
+                };
                 match solve_with(&m, spec, opts) {
-                    Err(BddError::OutOfMemory) => last = BddError::OutOfMemory,
+                    Err(BddError::OutOfMemory) => {}
                     other => return other,
                 }
             }
-            Err(last)
+            Err(BddError::NodeLimit {
+                nodes: tried,
+                limit_bytes: opts.max_graph_bytes,
+            })
         }
     }
 }
@@ -104,7 +172,12 @@ pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Soluti
 /// Translates formulas of `arena` into BDDs, sharing the work on common subformulas
 /// (the arena is hash-consed and in topological order, so one pass in increasing id
 /// order over the nodes the roots reach builds every node after its children).
-fn build<M: Manager>(m: &M, arena: &FormulaArena, roots: &[NodeId]) -> Result<Vec<M::F>, BddError> {
+fn build<M: Manager>(
+    m: &M,
+    arena: &FormulaArena,
+    roots: &[NodeId],
+    deadline: Option<Deadline>,
+) -> Result<Vec<M::F>, BddError> {
     let mut nodes: Vec<NodeId> = Vec::new();
     for &r in roots {
         nodes.extend(arena.reachable(r));
@@ -112,7 +185,10 @@ fn build<M: Manager>(m: &M, arena: &FormulaArena, roots: &[NodeId]) -> Result<Ve
     nodes.sort_unstable();
     nodes.dedup();
     let mut memo: hashbrown::HashMap<NodeId, M::F> = hashbrown::HashMap::with_capacity(nodes.len());
-    for n in nodes {
+    for (k, n) in nodes.into_iter().enumerate() {
+        if k % 64 == 0 {
+            check_deadline(deadline, "building the BDDs")?;
+        }
         // Children come earlier in `nodes` (smaller ids), so `memo` has them.
         let f = {
             let get = |c: &NodeId| lookup(&memo, *c);
@@ -188,11 +264,19 @@ pub struct Game<M: Manager> {
     /// θs together with the conjuncts of θe that mention system variables (split as
     /// the explicit solver splits them).
     pub sys_init: M::F,
+    /// When to give up (looked at between BDD operations of the fixpoint).
+    pub deadline: Option<Deadline>,
 }
 
 impl<M: Manager> Game<M> {
     /// Translates the spec.
     pub fn new(m: &M, spec: &Spec) -> Result<Game<M>, BddError> {
+        Game::new_until(m, spec, None)
+    }
+
+    /// Translates the spec, stopping with [`BddError::TimeLimit`] once `deadline`
+    /// passes (here and in every fixpoint run on this game).
+    pub fn new_until(m: &M, spec: &Spec, deadline: Option<Deadline>) -> Result<Game<M>, BddError> {
         let env_safety = spec.env_safety();
         let sys_safety = spec.sys_safety();
         let env_reads_next_sys = env_safety
@@ -217,7 +301,7 @@ impl<M: Manager> Game<M> {
         roots.extend(&g);
         roots.extend(&env_init);
         roots.extend(&sys_init);
-        let all = build(m, &spec.arena, &roots)?;
+        let all = build(m, &spec.arena, &roots, deadline)?;
         let mut it = all.into_iter();
         let mut take = |k: usize| -> Vec<M::F> { it.by_ref().take(k).collect() };
         let es = take(env_safety.len());
@@ -243,7 +327,13 @@ impl<M: Manager> Game<M> {
             guarantees,
             env_init: conj(m, &ei)?,
             sys_init: conj(m, &si)?,
+            deadline,
         })
+    }
+
+    /// [`BddError::TimeLimit`] in `phase` if the deadline has passed.
+    pub fn check(&self, phase: &'static str) -> Result<(), BddError> {
+        check_deadline(self.deadline, phase)
     }
 
     /// The controllable predecessor of a transition set `t`: the states from which for
@@ -295,6 +385,25 @@ impl<M: Manager> Game<M> {
     }
 }
 
+/// The text of [`BddError::NodeLimit`].
+fn node_limit_message(nodes: usize, limit_bytes: usize) -> String {
+    if nodes == 0 {
+        format!(
+            "memory limit reached: --max-memory {} MiB is too small for a BDD node store",
+            limit_bytes >> 20
+        )
+    } else {
+        format!(
+            "memory limit reached: the BDD node store of {nodes} nodes (about {} MiB) is full and --max-memory {} MiB allows no larger one",
+            (nodes * BYTES_PER_NODE) >> 20,
+            limit_bytes >> 20
+        )
+    }
+}
+
+/// The phase named in a time-limit error of the fixpoint.
+const SOLVING: &str = "solving the game with BDDs";
+
 /// What the fixpoint found.
 pub struct Fixpoint<M: Manager> {
     /// The winning region (or, when stopped early, a superset that already misses
@@ -324,6 +433,7 @@ pub fn winning<M: Manager>(
             let mut live = m.and(js, &z_next)?;
             let mut y = m.ff();
             loop {
+                g.check(SOLVING)?;
                 let y_next = m.to_next(&y)?;
                 live = m.or(&live, &y_next)?;
                 let mut good = y.clone();
@@ -338,6 +448,7 @@ pub fn winning<M: Manager>(
                 for (je, sys_not_je) in g.assumptions.iter().zip(&g.sys_safety_not_assumption) {
                     let mut x = m.tt();
                     loop {
+                        g.check(SOLVING)?;
                         let x_next = m.to_next(&x)?;
                         let nx = match &reach_live {
                             Some(a) => {
@@ -394,7 +505,7 @@ pub fn solve_with<M: Manager>(
     opts: &SolveOptions,
 ) -> Result<Solution, BddError> {
     let start = Instant::now();
-    let g = Game::new(m, spec)?;
+    let g = Game::new_until(m, spec, opts.deadline)?;
     let build_seconds = start.elapsed().as_secs_f64();
     let t = Instant::now();
     // The early stop only shortens unrealizable runs; a strategy needs the exact region.

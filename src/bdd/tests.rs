@@ -62,3 +62,46 @@ fn small_games_have_their_known_answers() {
         assert_eq!(solve_both(&game.spec), game.answers, "{}", game.name);
     }
 }
+
+#[test]
+fn limits_stop_the_bdd_solver() {
+    let s = &small_games()[0].spec;
+    let past = SolveOptions {
+        deadline: Some(crate::game::Deadline::after(
+            std::time::Instant::now(),
+            std::time::Duration::ZERO,
+        )),
+        ..SolveOptions::default()
+    };
+    assert!(matches!(solve(s, &past), Err(BddError::TimeLimit { .. })));
+    let tiny = SolveOptions {
+        max_graph_bytes: 1000,
+        ..SolveOptions::default()
+    };
+    assert!(matches!(
+        solve(s, &tiny),
+        Err(BddError::NodeLimit { nodes: 0, .. })
+    ));
+    // A store of a few thousand nodes is too small for nothing here: the answer holds.
+    let small = SolveOptions {
+        max_graph_bytes: 5000 * BYTES_PER_NODE,
+        ..SolveOptions::default()
+    };
+    assert_eq!(
+        solve(s, &small).expect("solves").realizable,
+        small_games()[0].answers.0
+    );
+}
+
+#[test]
+fn capacities_follow_the_budget() {
+    assert_eq!(capacities(10, 12 << 30)[0], 1 << 16);
+    assert!(capacities(40, 12 << 30)
+        .iter()
+        .all(|&c| c * BYTES_PER_NODE <= 12 << 30));
+    assert_eq!(
+        capacities(40, 100 << 20),
+        vec![(100 << 20) / BYTES_PER_NODE]
+    );
+    assert!(capacities(40, 0).is_empty());
+}

@@ -52,15 +52,35 @@ pub enum SolveError {
     Game(#[from] GameError),
     /// The BDD solver stopped.
     #[error("{0}")]
-    Bdd(#[from] bdd::BddError),
+    Bdd(bdd::BddError),
+}
+
+impl From<bdd::BddError> for SolveError {
+    /// The BDD solver's time limit becomes the explicit solver's
+    /// [`GameError::TimeLimit`] (no states explored), so that every command treats the
+    /// one `--time-limit` alike (exit code 3, `time limit` rows); the rest stay BDD
+    /// errors.
+    fn from(e: bdd::BddError) -> SolveError {
+        match e {
+            bdd::BddError::TimeLimit { phase, limit } => SolveError::Game(GameError::TimeLimit {
+                phase,
+                states: 0,
+                edges: 0,
+                limit,
+            }),
+            other => SolveError::Bdd(other),
+        }
+    }
 }
 
 impl SolveError {
-    /// Whether this is the explicit solver's state or memory limit (not a wrong input).
+    /// Whether this is a state or memory limit of either solver (not a wrong input;
+    /// the time limit is told apart by matching [`GameError::TimeLimit`]).
     pub fn is_limit(&self) -> bool {
         matches!(
             self,
             SolveError::Game(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
+                | SolveError::Bdd(bdd::BddError::NodeLimit { .. })
         )
     }
 }

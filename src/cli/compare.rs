@@ -1,14 +1,17 @@
 //! `taskrepair compare`: solve each spec with every backend there is (explicit, BDD,
-//! and Slugs when `SLUGS` and `SLUGS_COMPILER` are set), one after the other (never at
-//! the same time, so the times compare), and report whether the answers agree.
+//! auto, and Slugs when `SLUGS` and `SLUGS_COMPILER` are set), one after the other
+//! (never at the same time, so the times compare), and report whether the answers agree
+//! and how our times compare with Slugs' and with the best backend's.
 
 use super::backend::Backend;
 use super::bench::{collect, secs, solve_one, Ours, Table};
+use super::jsonl;
+use super::limits::{Limits, EXIT_LIMIT};
 use super::slugs::{SlugsOutcome, SlugsRunner};
 use super::{semantics, semantics_name, CliError, EXIT_ERROR};
-use crate::game::{SolveOptions, DEFAULT_MAX_GRAPH_BYTES, DEFAULT_MAX_STATES};
+use crate::game::{Deadline, SolveOptions};
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Arguments of `taskrepair compare`.
 #[derive(clap::Args, Debug)]
@@ -22,16 +25,22 @@ pub struct CompareArgs {
     /// Print one JSON object per spec (JSON lines) instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// State limit of the explicit solver; a spec over it shows `state limit` there
-    /// and is compared on the other backends only.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
-    pub max_states: usize,
-    /// Memory budget of the explicit solver's graph in MiB.
-    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
-    pub max_memory: usize,
-    /// Seconds after which a Slugs run is killed.
+    /// Also write every spec's result, as soon as it is finished, as one JSON line to
+    /// this file (flushed per line, so an interrupted run keeps every result).
+    #[arg(long, value_name = "FILE")]
+    pub jsonl: Option<PathBuf>,
+    /// Limits: `--max-states`/`--max-memory` per solve (a backend over them shows
+    /// `state limit` and the spec is compared on the others); `--time-limit` for the
+    /// whole run (the backend running then shows `time limit`, later specs are skipped).
+    #[command(flatten)]
+    pub limits: Limits,
+    /// Seconds each backend may take on one spec: ours stop with `time limit`, Slugs
+    /// is killed.
     #[arg(long, value_name = "SECS", default_value_t = 120.0)]
     pub timeout: f64,
+    /// Which of our backends to run (comma-separated).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Backend::Explicit, Backend::Bdd, Backend::Auto])]
+    pub backends: Vec<Backend>,
 }
 
 /// One backend's result on one spec.
@@ -41,35 +50,73 @@ struct Cell {
     realizable: Option<bool>,
     seconds: f64,
     error: Option<String>,
+    /// For `auto`: the backend that answered.
+    used: Option<&'static str>,
+}
+
+impl Cell {
+    /// Seconds of a finished answer (none for limits and errors).
+    fn answered_seconds(&self) -> Option<f64> {
+        self.realizable.map(|_| self.seconds)
+    }
+}
+
+/// The earlier of the run's deadline and one backend's own timeout from now.
+fn per_run(run: Option<Deadline>, timeout: Duration) -> Deadline {
+    let own = Deadline::after(Instant::now(), timeout);
+    match run {
+        Some(d) if d.at < own.at => d,
+        _ => own,
+    }
+}
+
+/// `a / b` with two decimals, or `-`.
+fn ratio(a: Option<f64>, b: Option<f64>) -> String {
+    match (a, b) {
+        (Some(a), Some(b)) if b > 0.0 => format!("{:.2}", a / b),
+        _ => "-".into(),
+    }
 }
 
 /// Runs `compare`; returns 0 when no spec has two backends that disagree and no
-/// backend failed, 1 otherwise.
+/// backend failed, 1 otherwise, [`EXIT_LIMIT`] when `--time-limit` cut the run short.
 pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     if !(args.timeout > 0.0 && args.timeout.is_finite()) {
         return Err(CliError::Other(
             "--timeout must be a positive number of seconds".into(),
         ));
     }
+    let start = Instant::now();
     let timeout = Duration::from_secs_f64(args.timeout);
     let jobs = collect(&args.specs, args.robotics_init)?;
     let runner = SlugsRunner::from_env();
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
-        max_states: args.max_states,
-        max_graph_bytes: args.max_memory.saturating_mul(1 << 20),
-        strategy: false,
-        counter_strategy: false,
-        deadline: None,
+        ..args.limits.solve_options(start)
     };
-    let mut header: Vec<String> = ["spec", "explicit", "explicit_s", "bdd", "bdd_s"]
-        .map(String::from)
-        .to_vec();
+    let run_deadline = opts.deadline;
+    let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
+    let mut backends = args.backends.clone();
+    backends.dedup();
+
     let name_w = jobs.iter().map(|j| j.name.len()).max().unwrap_or(0).max(4);
-    let mut widths = vec![name_w, 12, 10, 12, 10];
+    let mut header = vec!["spec".to_string()];
+    let mut widths = vec![name_w];
+    for b in &backends {
+        header.extend([b.name().to_string(), format!("{}_s", b.name())]);
+        widths.extend([12, 9]);
+    }
     if runner.is_some() {
         header.extend(["slugs", "slugs_s"].map(String::from));
-        widths.extend([12, 10]);
+        widths.extend([12, 9]);
+        for b in &backends {
+            header.push(format!("{}/slugs", b.name()));
+            widths.push(9);
+        }
+    }
+    if backends.contains(&Backend::Auto) {
+        header.push("auto/best".into());
+        widths.push(9);
     }
     header.push("agree".into());
     widths.push(5);
@@ -79,11 +126,21 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     }
     let (mut disagree, mut failed) = (0usize, 0usize);
     let n = jobs.len();
+    let mut done = 0usize;
+    let mut out_of_time = false;
     for (k, job) in jobs.iter().enumerate() {
+        if run_deadline.is_some_and(|d| d.passed()) {
+            out_of_time = true;
+            break;
+        }
         eprintln!("[{}/{n}] {}", k + 1, job.name);
         let mut cells = Vec::new();
-        for b in [Backend::Explicit, Backend::Bdd] {
-            let (ours, _, _, seconds, _) = solve_one(&job.path, b, &opts);
+        for &b in &backends {
+            let o = SolveOptions {
+                deadline: Some(per_run(run_deadline, timeout)),
+                ..opts.clone()
+            };
+            let (ours, _, used, seconds, _) = solve_one(&job.path, b, &o);
             let (realizable, error) = match &ours {
                 Ours::Answer(r) => (Some(*r), None),
                 Ours::Error(m) => (None, Some(m.clone())),
@@ -95,10 +152,15 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                 realizable,
                 seconds,
                 error,
+                used: used.map(Backend::name),
             });
         }
-        if let Some(r) = &runner {
-            let run = r.run(&job.path, args.robotics_init, timeout);
+        out_of_time |= run_deadline.is_some_and(|d| d.passed());
+        if let Some(r) = runner.as_ref().filter(|_| !out_of_time) {
+            let left = run_deadline.map_or(timeout, |d| {
+                timeout.min(d.at.saturating_duration_since(Instant::now()))
+            });
+            let run = r.run(&job.path, args.robotics_init, left);
             let error = match &run.outcome {
                 SlugsOutcome::Failed(m) => Some(m.clone()),
                 _ => None,
@@ -109,6 +171,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                 realizable: run.outcome.realizable(),
                 seconds: run.seconds,
                 error,
+                used: None,
             });
         }
         for c in &cells {
@@ -126,8 +189,26 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             disagree += 1;
             "NO"
         };
-        if args.json {
-            let per: serde_json::Map<String, serde_json::Value> = cells
+        let time_of = |name: &str| {
+            cells
+                .iter()
+                .find(|c| c.backend == name)
+                .and_then(Cell::answered_seconds)
+        };
+        let slugs_s = time_of("slugs");
+        // The best of our fixed backends (explicit, bdd) that answered.
+        let best = cells
+            .iter()
+            .filter(|c| c.backend == "explicit" || c.backend == "bdd")
+            .filter_map(Cell::answered_seconds)
+            .reduce(f64::min);
+        let auto_s = time_of("auto");
+        let doc = serde_json::json!({
+            "spec": job.name,
+            "path": job.path.display().to_string(),
+            "semantics": semantics_name(opts.semantics),
+            "expected": job.expected,
+            "backends": cells
                 .iter()
                 .map(|c| {
                     (
@@ -136,30 +217,66 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                             "answer": c.answer,
                             "seconds": c.seconds,
                             "error": c.error,
+                            "used": c.used,
+                            "ratio_to_slugs": match (c.answered_seconds(), slugs_s) {
+                                (Some(a), Some(s)) if s > 0.0 && c.backend != "slugs" => Some(a / s),
+                                _ => None,
+                            },
                         }),
                     )
                 })
-                .collect();
-            let doc = serde_json::json!({
-                "spec": job.name,
-                "path": job.path.display().to_string(),
-                "semantics": semantics_name(opts.semantics),
-                "expected": job.expected,
-                "backends": per,
-                "agree": agree,
-            });
+                .collect::<serde_json::Map<String, serde_json::Value>>(),
+            "auto_to_best": match (auto_s, best) {
+                (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+                _ => None,
+            },
+            "agree": agree,
+        });
+        // The file first: a row shown on stdout is always already in the file.
+        if let Some(w) = stream.as_mut() {
+            w.write(&doc)?;
+        }
+        done += 1;
+        if args.json {
             println!("{doc}");
         } else {
             let mut row = vec![job.name.clone()];
-            for c in &cells {
-                row.push(c.answer.to_string());
+            for c in cells.iter().filter(|c| c.backend != "slugs") {
+                let answer = match c.used {
+                    Some(u) if c.backend == "auto" => format!("{}:{u}", c.answer),
+                    _ => c.answer.to_string(),
+                };
+                row.push(answer);
                 row.push(secs(c.seconds));
+            }
+            if runner.is_some() {
+                match cells.iter().find(|c| c.backend == "slugs") {
+                    Some(c) => {
+                        row.push(c.answer.to_string());
+                        row.push(secs(c.seconds));
+                    }
+                    None => row.extend(["-".to_string(), "-".to_string()]),
+                }
+                for b in &backends {
+                    row.push(ratio(time_of(b.name()), slugs_s));
+                }
+            }
+            if backends.contains(&Backend::Auto) {
+                row.push(ratio(auto_s, best));
             }
             row.push(agree.to_string());
             println!("{}", table.line(&row));
         }
     }
-    eprintln!("{n} specs: {disagree} disagree, {failed} backend errors");
+    eprintln!("{done} specs: {disagree} disagree, {failed} backend errors");
+    if out_of_time {
+        let limit = run_deadline.map_or(0.0, |d| d.limit.as_secs_f64());
+        eprintln!(
+            "error: time limit reached (--time-limit {limit}): {done} of {n} specs reported, {} not run",
+            n - done
+        );
+        return Ok(EXIT_LIMIT);
+    }
     Ok(if disagree > 0 || failed > 0 {
         EXIT_ERROR
     } else {

@@ -1,15 +1,20 @@
 //! `taskrepair fuzz`: cross-check the explicit and BDD solvers on random specs, under
-//! both initial-state semantics. On the first disagreement the spec is shrunk (while
-//! the two still disagree), written to `--out` as `.structuredslugs` with both answers
-//! in a comment, and the command exits with code 1.
+//! both initial-state semantics. Every disagreement is shrunk (while the two still
+//! disagree) and written to `--out` as `.structuredslugs` with both answers in a
+//! comment; the run goes on, and ends with exit code 1 if there was any. With
+//! `--jsonl FILE` every spec's result is one flushed JSON line, and `--time-limit` ends
+//! the run (exit code 3) keeping everything found before.
 
+use super::jsonl;
+use super::limits::{Limits, EXIT_LIMIT};
 use super::output::write_atomic;
-use super::CliError;
-use crate::bdd;
-use crate::game::{self, InitSemantics, SolveOptions};
+use super::{semantics_name, CliError};
+use crate::bdd::{self, BddError};
+use crate::game::{self, Deadline, GameError, InitSemantics, SolveOptions};
 use crate::spec::random::{generate, GenConfig, RandomSpec};
 use std::io::Write as _;
 use std::path::PathBuf;
+use std::time::Instant;
 
 /// Arguments of `taskrepair fuzz`.
 #[derive(clap::Args, Debug)]
@@ -30,60 +35,131 @@ pub struct FuzzArgs {
     /// Deepest formula nesting.
     #[arg(long, value_name = "D", default_value_t = 3)]
     pub max_depth: usize,
-    /// Folder for the shrunk spec of a disagreement.
+    /// Folder for the shrunk spec of every disagreement.
     #[arg(long, value_name = "DIR", default_value = "fuzz-failures")]
     pub out: PathBuf,
+    /// Also write every spec's result as one JSON line to this file, flushed per line
+    /// (an interrupted or killed run keeps every line it wrote).
+    #[arg(long, value_name = "FILE")]
+    pub jsonl: Option<PathBuf>,
+    /// Limits: `--max-states`/`--max-memory` per solve (a spec over them is skipped,
+    /// not a disagreement); `--time-limit` for the whole run.
+    #[command(flatten)]
+    pub limits: Limits,
 }
 
-/// Both solvers' answers on one spec in one semantics, as text (`realizable`,
-/// `unrealizable` or `error: ...`).
+/// One solver's answer on one spec in one semantics.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Answer {
+    /// It decided.
+    Realizable(bool),
+    /// The state or memory limit stopped it (the spec is skipped).
+    Limit,
+    /// The time limit stopped it (the run ends).
+    TimeLimit,
+    /// Anything else: a bug in one of them.
+    Error(String),
+}
+
+impl Answer {
+    /// `realizable`, `unrealizable`, `limit`, `time limit` or `error: ...`.
+    pub fn text(&self) -> String {
+        match self {
+            Answer::Realizable(true) => "realizable".into(),
+            Answer::Realizable(false) => "unrealizable".into(),
+            Answer::Limit => "limit".into(),
+            Answer::TimeLimit => "time limit".into(),
+            Answer::Error(e) => format!("error: {e}"),
+        }
+    }
+
+    fn of_game(r: Result<game::Solution, GameError>) -> Answer {
+        match r {
+            Ok(s) => Answer::Realizable(s.realizable),
+            Err(GameError::TimeLimit { .. }) => Answer::TimeLimit,
+            Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => Answer::Limit,
+            Err(e) => Answer::Error(e.to_string()),
+        }
+    }
+
+    fn of_bdd(r: Result<game::Solution, BddError>) -> Answer {
+        match r {
+            Ok(s) => Answer::Realizable(s.realizable),
+            Err(BddError::TimeLimit { .. }) => Answer::TimeLimit,
+            Err(BddError::NodeLimit { .. }) => Answer::Limit,
+            Err(e) => Answer::Error(e.to_string()),
+        }
+    }
+}
+
+/// Both solvers' answers on one spec in one semantics.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Answers {
     /// The semantics.
     pub semantics: InitSemantics,
     /// The explicit solver's answer.
-    pub explicit: String,
+    pub explicit: Answer,
     /// The BDD solver's answer.
-    pub bdd: String,
+    pub bdd: Answer,
 }
 
-fn answer<E: std::fmt::Display>(r: Result<game::Solution, E>) -> String {
-    match r {
-        Ok(s) if s.realizable => "realizable".into(),
-        Ok(_) => "unrealizable".into(),
-        Err(e) => format!("error: {e}"),
+impl Answers {
+    /// Whether the two disagree or one failed (a limit on either side is neither).
+    pub fn bad(&self) -> bool {
+        let limit = |a: &Answer| matches!(a, Answer::Limit | Answer::TimeLimit);
+        if limit(&self.explicit) || limit(&self.bdd) {
+            return false;
+        }
+        self.explicit != self.bdd || matches!(self.explicit, Answer::Error(_))
+    }
+
+    /// Whether a time limit stopped either solver.
+    pub fn timed_out(&self) -> bool {
+        self.explicit == Answer::TimeLimit || self.bdd == Answer::TimeLimit
     }
 }
 
-/// The first semantics in which the two solvers disagree on `r` (or fail), if any.
-pub fn disagreement(r: &RandomSpec) -> Option<Answers> {
+/// Both solvers on `r` under both semantics (stopping after the first bad pair), with
+/// the limits of `base` (its semantics is replaced).
+pub fn check(r: &RandomSpec, base: &SolveOptions) -> Vec<Answers> {
     let spec = match r.to_spec() {
         Ok(s) => s,
         Err(e) => {
             // The generator only writes well-formed specs; report a bad one loudly.
-            return Some(Answers {
+            let err = Answer::Error(e.to_string());
+            return vec![Answers {
                 semantics: InitSemantics::Slugs,
-                explicit: format!("error: {e}"),
-                bdd: format!("error: {e}"),
-            });
+                explicit: err.clone(),
+                bdd: err,
+            }];
         }
     };
+    let mut out = Vec::new();
     for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
         let opts = SolveOptions {
             semantics,
-            ..SolveOptions::default()
+            ..base.clone()
         };
-        let explicit = answer(game::solve(&spec, &opts));
-        let bdd = answer(bdd::solve(&spec, &opts));
-        if explicit != bdd || explicit.starts_with("error") {
-            return Some(Answers {
-                semantics,
-                explicit,
-                bdd,
-            });
+        let a = Answers {
+            semantics,
+            explicit: Answer::of_game(game::solve(&spec, &opts)),
+            bdd: Answer::of_bdd(bdd::solve(&spec, &opts)),
+        };
+        let stop = a.bad() || a.timed_out();
+        out.push(a);
+        if stop {
+            break;
         }
     }
-    None
+    out
+}
+
+/// The first semantics in which the two solvers disagree on `r` (or fail), if any,
+/// with default limits.
+pub fn disagreement(r: &RandomSpec) -> Option<Answers> {
+    check(r, &SolveOptions::default())
+        .into_iter()
+        .find(Answers::bad)
 }
 
 /// A progress bar on stderr: `[=====>     ] k/n`.
@@ -102,47 +178,158 @@ fn progress(k: u64, n: u64) {
     let _ = e.flush();
 }
 
-/// Runs `fuzz`; returns 0 when every spec agreed, 1 after writing a disagreement.
+/// Shrinks the disagreement `found` on `r` (spec number `seed`) and writes it to
+/// `--out`; returns the file written. Shrinking stops at the deadline.
+fn shrink_and_write(
+    args: &FuzzArgs,
+    seed: u64,
+    r: &RandomSpec,
+    found: &Answers,
+    base: &SolveOptions,
+    deadline: Option<Deadline>,
+) -> Result<PathBuf, CliError> {
+    let bad = |c: &RandomSpec| check(c, base).into_iter().find(Answers::bad);
+    let small = r.minimise(500, &mut |c| {
+        !deadline.is_some_and(|d| d.passed()) && bad(c).is_some()
+    });
+    let last = bad(&small).unwrap_or_else(|| found.clone());
+    let mut text = format!(
+        "# fuzz seed {seed} (taskrepair fuzz --seed {} --max-vars {} --max-lines {} --max-depth {}), shrunk\n\
+         # {} semantics: explicit {}, bdd {}\n",
+        args.seed,
+        args.max_vars,
+        args.max_lines,
+        args.max_depth,
+        semantics_name(last.semantics),
+        last.explicit.text(),
+        last.bdd.text()
+    );
+    text.push_str(&small.to_structured());
+    std::fs::create_dir_all(&args.out).map_err(|e| CliError::io(&args.out, e))?;
+    let path = args.out.join(format!("fuzz_seed{seed}.structuredslugs"));
+    write_atomic(&path, text.as_bytes())?;
+    Ok(path)
+}
+
+/// Runs `fuzz`; returns 0 when every spec agreed, 1 when some disagreed (each one
+/// written to `--out`), [`EXIT_LIMIT`] when `--time-limit` ended the run first.
 pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
+    let start = Instant::now();
     let cfg = GenConfig {
         max_bits: args.max_vars.max(1),
         max_lines: args.max_lines,
         max_depth: args.max_depth,
         ..GenConfig::default()
     };
+    let base = args.limits.solve_options(start);
+    let deadline = base.deadline;
+    let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
     let step = (args.count / 200).max(1);
+    let (mut checked, mut skipped) = (0u64, 0u64);
+    let mut found: Vec<PathBuf> = Vec::new();
+    let mut out_of_time = false;
     for k in 0..args.count {
         if k % step == 0 {
             progress(k, args.count);
         }
+        if deadline.is_some_and(|d| d.passed()) {
+            out_of_time = true;
+            break;
+        }
         let seed = args.seed.wrapping_add(k);
+        let t = Instant::now();
         let r = generate(seed, &cfg);
-        let Some(found) = disagreement(&r) else {
-            continue;
+        let answers = check(&r, &base);
+        let seconds = t.elapsed().as_secs_f64();
+        let bad = answers.iter().find(|a| a.bad()).cloned();
+        let timed_out = answers.iter().any(Answers::timed_out);
+        let limited = answers.iter().any(|a| {
+            matches!(
+                (&a.explicit, &a.bdd),
+                (Answer::Limit, _) | (_, Answer::Limit)
+            )
+        });
+        let written = match &bad {
+            Some(b) => {
+                eprintln!(
+                    "\nseed {seed}: explicit says {}, bdd says {} ({} semantics); shrinking",
+                    b.explicit.text(),
+                    b.bdd.text(),
+                    semantics_name(b.semantics)
+                );
+                let p = shrink_and_write(args, seed, &r, b, &base, deadline)?;
+                println!("disagreement written to {}", p.display());
+                found.push(p.clone());
+                Some(p)
+            }
+            None => None,
         };
-        eprintln!(
-            "\nseed {seed}: explicit says {}, bdd says {} ({:?} semantics); shrinking",
-            found.explicit, found.bdd, found.semantics
-        );
-        let small = r.minimise(500, &mut |c| disagreement(c).is_some());
-        let last = disagreement(&small).unwrap_or(found);
-        let mut text = format!(
-            "# fuzz seed {seed} (taskrepair fuzz --seed {} --max-vars {}), shrunk\n\
-             # {:?} semantics: explicit {}, bdd {}\n",
-            args.seed, args.max_vars, last.semantics, last.explicit, last.bdd
-        );
-        text.push_str(&small.to_structured());
-        std::fs::create_dir_all(&args.out).map_err(|e| CliError::io(&args.out, e))?;
-        let path = args.out.join(format!("fuzz_seed{seed}.structuredslugs"));
-        write_atomic(&path, text.as_bytes())?;
-        println!("disagreement written to {}", path.display());
-        return Ok(super::EXIT_ERROR);
+        let status = if bad.is_some() {
+            "disagree"
+        } else if timed_out {
+            "time limit"
+        } else if limited {
+            "limit"
+        } else {
+            "agree"
+        };
+        if let Some(w) = stream.as_mut() {
+            let per: serde_json::Map<String, serde_json::Value> = answers
+                .iter()
+                .map(|a| {
+                    (
+                        semantics_name(a.semantics).to_string(),
+                        serde_json::json!({
+                            "explicit": a.explicit.text(),
+                            "bdd": a.bdd.text(),
+                        }),
+                    )
+                })
+                .collect();
+            w.write(&serde_json::json!({
+                "k": k,
+                "seed": seed,
+                "status": status,
+                "answers": per,
+                "seconds": seconds,
+                "written": written.as_ref().map(|p| p.display().to_string()),
+            }))?;
+        }
+        if timed_out {
+            out_of_time = true;
+            break;
+        }
+        if limited {
+            skipped += 1;
+        }
+        checked += 1;
     }
-    progress(args.count, args.count);
+    if !out_of_time {
+        progress(args.count, args.count);
+    }
     eprintln!();
-    println!(
-        "{} random specs: explicit and bdd agree under both semantics",
-        args.count
+    let summary = format!(
+        "{checked} of {} random specs checked ({skipped} skipped over a limit): {}",
+        args.count,
+        if found.is_empty() {
+            "explicit and bdd agree under both semantics".to_string()
+        } else {
+            format!(
+                "{} disagreements written to {}",
+                found.len(),
+                args.out.display()
+            )
+        }
     );
-    Ok(0)
+    println!("{summary}");
+    if out_of_time {
+        let limit = deadline.map_or(0.0, |d| d.limit.as_secs_f64());
+        eprintln!("error: time limit reached (--time-limit {limit}) after {checked} specs");
+        return Ok(EXIT_LIMIT);
+    }
+    Ok(if found.is_empty() {
+        0
+    } else {
+        super::EXIT_ERROR
+    })
 }

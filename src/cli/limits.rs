@@ -16,8 +16,9 @@ pub struct Limits {
     /// Stop beyond this many explored states.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
     pub max_states: usize,
-    /// Memory budget of the game graph in MiB; exploration stops with a clear message
-    /// beyond it instead of being killed for running out of memory.
+    /// Memory budget in MiB of the explicit game graph or of the BDD node store; the
+    /// solver stops with a clear message beyond it instead of being killed for running
+    /// out of memory.
     #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
     pub max_memory: usize,
     /// Stop after this many seconds of the whole command (results finished before are
@@ -66,6 +67,7 @@ pub fn is_limit(e: &GameError) -> bool {
 pub fn exit_code(e: &CliError) -> i32 {
     match e {
         CliError::Game(g) if is_limit(g) => EXIT_LIMIT,
+        CliError::Bdd(crate::bdd::BddError::NodeLimit { .. }) => EXIT_LIMIT,
         _ => super::EXIT_ERROR,
     }
 }
