@@ -354,3 +354,48 @@ fn fuzz_runs_reproducibly_and_agrees() {
     );
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
+
+/// `synth --backend bdd --json` reports both winning regions over the reachable
+/// states; the environment's is the explicit solver's losing states.
+#[test]
+fn bdd_json_counts_the_environment_region_like_the_explicit_solver() {
+    let dir = scratch("regions");
+    let tiny = dir.join("u.structuredslugs");
+    // The environment wins from the states where b is already true (b stays true and
+    // the guarantee wants it false), the system from the others: 2 of 4 states.
+    std::fs::write(
+        &tiny,
+        "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\nb -> b'\n[SYS_LIVENESS]\n!b\n[SYS_INIT]\nb\n",
+    )
+    .unwrap();
+    for (spec, want_env) in [
+        (tiny, Some(2.0)),
+        (example("pickplace_2x3.structuredslugs"), None),
+    ] {
+        let json = |backend: &str| -> serde_json::Value {
+            let o = run(&[
+                "synth",
+                "--json",
+                "--backend",
+                backend,
+                spec.to_str().unwrap(),
+            ]);
+            assert!(matches!(code(&o), 10 | 20), "{}", text(&o.stderr));
+            serde_json::from_str(&text(&o.stdout)).expect("JSON")
+        };
+        let (e, b) = (json("explicit"), json("bdd"));
+        assert_eq!(e["answer"], b["answer"]);
+        let r = &b["regions"];
+        assert_eq!(r["counted_over"], "reachable states");
+        let states = e["stats"]["states"].as_f64().unwrap();
+        let losing = states - e["stats"]["winning_states"].as_f64().unwrap();
+        assert_eq!(r["states"].as_f64(), Some(states), "{b}");
+        assert_eq!(r["env_winning"].as_f64(), Some(losing), "{b}");
+        assert_eq!(r["sys_winning"].as_f64(), Some(states - losing), "{b}");
+        if let Some(w) = want_env {
+            assert_eq!(r["env_winning"].as_f64(), Some(w), "{b}");
+            assert_eq!(b["answer"], "unrealizable");
+        }
+        assert!(e["regions"].is_null());
+    }
+}

@@ -1,5 +1,6 @@
 //! Differential tests: the explicit and the BDD solver give the same answer on random
-//! specs under both initial-state semantics, both solvers' strategies on them pass the
+//! specs under both initial-state semantics (and count the same reachable and losing
+//! states), both solvers' strategies on them pass the
 //! independent checker, and every spec fuzzing ever found (`tests/fuzz-regressions/`)
 //! stays agreed on.
 
@@ -45,6 +46,18 @@ fn agree(spec: &Spec) -> Result<(), String> {
             let bs = bdd::solve(spec, &with).map_err(|e| format!("bdd strategy: {e}"))?;
             let st = bs.strategy.ok_or("bdd: realizable but no strategy")?;
             check_strategy(spec, &st, semantics).map_err(|e| format!("bdd strategy: {e}"))?;
+        }
+        // Both winning regions counted over the reachable states: the BDD backend's
+        // counter-strategy answer against the explicit solver's losing states.
+        let (_, regions) =
+            bdd::solve_regions(spec, &opts).map_err(|e| format!("bdd regions: {e}"))?;
+        let r = regions.ok_or("bdd: no regions with counter_strategy")?;
+        let explicit_losing = (e.stats.states - e.stats.winning_states) as f64;
+        if r.states != e.stats.states as f64 || r.env_winning != explicit_losing {
+            return Err(format!(
+                "{semantics:?}: explicit {} reachable, {explicit_losing} losing; bdd {} reachable, {} losing",
+                e.stats.states, r.states, r.env_winning
+            ));
         }
         if let Some(cs) = &e.counter_strategy {
             check_counter_strategy(spec, cs, semantics)

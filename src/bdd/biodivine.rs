@@ -14,6 +14,7 @@ pub struct Biodivine {
     pos: Vec<usize>,
     cubes: [Vec<BddVariable>; 4],
     shift: HashMap<BddVariable, BddVariable>,
+    unshift: HashMap<BddVariable, BddVariable>,
 }
 
 fn bv(level: usize) -> BddVariable {
@@ -40,12 +41,16 @@ impl Biodivine {
         let shift = (0..n_vars)
             .map(|v| (bv(2 * pos[v]), bv(2 * pos[v] + 1)))
             .collect();
+        let unshift = (0..n_vars)
+            .map(|v| (bv(2 * pos[v] + 1), bv(2 * pos[v])))
+            .collect();
         Ok(Biodivine {
             set,
             n_vars,
             pos,
             cubes,
             shift,
+            unshift,
         })
     }
 
@@ -102,6 +107,13 @@ impl Manager for Biodivine {
         // levels only keeps every node's relative order, so the result is the same
         // function over the next copies.
         unsafe { r.rename_variables(&self.shift) };
+        Ok(r)
+    }
+    fn to_cur(&self, a: &Bdd) -> Result<Bdd, BddError> {
+        let mut r = a.clone();
+        // SAFETY: as in `to_next`: level 2v + 1 to 2v over next levels only keeps the
+        // relative order of every node.
+        unsafe { r.rename_variables(&self.unshift) };
         Ok(r)
     }
     fn same(&self, a: &Bdd, b: &Bdd) -> bool {

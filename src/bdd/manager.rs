@@ -48,6 +48,9 @@ pub trait Manager {
     /// Renames every current variable to its next copy; `a` must not mention next
     /// variables (then the relabelling preserves the order).
     fn to_next(&self, a: &Self::F) -> Result<Self::F, BddError>;
+    /// Renames every next variable to its current copy; `a` must not mention current
+    /// variables.
+    fn to_cur(&self, a: &Self::F) -> Result<Self::F, BddError>;
     /// Whether `a` and `b` are the same function. The default compares handles, which
     /// is exact for a manager with a shared unique table.
     fn same(&self, a: &Self::F, b: &Self::F) -> bool {

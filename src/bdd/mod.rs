@@ -65,6 +65,55 @@ pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
     solve_on(Library::default(), spec, opts)
 }
 
+/// [`solve`], and with `opts.counter_strategy` also the sizes of both players' winning
+/// regions ([`Regions`]): the BDD backend's counter-strategy answer (no explicit
+/// counter-strategy is built).
+pub fn solve_regions(
+    spec: &Spec,
+    opts: &SolveOptions,
+) -> Result<(Solution, Option<Regions>), BddError> {
+    solve_full_on(Library::default(), spec, opts)
+}
+
+/// How many states each player wins, counted two ways: over the states reachable from
+/// the initial states (θe ∧ θs) by moves both safety sections allow, which are exactly
+/// the states the explicit solver explores (so `env_winning` equals its
+/// `states - winning_states`), and over all valuations of the variables.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Regions {
+    /// What `states`, `sys_winning` and `env_winning` count: `reachable states`.
+    pub counted_over: &'static str,
+    /// Reachable states.
+    pub states: f64,
+    /// Reachable states the system wins from.
+    pub sys_winning: f64,
+    /// Reachable states the environment wins from (the complement of the system's:
+    /// GR(1) games are determined).
+    pub env_winning: f64,
+    /// All valuations, 2^n.
+    pub all_states: f64,
+    /// Valuations the environment wins from.
+    pub env_winning_all: f64,
+}
+
+/// The states reachable from θe ∧ θs under ρe ∧ ρs (forward image to a fixpoint).
+pub fn reachable<M: Manager>(m: &M, g: &Game<M>) -> Result<M::F, BddError> {
+    const PHASE: &str = "counting reachable states with BDDs";
+    let trans = m.and(&g.env_safety, &g.sys_safety)?;
+    let mut reach = m.and(&g.env_init, &g.sys_init)?;
+    let mut frontier = reach.clone();
+    while !m.is_false(&frontier) {
+        g.check(PHASE)?;
+        let step = m.and_exists(&frontier, &trans, Quant::CurEnv)?;
+        let step = m.exists(&step, Quant::CurSys)?;
+        let next = m.to_cur(&step)?;
+        let nr = m.not(&reach)?;
+        frontier = m.and(&next, &nr)?;
+        reach = m.or(&reach, &frontier)?;
+    }
+    Ok(reach)
+}
+
 /// The BDD libraries the backend can run on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Library {
@@ -135,14 +184,23 @@ pub(crate) fn check_deadline(
     }
 }
 
-/// [`solve`] on a chosen library. With OxiDD, `opts.max_graph_bytes` bounds the node
+/// [`solve`] on a chosen library.
+pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
+    solve_full_on(lib, spec, opts).map(|(s, _)| s)
+}
+
+/// [`solve_regions`] on a chosen library. With OxiDD, `opts.max_graph_bytes` bounds the node
 /// store ([`BddError::NodeLimit`] beyond it, never an out-of-memory kill);
 /// `opts.deadline` is looked at between BDD operations ([`BddError::TimeLimit`]).
-pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
+pub fn solve_full_on(
+    lib: Library,
+    spec: &Spec,
+    opts: &SolveOptions,
+) -> Result<(Solution, Option<Regions>), BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
     let pos = Some(order::force_order(spec));
     match lib {
-        Library::Biodivine => solve_with(&Biodivine::new(n, n_env, pos)?, spec, opts),
+        Library::Biodivine => solve_full_with(&Biodivine::new(n, n_env, pos)?, spec, opts),
         Library::Oxidd => {
             // One worker: OxiDD's parallel apply gave no clear gain on the families here
             // (measured on a shared 2-core machine), and one thread keeps the
@@ -156,7 +214,7 @@ pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Soluti
                     Err(BddError::OutOfMemory) => continue,
                     other => other?,
                 };
-                match solve_with(&m, spec, opts) {
+                match solve_full_with(&m, spec, opts) {
                     Err(BddError::OutOfMemory) => {}
                     other => return other,
                 }
@@ -504,6 +562,15 @@ pub fn solve_with<M: Manager>(
     spec: &Spec,
     opts: &SolveOptions,
 ) -> Result<Solution, BddError> {
+    solve_full_with(m, spec, opts).map(|(s, _)| s)
+}
+
+/// [`solve_regions`] on a given manager.
+pub fn solve_full_with<M: Manager>(
+    m: &M,
+    spec: &Spec,
+    opts: &SolveOptions,
+) -> Result<(Solution, Option<Regions>), BddError> {
     let start = Instant::now();
     let g = Game::new_until(m, spec, opts.deadline)?;
     let build_seconds = start.elapsed().as_secs_f64();
@@ -519,22 +586,43 @@ pub fn solve_with<M: Manager>(
         None
     };
     let n = spec.vocab.len() as i32;
+    let all_states = 2f64.powi(n);
+    let winning_all = m.count_states(&fp.z);
+    let regions = if opts.counter_strategy {
+        // The fixpoint ran to the end (no early stop), so z is the exact region.
+        let reach = reachable(m, &g)?;
+        let states = m.count_states(&reach);
+        let sys_winning = m.count_states(&m.and(&reach, &fp.z)?);
+        Some(Regions {
+            counted_over: "reachable states",
+            states,
+            sys_winning,
+            env_winning: states - sys_winning,
+            all_states,
+            env_winning_all: all_states - winning_all,
+        })
+    } else {
+        None
+    };
     let stats = SolveStats {
-        states: 2f64.powi(n) as usize,
+        states: all_states as usize,
         choice_nodes: 0,
         edges: 0,
-        winning_states: m.count_states(&fp.z) as usize,
+        winning_states: winning_all as usize,
         // No explicit graph is built.
         graph_bytes: 0,
         build_seconds,
         solve_seconds: t.elapsed().as_secs_f64(),
     };
-    Ok(Solution {
-        realizable,
-        stats,
-        strategy,
-        counter_strategy: None,
-    })
+    Ok((
+        Solution {
+            realizable,
+            stats,
+            strategy,
+            counter_strategy: None,
+        },
+        regions,
+    ))
 }
 
 #[cfg(test)]

@@ -21,6 +21,7 @@ pub struct Oxidd {
     vars: Vec<BDDFunction>,
     cubes: [BDDFunction; 4],
     shift: Subst<BDDFunction>,
+    unshift: Subst<BDDFunction>,
     n_vars: usize,
     /// Position of each spec variable in the order.
     pos: Vec<usize>,
@@ -69,11 +70,14 @@ impl Oxidd {
         ];
         let from: Vec<VarNo> = (0..n_vars).map(|v| 2 * pos[v] as VarNo).collect();
         let to: Vec<BDDFunction> = (0..n_vars).map(|v| vars[2 * pos[v] + 1].clone()).collect();
+        let back_from: Vec<VarNo> = (0..n_vars).map(|v| 2 * pos[v] as VarNo + 1).collect();
+        let back_to: Vec<BDDFunction> = (0..n_vars).map(|v| vars[2 * pos[v]].clone()).collect();
         Ok(Oxidd {
             _mref: mref,
             vars,
             cubes,
             shift: Subst::new(from, to),
+            unshift: Subst::new(back_from, back_to),
             n_vars,
             pos,
         })
@@ -135,6 +139,9 @@ impl Manager for Oxidd {
     }
     fn to_next(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
         oom(a.substitute(&self.shift))
+    }
+    fn to_cur(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
+        oom(a.substitute(&self.unshift))
     }
     fn is_false(&self, a: &BDDFunction) -> bool {
         !a.satisfiable()

@@ -94,6 +94,18 @@ impl From<SolveError> for CliError {
     }
 }
 
+/// A solution, the backend that gave it (never `Auto`), and from the BDD backend,
+/// when asked, the sizes of both winning regions.
+#[derive(Debug)]
+pub struct Solved {
+    /// The answer.
+    pub solution: Solution,
+    /// Who answered.
+    pub used: Backend,
+    /// From the BDD backend with `regions`: the winning regions' sizes.
+    pub regions: Option<bdd::Regions>,
+}
+
 /// Solves `spec` with `backend`; returns the solution and the backend that gave it
 /// (never `Auto`).
 pub fn solve(
@@ -101,22 +113,52 @@ pub fn solve(
     backend: Backend,
     opts: &SolveOptions,
 ) -> Result<(Solution, Backend), SolveError> {
+    solve_detailed(spec, backend, opts, false).map(|s| (s.solution, s.used))
+}
+
+/// [`solve`]; with `regions`, a BDD solve also counts both winning regions (the
+/// complete fixpoint, no early stop, plus a reachability pass).
+pub fn solve_detailed(
+    spec: &Spec,
+    backend: Backend,
+    opts: &SolveOptions,
+    regions: bool,
+) -> Result<Solved, SolveError> {
+    let by_bdd = || -> Result<Solved, SolveError> {
+        let o = SolveOptions {
+            counter_strategy: opts.counter_strategy || regions,
+            ..opts.clone()
+        };
+        let (solution, regions) = bdd::solve_regions(spec, &o)?;
+        Ok(Solved {
+            solution,
+            used: Backend::Bdd,
+            regions,
+        })
+    };
+    let explicit = |o: &SolveOptions| -> Result<Solved, GameError> {
+        Ok(Solved {
+            solution: game::solve(spec, o)?,
+            used: Backend::Explicit,
+            regions: None,
+        })
+    };
     match backend {
-        Backend::Explicit => Ok((game::solve(spec, opts)?, Backend::Explicit)),
-        Backend::Bdd => Ok((bdd::solve(spec, opts)?, Backend::Bdd)),
+        Backend::Explicit => Ok(explicit(opts)?),
+        Backend::Bdd => by_bdd(),
         Backend::Auto => {
             if opts.strategy || opts.counter_strategy {
-                return Ok((game::solve(spec, opts)?, Backend::Explicit));
+                return Ok(explicit(opts)?);
             }
             let small = SolveOptions {
                 max_states: opts.max_states.min(AUTO_MAX_STATES),
                 max_graph_bytes: opts.max_graph_bytes.min(AUTO_MAX_GRAPH_BYTES),
                 ..opts.clone()
             };
-            match game::solve(spec, &small) {
-                Ok(sol) => Ok((sol, Backend::Explicit)),
+            match explicit(&small) {
+                Ok(s) => Ok(s),
                 Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
-                | Err(GameError::Unsupported(_)) => Ok((bdd::solve(spec, opts)?, Backend::Bdd)),
+                | Err(GameError::Unsupported(_)) => by_bdd(),
                 Err(e @ GameError::TimeLimit { .. }) => Err(e.into()),
             }
         }

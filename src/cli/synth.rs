@@ -34,9 +34,9 @@ pub struct SynthArgs {
     /// Resource limits.
     #[command(flatten)]
     pub limits: Limits,
-    /// The solver: `explicit` (reachable states), `bdd` (symbolic; answers and
-    /// winning-region size, no strategies yet) or `auto` (explicit on a small budget,
-    /// BDD beyond it).
+    /// The solver: `explicit` (reachable states), `bdd` (symbolic; answers,
+    /// strategies, and instead of a counter-strategy the sizes of both winning regions
+    /// over the reachable states, `regions` in `--json`) or `auto` (picks one).
     #[arg(long, value_enum, default_value_t = Backend::Explicit)]
     pub backend: Backend,
 }
@@ -58,7 +58,9 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             "the BDD backend does not extract counter-strategies; use --backend explicit".into(),
         ));
     }
-    let (solution, used) = backend::solve(&spec, args.backend, &opts)?;
+    // A BDD run counts both winning regions: its answer to `--counter-strategy`.
+    let solved = backend::solve_detailed(&spec, args.backend, &opts, true)?;
+    let (solution, used, regions) = (solved.solution, solved.used, solved.regions);
     let seconds = start.elapsed().as_secs_f64();
 
     let mut written: Vec<String> = Vec::new();
@@ -125,6 +127,7 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             "semantics": semantics_name(opts.semantics),
             "backend": used.name(),
             "stats": st,
+            "regions": regions,
             "parse_seconds": parse_seconds,
             "seconds": seconds,
             "written": written,
@@ -132,6 +135,12 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
         println!("{doc}");
     } else {
         println!("{answer}");
+        if let Some(r) = &regions {
+            println!(
+                "bdd: the environment wins from {} of {} reachable states ({} of {} valuations)",
+                r.env_winning, r.states, r.env_winning_all, r.all_states
+            );
+        }
         if used == Backend::Bdd {
             println!(
                 "bdd: {} winning of {} states; {:.3} s (parse {:.3}, build {:.3}, solve {:.3})",
