@@ -170,6 +170,68 @@ fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
         .collect()
 }
 
+/// [`Game::joint_is_small`]'s bound on `|ρe ∧ ρs| / |ρs|`: moving obstacle has about
+/// 2 (joining pays, 3x), factory about 350 (joining costs 7x); 4 separates them.
+pub const JOINT_FACTOR: usize = 4;
+
+/// Node store of an order probe: big enough for the relations of every family
+/// instance under a good order, small enough to allocate in milliseconds and to give
+/// up soon on a bad one.
+const PROBE_NODES: usize = 1 << 20;
+
+/// How the variables are laid out for one spec.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Position of each spec variable in the order.
+    pub pos: Vec<usize>,
+    /// Whether ρe joins the system's side of cox (`None`: decide after translating).
+    pub joint: Option<bool>,
+}
+
+/// Picks the variable order without dynamic reordering (which OxiDD does not have):
+/// for specs of more than 16 variables the candidates FORCE ([`order::force_order`])
+/// and system-first ([`order::sys_first_order`]) are each translated in a small
+/// probe store, and the one with the smaller ρe ∧ ρs wins (a candidate whose
+/// translation outgrows the store, or four times the best so far, loses). On the
+/// families this picks FORCE for moving obstacle (18 k against 78 k nodes on 20x20)
+/// and system-first for factory (46 k against 847 k on 9x3).
+pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, BddError> {
+    let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
+    let force = order::force_order(spec);
+    if n <= 16 {
+        return Ok(Layout {
+            pos: force,
+            joint: None,
+        });
+    }
+    let mut best: Option<(usize, Vec<usize>)> = None;
+    for pos in [order::sys_first_order(spec), force.clone()] {
+        if best.as_ref().is_some_and(|(_, p)| *p == pos) {
+            continue;
+        }
+        let cap = best.as_ref().map_or(PROBE_NODES, |(size, _)| {
+            PROBE_NODES.min(4 * size + (1 << 16))
+        });
+        let m = Oxidd::new(n, n_env, Some(pos.clone()), cap, 1)?;
+        let size = match Game::new_until(&m, spec, deadline) {
+            Ok(g) => match m.and(&g.env_safety, &g.sys_safety) {
+                Ok(j) => m.nodes(&j),
+                Err(BddError::OutOfMemory) => continue,
+                Err(e) => return Err(e),
+            },
+            Err(BddError::OutOfMemory) => continue,
+            Err(e) => return Err(e),
+        };
+        if best.as_ref().is_none_or(|(b, _)| size < *b) {
+            best = Some((size, pos));
+        }
+    }
+    Ok(Layout {
+        pos: best.map_or(force, |(_, p)| p),
+        joint: None,
+    })
+}
+
 /// The time-limit error of `phase` if `deadline` has passed.
 pub(crate) fn check_deadline(
     deadline: Option<Deadline>,
@@ -198,9 +260,12 @@ pub fn solve_full_on(
     opts: &SolveOptions,
 ) -> Result<(Solution, Option<Regions>), BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
-    let pos = Some(order::force_order(spec));
+    let layout = choose_layout(spec, opts.deadline)?;
+    let pos = Some(layout.pos.clone());
     match lib {
-        Library::Biodivine => solve_full_with(&Biodivine::new(n, n_env, pos)?, spec, opts),
+        Library::Biodivine => {
+            solve_layout_with(&Biodivine::new(n, n_env, pos)?, spec, opts, layout.joint)
+        }
         Library::Oxidd => {
             // One worker: OxiDD's parallel apply gave no clear gain on the families here
             // (measured on a shared 2-core machine), and one thread keeps the
@@ -214,7 +279,7 @@ pub fn solve_full_on(
                     Err(BddError::OutOfMemory) => continue,
                     other => other?,
                 };
-                match solve_full_with(&m, spec, opts) {
+                match solve_layout_with(&m, spec, opts, layout.joint) {
                     Err(BddError::OutOfMemory) => {}
                     other => return other,
                 }
@@ -313,7 +378,10 @@ pub struct Game<M: Manager> {
     pub env_reads_next_sys: bool,
     /// The assumptions Je_i (transition formulas).
     pub assumptions: Vec<M::F>,
-    /// `ρs ∧ ¬Je_i` for every assumption, for the split controllable predecessor.
+    /// What the system's reply is conjoined with in the split cox: ρs, or ρe ∧ ρs
+    /// after [`Game::join_env_safety`].
+    pub moves: M::F,
+    /// `moves ∧ ¬Je_i` for every assumption, for the split controllable predecessor.
     pub sys_safety_not_assumption: Vec<M::F>,
     /// The guarantees Js_j (transition formulas).
     pub guarantees: Vec<M::F>,
@@ -369,15 +437,18 @@ impl<M: Manager> Game<M> {
         let ei = take(env_init.len());
         let si = take(sys_init.len());
         let sys_safety = conj(m, &ss)?;
+        let env_safety = conj(m, &es)?;
+        let moves = sys_safety.clone();
         let sys_safety_not_assumption = assumptions
             .iter()
             .map(|je| {
                 let n = m.not(je)?;
-                m.and(&sys_safety, &n)
+                m.and(&moves, &n)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Game {
-            env_safety: conj(m, &es)?,
+            env_safety,
+            moves,
             sys_safety,
             env_reads_next_sys,
             assumptions,
@@ -387,6 +458,39 @@ impl<M: Manager> Game<M> {
             sys_init: conj(m, &si)?,
             deadline,
         })
+    }
+
+    /// Whether ρe ∧ ρs has at most [`JOINT_FACTOR`] times the nodes of ρs (and ρe does
+    /// not read y'): then [`Game::join_env_safety`] pays.
+    pub fn joint_is_small(&self, m: &M) -> Result<bool, BddError> {
+        if self.env_reads_next_sys {
+            return Ok(false);
+        }
+        let joint = m.and(&self.env_safety, &self.sys_safety)?;
+        Ok(m.nodes(&joint) <= JOINT_FACTOR * m.nodes(&self.sys_safety).max(1))
+    }
+
+    /// Conjoins ρe into the system's side of the split cox: `∃y'. (ρe ∧ ρs ∧ T)`
+    /// instead of `∃y'. (ρs ∧ T)`. The same cox (the outer `∃x'. ρe ∧ ¬…` only looks
+    /// where ρe holds, and ρe does not read y'), but the intermediate over (x, y, x')
+    /// no longer describes replies to environment moves ρe forbids: on
+    /// moving_obstacle_20x20 it shrinks from 1.2 M to a few thousand nodes (6.9 s to
+    /// 2.1 s). When ρe ∧ ρs is much larger than ρs (factory: 46 k against 132 nodes)
+    /// it costs more than it saves, hence [`Game::joint_is_small`].
+    pub fn join_env_safety(&mut self, m: &M) -> Result<(), BddError> {
+        if self.env_reads_next_sys {
+            return Ok(());
+        }
+        self.moves = m.and(&self.env_safety, &self.sys_safety)?;
+        self.sys_safety_not_assumption = self
+            .assumptions
+            .iter()
+            .map(|je| {
+                let n = m.not(je)?;
+                m.and(&self.moves, &n)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(())
     }
 
     /// [`BddError::TimeLimit`] in `phase` if the deadline has passed.
@@ -483,13 +587,22 @@ pub fn winning<M: Manager>(
 ) -> Result<Fixpoint<M>, BddError> {
     let mut z = m.tt();
     let mut iterations = 0;
+    // Fixpoint recycling: the X of goal j, ring r, assumption i from the previous
+    // outer iteration, `prev[j][r][i]`. Z only shrinks, so (by monotonicity, ring by
+    // ring) each X of this iteration lies inside the previous one, and the previous
+    // one is a post-fixpoint of this iteration's operator; starting νX there instead
+    // of at true reaches the same greatest fixpoint in fewer steps. Rings past the
+    // previous iteration's last one start at its last ring's X, computed at its
+    // converged Y, which bounds every ring.
+    let mut prev: Vec<Vec<Vec<M::F>>> = vec![Vec::new(); g.guarantees.len()];
     loop {
         iterations += 1;
         let z_next = m.to_next(&z)?;
         let mut new_z = m.tt();
-        for js in &g.guarantees {
+        for (j, js) in g.guarantees.iter().enumerate() {
             let mut live = m.and(js, &z_next)?;
             let mut y = m.ff();
+            let mut rings: Vec<Vec<M::F>> = Vec::new();
             loop {
                 g.check(SOLVING)?;
                 let y_next = m.to_next(&y)?;
@@ -501,10 +614,18 @@ pub fn winning<M: Manager>(
                 let reach_live = if g.env_reads_next_sys {
                     None
                 } else {
-                    Some(m.and_exists(&g.sys_safety, &live, Quant::NextSys)?)
+                    Some(m.and_exists(&g.moves, &live, Quant::NextSys)?)
                 };
-                for (je, sys_not_je) in g.assumptions.iter().zip(&g.sys_safety_not_assumption) {
-                    let mut x = m.tt();
+                let r = rings.len();
+                let start = prev[j].get(r).or(prev[j].last());
+                let mut ring = Vec::with_capacity(g.assumptions.len());
+                for (i, (je, sys_not_je)) in g
+                    .assumptions
+                    .iter()
+                    .zip(&g.sys_safety_not_assumption)
+                    .enumerate()
+                {
+                    let mut x = start.map_or_else(|| m.tt(), |s| s[i].clone());
                     loop {
                         g.check(SOLVING)?;
                         let x_next = m.to_next(&x)?;
@@ -527,12 +648,15 @@ pub fn winning<M: Manager>(
                         x = nx;
                     }
                     good = m.or(&good, &x)?;
+                    ring.push(x);
                 }
+                rings.push(ring);
                 if m.same(&good, &y) {
                     break;
                 }
                 y = good;
             }
+            prev[j] = rings;
             new_z = m.and(&new_z, &y)?;
             if let Some(sem) = early {
                 // new_z only shrinks with further goals and iterations.
@@ -562,17 +686,26 @@ pub fn solve_with<M: Manager>(
     spec: &Spec,
     opts: &SolveOptions,
 ) -> Result<Solution, BddError> {
-    solve_full_with(m, spec, opts).map(|(s, _)| s)
+    solve_layout_with(m, spec, opts, None).map(|(s, _)| s)
 }
 
-/// [`solve_regions`] on a given manager.
-pub fn solve_full_with<M: Manager>(
+/// [`solve_regions`] on a given manager; with `joint`, the system's side of the split
+/// cox also carries ρe (see [`Game::join_env_safety`]) when that keeps it small.
+pub fn solve_layout_with<M: Manager>(
     m: &M,
     spec: &Spec,
     opts: &SolveOptions,
+    joint: Option<bool>,
 ) -> Result<(Solution, Option<Regions>), BddError> {
     let start = Instant::now();
-    let g = Game::new_until(m, spec, opts.deadline)?;
+    let mut g = Game::new_until(m, spec, opts.deadline)?;
+    let join = match joint {
+        Some(j) => j,
+        None => g.joint_is_small(m)?,
+    };
+    if join {
+        g.join_env_safety(m)?;
+    }
     let build_seconds = start.elapsed().as_secs_f64();
     let t = Instant::now();
     // The early stop only shortens unrealizable runs; a strategy needs the exact region.

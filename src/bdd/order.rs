@@ -79,3 +79,21 @@ pub fn force_order(spec: &Spec) -> Vec<usize> {
     }
     out
 }
+
+/// Position of each spec variable with the system's variables first, each player's in
+/// declaration order. In the factory family every environment line `p_k' <-> ... arm1
+/// = k ...` reads the arms (system variables): with them on top each line is a small
+/// chain under every arm valuation, and the environment's relation of 9x3 has 45,000
+/// nodes against FORCE's 917,000.
+pub fn sys_first_order(spec: &Spec) -> Vec<usize> {
+    let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
+    (0..n)
+        .map(|v| {
+            if v >= n_env {
+                v - n_env
+            } else {
+                v + (n - n_env)
+            }
+        })
+        .collect()
+}

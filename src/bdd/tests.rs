@@ -35,6 +35,10 @@ fn solve_both(s: &Spec) -> (bool, bool) {
         .expect("manager");
     let mut g = Game::new(&m, s).expect("translates");
     let split = winning(&m, &g, None).expect("fixpoint").z;
+    let mut joined = Game::new(&m, s).expect("translates");
+    joined.join_env_safety(&m).expect("joins");
+    let joined = winning(&m, &joined, None).expect("fixpoint").z;
+    assert!(m.same(&split, &joined), "joining ρe into cox changed Z");
     g.env_reads_next_sys = true;
     let literal = winning(&m, &g, None).expect("fixpoint").z;
     assert!(m.same(&split, &literal), "the two forms of cox differ");
@@ -104,4 +108,41 @@ fn capacities_follow_the_budget() {
         vec![(100 << 20) / BYTES_PER_NODE]
     );
     assert!(capacities(40, 0).is_empty());
+}
+
+#[test]
+fn both_candidate_orders_and_the_joined_cox_agree_on_a_larger_spec() {
+    // 18 variables, so choose_layout probes both orders.
+    let mut text = String::from("[INPUT]\nx: 0...63\nb\nd1\nd2\n[OUTPUT]\ny: 0...63\nc\ne1\ne2\n");
+    text.push_str("[ENV_TRANS]\nx' <= x + 1\nx <= x' + 1\n[SYS_TRANS]\ny' <= y + 1\ny <= y' + 1\nc' <-> b\ne1' <-> d1\n");
+    text.push_str("[SYS_LIVENESS]\ny = x\n[ENV_LIVENESS]\nb\n");
+    let s = crate::spec::structured::parse(&text, "t.structuredslugs").expect("parses");
+    assert!(s.vocab.len() > 16);
+    let layout = choose_layout(&s, None).expect("layout");
+    let mut answers = Vec::new();
+    for pos in [
+        order::force_order(&s),
+        order::sys_first_order(&s),
+        layout.pos,
+    ] {
+        for joint in [false, true] {
+            let m = Oxidd::new(
+                s.vocab.len(),
+                s.vocab.n_env(),
+                Some(pos.clone()),
+                1 << 20,
+                1,
+            )
+            .expect("manager");
+            let o = SolveOptions {
+                counter_strategy: true,
+                ..SolveOptions::default()
+            };
+            let (sol, _) = solve_layout_with(&m, &s, &o, Some(joint)).expect("solves");
+            answers.push((sol.realizable, sol.stats.winning_states));
+        }
+    }
+    assert!(answers.iter().all(|a| *a == answers[0]), "{answers:?}");
+    // The system can follow x (both move by at most one) and then match it.
+    assert!(answers[0].0);
 }
