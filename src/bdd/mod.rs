@@ -186,6 +186,21 @@ pub struct Layout {
     pub pos: Vec<usize>,
     /// Whether ρe joins the system's side of cox (`None`: decide after translating).
     pub joint: Option<bool>,
+    /// Nodes of ρe ∧ ρs under the chosen order, when probed (`None`: not probed, or
+    /// no candidate fitted the probe store).
+    pub probed_nodes: Option<usize>,
+}
+
+/// Whether the BDD backend looks able to handle `spec`: it has at most 16 variables,
+/// or one candidate order translates the safety sections within the probe store
+/// (1 Mi nodes) before `deadline`. Used by `--backend auto` after the explicit
+/// solver's small budget ran out: specs built from many skills (pickplace_3x6 and up)
+/// do not translate in seconds, and go back to the explicit solver.
+pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> bool {
+    match choose_layout(spec, deadline) {
+        Ok(l) => spec.vocab.len() <= 16 || l.probed_nodes.is_some(),
+        Err(_) => false,
+    }
 }
 
 /// Picks the variable order without dynamic reordering (which OxiDD does not have):
@@ -202,6 +217,7 @@ pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, 
         return Ok(Layout {
             pos: force,
             joint: None,
+            probed_nodes: None,
         });
     }
     let mut best: Option<(usize, Vec<usize>)> = None;
@@ -226,9 +242,17 @@ pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, 
             best = Some((size, pos));
         }
     }
-    Ok(Layout {
-        pos: best.map_or(force, |(_, p)| p),
-        joint: None,
+    Ok(match best {
+        Some((size, pos)) => Layout {
+            pos,
+            joint: None,
+            probed_nodes: Some(size),
+        },
+        None => Layout {
+            pos: force,
+            joint: None,
+            probed_nodes: None,
+        },
     })
 }
 
@@ -352,9 +376,10 @@ fn lookup<F>(memo: &hashbrown::HashMap<NodeId, F>, c: NodeId) -> Result<&F, BddE
 }
 
 /// The conjunction of some BDDs.
-fn conj<M: Manager>(m: &M, fs: &[M::F]) -> Result<M::F, BddError> {
+fn conj<M: Manager>(m: &M, fs: &[M::F], deadline: Option<Deadline>) -> Result<M::F, BddError> {
     let mut acc = m.tt();
     for f in fs {
+        check_deadline(deadline, "building the BDDs")?;
         acc = m.and(&acc, f)?;
     }
     Ok(acc)
@@ -436,8 +461,8 @@ impl<M: Manager> Game<M> {
         let guarantees = take(g.len());
         let ei = take(env_init.len());
         let si = take(sys_init.len());
-        let sys_safety = conj(m, &ss)?;
-        let env_safety = conj(m, &es)?;
+        let sys_safety = conj(m, &ss, deadline)?;
+        let env_safety = conj(m, &es, deadline)?;
         let moves = sys_safety.clone();
         let sys_safety_not_assumption = assumptions
             .iter()
@@ -454,8 +479,8 @@ impl<M: Manager> Game<M> {
             assumptions,
             sys_safety_not_assumption,
             guarantees,
-            env_init: conj(m, &ei)?,
-            sys_init: conj(m, &si)?,
+            env_init: conj(m, &ei, deadline)?,
+            sys_init: conj(m, &si, deadline)?,
             deadline,
         })
     }

@@ -2,14 +2,16 @@
 //!
 //! `auto` first tries the explicit solver on a small exploration budget (games with few
 //! reachable states, such as those built from skills, are solved there in milliseconds,
-//! and only it extracts strategies and counter-strategies); a spec whose reachable
-//! graph outgrows the budget (grids, counters: the classic benchmark families) goes to
-//! the BDD solver, which never enumerates states.
+//! and only it extracts counter-strategies); a spec whose reachable graph outgrows the
+//! budget goes to the BDD solver if its safety sections translate quickly into BDDs
+//! (grids, counters: the classic benchmark families), else back to the explicit solver
+//! without a budget (large skill games, where BDDs blow up).
 
 use super::CliError;
 use crate::bdd;
-use crate::game::{self, GameError, Solution, SolveOptions};
+use crate::game::{self, Deadline, GameError, Solution, SolveOptions};
 use crate::spec::Spec;
+use std::time::{Duration, Instant};
 
 /// Which solver answers.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -41,8 +43,18 @@ impl Backend {
 /// milliseconds, which is what `auto` loses on a spec that goes to the BDD solver.
 pub const AUTO_MAX_STATES: usize = 20_000;
 
-/// Graph bytes the explicit solver may use under `auto` before the BDD solver takes over.
-pub const AUTO_MAX_GRAPH_BYTES: usize = 16 << 20;
+/// Graph bytes the explicit solver may use under `auto` before the BDD solver is
+/// considered: 2 MiB, about 110 000 edges, explored in some 20-50 ms. Every skill game
+/// up to pickplace_3x6 (2 400 states, 1 MB) fits; the classic families pass it within
+/// their first thousands of states. 16 MiB cost moving_obstacle_12x12 1.2 s before the
+/// BDD solver's 0.8 s.
+pub const AUTO_MAX_GRAPH_BYTES: usize = 2 << 20;
+
+/// How long `auto` lets [`bdd::looks_tractable`] probe the BDD translation after the
+/// explicit budget ran out: the families translate in milliseconds under one of the
+/// candidate orders; larger skill games (pickplace_3x6, 4x8) not in seconds, so after
+/// this they go back to the explicit solver (4x8: 2.1 s explicit, BDD over 60 s).
+pub const AUTO_BDD_PROBE: Duration = Duration::from_millis(500);
 
 /// Why a backend could not answer.
 #[derive(Debug, thiserror::Error)]
@@ -156,10 +168,20 @@ pub fn solve_detailed(
                 ..opts.clone()
             };
             match explicit(&small) {
-                Ok(s) => Ok(s),
-                Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
-                | Err(GameError::Unsupported(_)) => by_bdd(),
-                Err(e @ GameError::TimeLimit { .. }) => Err(e.into()),
+                Ok(s) => return Ok(s),
+                Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {}
+                Err(GameError::Unsupported(_)) => return by_bdd(),
+                Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
+            }
+            let probe = Deadline::after(Instant::now(), AUTO_BDD_PROBE);
+            let probe = match opts.deadline {
+                Some(d) if d.at < probe.at => d,
+                _ => probe,
+            };
+            if bdd::looks_tractable(spec, Some(probe)) {
+                by_bdd()
+            } else {
+                Ok(explicit(opts)?)
             }
         }
     }
