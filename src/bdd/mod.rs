@@ -75,6 +75,15 @@ pub fn solve_regions(
     solve_full_on(Library::default(), spec, opts)
 }
 
+/// [`solve_regions`] with a layout already chosen by [`choose_layout`].
+pub fn solve_regions_in(
+    spec: &Spec,
+    opts: &SolveOptions,
+    layout: Layout,
+) -> Result<(Solution, Option<Regions>), BddError> {
+    solve_layout_on(Library::default(), spec, opts, Some(layout))
+}
+
 /// How many states each player wins, counted two ways: over the states reachable from
 /// the initial states (θe ∧ θs) by moves both safety sections allow, which are exactly
 /// the states the explicit solver explores (so `env_winning` equals its
@@ -196,10 +205,11 @@ pub struct Layout {
 /// (1 Mi nodes) before `deadline`. Used by `--backend auto` after the explicit
 /// solver's small budget ran out: specs built from many skills (pickplace_3x6 and up)
 /// do not translate in seconds, and go back to the explicit solver.
-pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> bool {
+/// The layout found is returned, so that the solve that follows does not probe again.
+pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> Option<Layout> {
     match choose_layout(spec, deadline) {
-        Ok(l) => spec.vocab.len() <= 16 || l.probed_nodes.is_some(),
-        Err(_) => false,
+        Ok(l) if spec.vocab.len() <= 16 || l.probed_nodes.is_some() => Some(l),
+        _ => None,
     }
 }
 
@@ -236,6 +246,8 @@ pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, 
                 Err(e) => return Err(e),
             },
             Err(BddError::OutOfMemory) => continue,
+            // Out of time with a candidate in hand: take it.
+            Err(BddError::TimeLimit { .. }) if best.is_some() => break,
             Err(e) => return Err(e),
         };
         if best.as_ref().is_none_or(|(b, _)| size < *b) {
@@ -283,8 +295,21 @@ pub fn solve_full_on(
     spec: &Spec,
     opts: &SolveOptions,
 ) -> Result<(Solution, Option<Regions>), BddError> {
+    solve_layout_on(lib, spec, opts, None)
+}
+
+/// [`solve_full_on`] with the layout given, or chosen here when `None`.
+fn solve_layout_on(
+    lib: Library,
+    spec: &Spec,
+    opts: &SolveOptions,
+    layout: Option<Layout>,
+) -> Result<(Solution, Option<Regions>), BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
-    let layout = choose_layout(spec, opts.deadline)?;
+    let layout = match layout {
+        Some(l) => l,
+        None => choose_layout(spec, opts.deadline)?,
+    };
     let pos = Some(layout.pos.clone());
     match lib {
         Library::Biodivine => {

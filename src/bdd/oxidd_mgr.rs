@@ -83,6 +83,20 @@ impl Oxidd {
         })
     }
 
+    /// Runs `op`; if the node store is full, collects garbage on this thread and tries
+    /// once more. OxiDD collects in a background thread woken near capacity, which on
+    /// a loaded machine may not run before the store fills: without this, the same
+    /// spec ran out of a 64 Mi-node store under load and fit in 16 Mi when idle.
+    fn retry<T>(&self, op: impl Fn() -> oxidd::util::AllocResult<T>) -> Result<T, BddError> {
+        match op() {
+            Ok(v) => Ok(v),
+            Err(_) => {
+                self._mref.with_manager_shared(|m| m.gc());
+                oom(op())
+            }
+        }
+    }
+
     fn cube(&self, q: Quant) -> &BDDFunction {
         match q {
             Quant::CurEnv => &self.cubes[0],
@@ -106,22 +120,22 @@ impl Manager for Oxidd {
         Ok(self.vars[2 * self.pos[var] + primed as usize].clone())
     }
     fn not(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.not())
+        self.retry(|| a.not())
     }
     fn and(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.and(b))
+        self.retry(|| a.and(b))
     }
     fn or(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.or(b))
+        self.retry(|| a.or(b))
     }
     fn xor(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.xor(b))
+        self.retry(|| a.xor(b))
     }
     fn iff(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.equiv(b))
+        self.retry(|| a.equiv(b))
     }
     fn implies(&self, a: &BDDFunction, b: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.imp(b))
+        self.retry(|| a.imp(b))
     }
     fn and_exists(
         &self,
@@ -129,19 +143,19 @@ impl Manager for Oxidd {
         b: &BDDFunction,
         q: Quant,
     ) -> Result<BDDFunction, BddError> {
-        oom(a.apply_exists(BooleanOperator::And, b, self.cube(q)))
+        self.retry(|| a.apply_exists(BooleanOperator::And, b, self.cube(q)))
     }
     fn exists(&self, a: &BDDFunction, q: Quant) -> Result<BDDFunction, BddError> {
-        oom(a.exists(self.cube(q)))
+        self.retry(|| a.exists(self.cube(q)))
     }
     fn forall(&self, a: &BDDFunction, q: Quant) -> Result<BDDFunction, BddError> {
-        oom(a.forall(self.cube(q)))
+        self.retry(|| a.forall(self.cube(q)))
     }
     fn to_next(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.substitute(&self.shift))
+        self.retry(|| a.substitute(&self.shift))
     }
     fn to_cur(&self, a: &BDDFunction) -> Result<BDDFunction, BddError> {
-        oom(a.substitute(&self.unshift))
+        self.retry(|| a.substitute(&self.unshift))
     }
     fn is_false(&self, a: &BDDFunction) -> bool {
         !a.satisfiable()
@@ -164,11 +178,11 @@ impl Manager for Oxidd {
             let lit = &self.vars[2 * self.pos[v] + p as usize];
             // `lit.imp_strict(c)` is ¬lit ∧ c.
             c = if b {
-                oom(c.and(lit))?
+                self.retry(|| c.and(lit))?
             } else {
-                oom(lit.imp_strict(&c))?
+                self.retry(|| lit.imp_strict(&c))?
             };
         }
-        oom(a.restrict(&c))
+        self.retry(|| a.restrict(&c))
     }
 }

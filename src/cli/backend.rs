@@ -136,18 +136,22 @@ pub fn solve_detailed(
     opts: &SolveOptions,
     regions: bool,
 ) -> Result<Solved, SolveError> {
-    let by_bdd = || -> Result<Solved, SolveError> {
+    let by_bdd_in = |layout: Option<bdd::Layout>| -> Result<Solved, SolveError> {
         let o = SolveOptions {
             counter_strategy: opts.counter_strategy || regions,
             ..opts.clone()
         };
-        let (solution, regions) = bdd::solve_regions(spec, &o)?;
+        let (solution, regions) = match layout {
+            Some(l) => bdd::solve_regions_in(spec, &o, l)?,
+            None => bdd::solve_regions(spec, &o)?,
+        };
         Ok(Solved {
             solution,
             used: Backend::Bdd,
             regions,
         })
     };
+    let by_bdd = || by_bdd_in(None);
     let explicit = |o: &SolveOptions| -> Result<Solved, GameError> {
         Ok(Solved {
             solution: game::solve(spec, o)?,
@@ -178,10 +182,9 @@ pub fn solve_detailed(
                 Some(d) if d.at < probe.at => d,
                 _ => probe,
             };
-            if bdd::looks_tractable(spec, Some(probe)) {
-                by_bdd()
-            } else {
-                Ok(explicit(opts)?)
+            match bdd::looks_tractable(spec, Some(probe)) {
+                Some(layout) => by_bdd_in(Some(layout)),
+                None => Ok(explicit(opts)?),
             }
         }
     }
