@@ -19,10 +19,10 @@ pub use biodivine::Biodivine;
 pub use manager::{Manager, Quant};
 pub use oxidd_mgr::Oxidd;
 
-use crate::game::{InitSemantics, Solution, SolveOptions, SolveStats};
+use crate::game::{Deadline, InitSemantics, Solution, SolveOptions, SolveStats};
 use crate::logic::{FormulaArena, Node, NodeId, Player};
 use crate::spec::{Section, Spec};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Why the symbolic solver could not answer.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -30,9 +30,27 @@ pub enum BddError {
     /// More variables than the BDD library can number.
     #[error("too many variables for the BDD backend: {0}")]
     TooManyVariables(usize),
-    /// The BDD library ran out of nodes.
+    /// The BDD library ran out of nodes (internal: [`solve_on`] retries with a larger
+    /// node store, and reports [`BddError::NodeLimit`] when none is allowed).
     #[error("the BDD backend ran out of memory")]
     OutOfMemory,
+    /// The largest node store `--max-memory` allows was full.
+    #[error("{}", node_limit_message(*nodes, *limit_bytes))]
+    NodeLimit {
+        /// Nodes of the last store tried (0: not even the smallest fits the budget).
+        nodes: usize,
+        /// The budget in force, in bytes.
+        limit_bytes: usize,
+    },
+    /// `SolveOptions::deadline` passed.
+    #[error("time limit reached while {phase} (limit --time-limit {})", limit.as_secs_f64())]
+    TimeLimit {
+        /// What was running (`building the BDDs`, `solving the game with BDDs`,
+        /// `extracting the strategy`).
+        phase: &'static str,
+        /// The limit in force.
+        limit: Duration,
+    },
     /// Something the BDD backend does not do (yet).
     #[error("not supported by the BDD backend: {0}")]
     Unsupported(String),
@@ -45,6 +63,64 @@ pub enum BddError {
 /// `stats.winning_states` is the exact size of the winning region.
 pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
     solve_on(Library::default(), spec, opts)
+}
+
+/// [`solve`], and with `opts.counter_strategy` also the sizes of both players' winning
+/// regions ([`Regions`]): the BDD backend's counter-strategy answer (no explicit
+/// counter-strategy is built).
+pub fn solve_regions(
+    spec: &Spec,
+    opts: &SolveOptions,
+) -> Result<(Solution, Option<Regions>), BddError> {
+    solve_full_on(Library::default(), spec, opts)
+}
+
+/// [`solve_regions`] with a layout already chosen by [`choose_layout`].
+pub fn solve_regions_in(
+    spec: &Spec,
+    opts: &SolveOptions,
+    layout: Layout,
+) -> Result<(Solution, Option<Regions>), BddError> {
+    solve_layout_on(Library::default(), spec, opts, Some(layout))
+}
+
+/// How many states each player wins, counted two ways: over the states reachable from
+/// the initial states (θe ∧ θs) by moves both safety sections allow, which are exactly
+/// the states the explicit solver explores (so `env_winning` equals its
+/// `states - winning_states`), and over all valuations of the variables.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Regions {
+    /// What `states`, `sys_winning` and `env_winning` count: `reachable states`.
+    pub counted_over: &'static str,
+    /// Reachable states.
+    pub states: f64,
+    /// Reachable states the system wins from.
+    pub sys_winning: f64,
+    /// Reachable states the environment wins from (the complement of the system's:
+    /// GR(1) games are determined).
+    pub env_winning: f64,
+    /// All valuations, 2^n.
+    pub all_states: f64,
+    /// Valuations the environment wins from.
+    pub env_winning_all: f64,
+}
+
+/// The states reachable from θe ∧ θs under ρe ∧ ρs (forward image to a fixpoint).
+pub fn reachable<M: Manager>(m: &M, g: &Game<M>) -> Result<M::F, BddError> {
+    const PHASE: &str = "counting reachable states with BDDs";
+    let trans = m.and(&g.env_safety, &g.sys_safety)?;
+    let mut reach = m.and(&g.env_init, &g.sys_init)?;
+    let mut frontier = reach.clone();
+    while !m.is_false(&frontier) {
+        g.check(PHASE)?;
+        let step = m.and_exists(&frontier, &trans, Quant::CurEnv)?;
+        let step = m.exists(&step, Quant::CurSys)?;
+        let next = m.to_cur(&step)?;
+        let nr = m.not(&reach)?;
+        frontier = m.and(&next, &nr)?;
+        reach = m.or(&reach, &frontier)?;
+    }
+    Ok(reach)
 }
 
 /// The BDD libraries the backend can run on.
@@ -66,37 +142,201 @@ pub enum Library {
 /// The store sizes after the first one (which depends on the number of variables).
 const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
 
+/// Bytes one OxiDD node costs with its share of the unique table and of the apply
+/// cache (as many entries as nodes): measured as the peak RSS over the store size on
+/// factory_assembly_9x3 (643 MB at 16 Mi nodes, ~40 bytes), rounded up.
+pub const BYTES_PER_NODE: usize = 48;
+
+/// The node stores to try, smallest first, for a spec of `n` variables under a budget
+/// of `limit_bytes`: the first by the number of variables, then the larger steps of
+/// [`OXIDD_CAPACITIES`], each only if it fits the budget (a budget below the first size
+/// gives one store of what it allows).
+fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
+    let allowed = limit_bytes / BYTES_PER_NODE;
+    // Start small for small specs (the fuzzer's, the differential tests', the
+    // 8x8 grids): allocating a large store costs more than solving them.
+    let first = if n <= 16 {
+        1 << 16
+    } else if n <= 26 {
+        1 << 22
+    } else {
+        1 << 24
+    };
+    if allowed < first {
+        // Below a few thousand nodes not even the variables and cubes fit.
+        return if allowed >= 1 << 12 {
+            vec![allowed]
+        } else {
+            vec![]
+        };
+    }
+    std::iter::once(first)
+        .chain(
+            OXIDD_CAPACITIES
+                .into_iter()
+                .filter(|&c| c > first && c <= allowed),
+        )
+        .collect()
+}
+
+/// [`Game::joint_is_small`]'s bound on `|ρe ∧ ρs| / |ρs|`: moving obstacle has about
+/// 2 (joining pays, 3x), factory about 350 (joining costs 7x); 4 separates them.
+pub const JOINT_FACTOR: usize = 4;
+
+/// Node store of an order probe: big enough for the relations of every family
+/// instance under a good order, small enough to allocate in milliseconds and to give
+/// up soon on a bad one.
+const PROBE_NODES: usize = 1 << 20;
+
+/// How the variables are laid out for one spec.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Position of each spec variable in the order.
+    pub pos: Vec<usize>,
+    /// Whether ρe joins the system's side of cox (`None`: decide after translating).
+    pub joint: Option<bool>,
+    /// Nodes of ρe ∧ ρs under the chosen order, when probed (`None`: not probed, or
+    /// no candidate fitted the probe store).
+    pub probed_nodes: Option<usize>,
+}
+
+/// Whether the BDD backend looks able to handle `spec`: it has at most 16 variables,
+/// or one candidate order translates the safety sections within the probe store
+/// (1 Mi nodes) before `deadline`. Used by `--backend auto` after the explicit
+/// solver's small budget ran out: specs built from many skills (pickplace_3x6 and up)
+/// do not translate in seconds, and go back to the explicit solver.
+/// The layout found is returned, so that the solve that follows does not probe again.
+pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> Option<Layout> {
+    match choose_layout(spec, deadline) {
+        Ok(l) if spec.vocab.len() <= 16 || l.probed_nodes.is_some() => Some(l),
+        _ => None,
+    }
+}
+
+/// Picks the variable order without dynamic reordering (which OxiDD does not have):
+/// for specs of more than 16 variables the candidates FORCE ([`order::force_order`])
+/// and system-first ([`order::sys_first_order`]) are each translated in a small
+/// probe store, and the one with the smaller ρe ∧ ρs wins (a candidate whose
+/// translation outgrows the store, or four times the best so far, loses). On the
+/// families this picks FORCE for moving obstacle (18 k against 78 k nodes on 20x20)
+/// and system-first for factory (46 k against 847 k on 9x3).
+pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, BddError> {
+    let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
+    let force = order::force_order(spec);
+    if n <= 16 {
+        return Ok(Layout {
+            pos: force,
+            joint: None,
+            probed_nodes: None,
+        });
+    }
+    let mut best: Option<(usize, Vec<usize>)> = None;
+    for pos in [order::sys_first_order(spec), force.clone()] {
+        if best.as_ref().is_some_and(|(_, p)| *p == pos) {
+            continue;
+        }
+        let cap = best.as_ref().map_or(PROBE_NODES, |(size, _)| {
+            PROBE_NODES.min(4 * size + (1 << 16))
+        });
+        let m = Oxidd::new(n, n_env, Some(pos.clone()), cap, 1)?;
+        let size = match Game::new_until(&m, spec, deadline) {
+            Ok(g) => match m.and(&g.env_safety, &g.sys_safety) {
+                Ok(j) => m.nodes(&j),
+                Err(BddError::OutOfMemory) => continue,
+                Err(e) => return Err(e),
+            },
+            Err(BddError::OutOfMemory) => continue,
+            // Out of time with a candidate in hand: take it.
+            Err(BddError::TimeLimit { .. }) if best.is_some() => break,
+            Err(e) => return Err(e),
+        };
+        if best.as_ref().is_none_or(|(b, _)| size < *b) {
+            best = Some((size, pos));
+        }
+    }
+    Ok(match best {
+        Some((size, pos)) => Layout {
+            pos,
+            joint: None,
+            probed_nodes: Some(size),
+        },
+        None => Layout {
+            pos: force,
+            joint: None,
+            probed_nodes: None,
+        },
+    })
+}
+
+/// The time-limit error of `phase` if `deadline` has passed.
+pub(crate) fn check_deadline(
+    deadline: Option<Deadline>,
+    phase: &'static str,
+) -> Result<(), BddError> {
+    match deadline {
+        Some(d) if d.passed() => Err(BddError::TimeLimit {
+            phase,
+            limit: d.limit,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// [`solve`] on a chosen library.
 pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
+    solve_full_on(lib, spec, opts).map(|(s, _)| s)
+}
+
+/// [`solve_regions`] on a chosen library. With OxiDD, `opts.max_graph_bytes` bounds the node
+/// store ([`BddError::NodeLimit`] beyond it, never an out-of-memory kill);
+/// `opts.deadline` is looked at between BDD operations ([`BddError::TimeLimit`]).
+pub fn solve_full_on(
+    lib: Library,
+    spec: &Spec,
+    opts: &SolveOptions,
+) -> Result<(Solution, Option<Regions>), BddError> {
+    solve_layout_on(lib, spec, opts, None)
+}
+
+/// [`solve_full_on`] with the layout given, or chosen here when `None`.
+fn solve_layout_on(
+    lib: Library,
+    spec: &Spec,
+    opts: &SolveOptions,
+    layout: Option<Layout>,
+) -> Result<(Solution, Option<Regions>), BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
-    let pos = Some(order::force_order(spec));
+    let layout = match layout {
+        Some(l) => l,
+        None => choose_layout(spec, opts.deadline)?,
+    };
+    let pos = Some(layout.pos.clone());
     match lib {
-        Library::Biodivine => solve_with(&Biodivine::new(n, n_env, pos)?, spec, opts),
+        Library::Biodivine => {
+            solve_layout_with(&Biodivine::new(n, n_env, pos)?, spec, opts, layout.joint)
+        }
         Library::Oxidd => {
             // One worker: OxiDD's parallel apply gave no clear gain on the families here
             // (measured on a shared 2-core machine), and one thread keeps the
             // comparison with single-threaded Slugs fair.
             let threads = 1;
-            let mut last = BddError::OutOfMemory;
-            // Start small for small specs (the fuzzer's, the differential tests', the
-            // 8x8 grids): allocating a large store costs more than solving them.
-            let first = if n <= 16 {
-                1 << 16
-            } else if n <= 26 {
-                1 << 22
-            } else {
-                1 << 24
-            };
-            let caps =
-                std::iter::once(first).chain(OXIDD_CAPACITIES.into_iter().filter(|&c| c > first));
-            for cap in caps {
-                let m = Oxidd::new(n, n_env, pos.clone(), cap, threads)?;
-                match solve_with(&m, spec, opts) {
-                    Err(BddError::OutOfMemory) => last = BddError::OutOfMemory,
+            let mut tried = 0;
+            for cap in capacities(n, opts.max_graph_bytes) {
+                check_deadline(opts.deadline, "building the BDDs")?;
+                tried = cap;
+                let m = match Oxidd::new(n, n_env, pos.clone(), cap, threads) {
+                    Err(BddError::OutOfMemory) => continue,
+                    other => other?,
+                };
+                match solve_layout_with(&m, spec, opts, layout.joint) {
+                    Err(BddError::OutOfMemory) => {}
                     other => return other,
                 }
             }
-            Err(last)
+            Err(BddError::NodeLimit {
+                nodes: tried,
+                limit_bytes: opts.max_graph_bytes,
+            })
         }
     }
 }
@@ -104,7 +344,12 @@ pub fn solve_on(lib: Library, spec: &Spec, opts: &SolveOptions) -> Result<Soluti
 /// Translates formulas of `arena` into BDDs, sharing the work on common subformulas
 /// (the arena is hash-consed and in topological order, so one pass in increasing id
 /// order over the nodes the roots reach builds every node after its children).
-fn build<M: Manager>(m: &M, arena: &FormulaArena, roots: &[NodeId]) -> Result<Vec<M::F>, BddError> {
+fn build<M: Manager>(
+    m: &M,
+    arena: &FormulaArena,
+    roots: &[NodeId],
+    deadline: Option<Deadline>,
+) -> Result<Vec<M::F>, BddError> {
     let mut nodes: Vec<NodeId> = Vec::new();
     for &r in roots {
         nodes.extend(arena.reachable(r));
@@ -112,7 +357,10 @@ fn build<M: Manager>(m: &M, arena: &FormulaArena, roots: &[NodeId]) -> Result<Ve
     nodes.sort_unstable();
     nodes.dedup();
     let mut memo: hashbrown::HashMap<NodeId, M::F> = hashbrown::HashMap::with_capacity(nodes.len());
-    for n in nodes {
+    for (k, n) in nodes.into_iter().enumerate() {
+        if k % 64 == 0 {
+            check_deadline(deadline, "building the BDDs")?;
+        }
         // Children come earlier in `nodes` (smaller ids), so `memo` has them.
         let f = {
             let get = |c: &NodeId| lookup(&memo, *c);
@@ -153,9 +401,10 @@ fn lookup<F>(memo: &hashbrown::HashMap<NodeId, F>, c: NodeId) -> Result<&F, BddE
 }
 
 /// The conjunction of some BDDs.
-fn conj<M: Manager>(m: &M, fs: &[M::F]) -> Result<M::F, BddError> {
+fn conj<M: Manager>(m: &M, fs: &[M::F], deadline: Option<Deadline>) -> Result<M::F, BddError> {
     let mut acc = m.tt();
     for f in fs {
+        check_deadline(deadline, "building the BDDs")?;
         acc = m.and(&acc, f)?;
     }
     Ok(acc)
@@ -179,7 +428,10 @@ pub struct Game<M: Manager> {
     pub env_reads_next_sys: bool,
     /// The assumptions Je_i (transition formulas).
     pub assumptions: Vec<M::F>,
-    /// `ρs ∧ ¬Je_i` for every assumption, for the split controllable predecessor.
+    /// What the system's reply is conjoined with in the split cox: ρs, or ρe ∧ ρs
+    /// after [`Game::join_env_safety`].
+    pub moves: M::F,
+    /// `moves ∧ ¬Je_i` for every assumption, for the split controllable predecessor.
     pub sys_safety_not_assumption: Vec<M::F>,
     /// The guarantees Js_j (transition formulas).
     pub guarantees: Vec<M::F>,
@@ -188,11 +440,19 @@ pub struct Game<M: Manager> {
     /// θs together with the conjuncts of θe that mention system variables (split as
     /// the explicit solver splits them).
     pub sys_init: M::F,
+    /// When to give up (looked at between BDD operations of the fixpoint).
+    pub deadline: Option<Deadline>,
 }
 
 impl<M: Manager> Game<M> {
     /// Translates the spec.
     pub fn new(m: &M, spec: &Spec) -> Result<Game<M>, BddError> {
+        Game::new_until(m, spec, None)
+    }
+
+    /// Translates the spec, stopping with [`BddError::TimeLimit`] once `deadline`
+    /// passes (here and in every fixpoint run on this game).
+    pub fn new_until(m: &M, spec: &Spec, deadline: Option<Deadline>) -> Result<Game<M>, BddError> {
         let env_safety = spec.env_safety();
         let sys_safety = spec.sys_safety();
         let env_reads_next_sys = env_safety
@@ -217,7 +477,7 @@ impl<M: Manager> Game<M> {
         roots.extend(&g);
         roots.extend(&env_init);
         roots.extend(&sys_init);
-        let all = build(m, &spec.arena, &roots)?;
+        let all = build(m, &spec.arena, &roots, deadline)?;
         let mut it = all.into_iter();
         let mut take = |k: usize| -> Vec<M::F> { it.by_ref().take(k).collect() };
         let es = take(env_safety.len());
@@ -226,24 +486,66 @@ impl<M: Manager> Game<M> {
         let guarantees = take(g.len());
         let ei = take(env_init.len());
         let si = take(sys_init.len());
-        let sys_safety = conj(m, &ss)?;
+        let sys_safety = conj(m, &ss, deadline)?;
+        let env_safety = conj(m, &es, deadline)?;
+        let moves = sys_safety.clone();
         let sys_safety_not_assumption = assumptions
             .iter()
             .map(|je| {
                 let n = m.not(je)?;
-                m.and(&sys_safety, &n)
+                m.and(&moves, &n)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Game {
-            env_safety: conj(m, &es)?,
+            env_safety,
+            moves,
             sys_safety,
             env_reads_next_sys,
             assumptions,
             sys_safety_not_assumption,
             guarantees,
-            env_init: conj(m, &ei)?,
-            sys_init: conj(m, &si)?,
+            env_init: conj(m, &ei, deadline)?,
+            sys_init: conj(m, &si, deadline)?,
+            deadline,
         })
+    }
+
+    /// Whether ρe ∧ ρs has at most [`JOINT_FACTOR`] times the nodes of ρs (and ρe does
+    /// not read y'): then [`Game::join_env_safety`] pays.
+    pub fn joint_is_small(&self, m: &M) -> Result<bool, BddError> {
+        if self.env_reads_next_sys {
+            return Ok(false);
+        }
+        let joint = m.and(&self.env_safety, &self.sys_safety)?;
+        Ok(m.nodes(&joint) <= JOINT_FACTOR * m.nodes(&self.sys_safety).max(1))
+    }
+
+    /// Conjoins ρe into the system's side of the split cox: `∃y'. (ρe ∧ ρs ∧ T)`
+    /// instead of `∃y'. (ρs ∧ T)`. The same cox (the outer `∃x'. ρe ∧ ¬…` only looks
+    /// where ρe holds, and ρe does not read y'), but the intermediate over (x, y, x')
+    /// no longer describes replies to environment moves ρe forbids: on
+    /// moving_obstacle_20x20 it shrinks from 1.2 M to a few thousand nodes (6.9 s to
+    /// 2.1 s). When ρe ∧ ρs is much larger than ρs (factory: 46 k against 132 nodes)
+    /// it costs more than it saves, hence [`Game::joint_is_small`].
+    pub fn join_env_safety(&mut self, m: &M) -> Result<(), BddError> {
+        if self.env_reads_next_sys {
+            return Ok(());
+        }
+        self.moves = m.and(&self.env_safety, &self.sys_safety)?;
+        self.sys_safety_not_assumption = self
+            .assumptions
+            .iter()
+            .map(|je| {
+                let n = m.not(je)?;
+                m.and(&self.moves, &n)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(())
+    }
+
+    /// [`BddError::TimeLimit`] in `phase` if the deadline has passed.
+    pub fn check(&self, phase: &'static str) -> Result<(), BddError> {
+        check_deadline(self.deadline, phase)
     }
 
     /// The controllable predecessor of a transition set `t`: the states from which for
@@ -295,6 +597,25 @@ impl<M: Manager> Game<M> {
     }
 }
 
+/// The text of [`BddError::NodeLimit`].
+fn node_limit_message(nodes: usize, limit_bytes: usize) -> String {
+    if nodes == 0 {
+        format!(
+            "memory limit reached: --max-memory {} MiB is too small for a BDD node store",
+            limit_bytes >> 20
+        )
+    } else {
+        format!(
+            "memory limit reached: the BDD node store of {nodes} nodes (about {} MiB) is full and --max-memory {} MiB allows no larger one",
+            (nodes * BYTES_PER_NODE) >> 20,
+            limit_bytes >> 20
+        )
+    }
+}
+
+/// The phase named in a time-limit error of the fixpoint.
+const SOLVING: &str = "solving the game with BDDs";
+
 /// What the fixpoint found.
 pub struct Fixpoint<M: Manager> {
     /// The winning region (or, when stopped early, a superset that already misses
@@ -316,14 +637,24 @@ pub fn winning<M: Manager>(
 ) -> Result<Fixpoint<M>, BddError> {
     let mut z = m.tt();
     let mut iterations = 0;
+    // Fixpoint recycling: the X of goal j, ring r, assumption i from the previous
+    // outer iteration, `prev[j][r][i]`. Z only shrinks, so (by monotonicity, ring by
+    // ring) each X of this iteration lies inside the previous one, and the previous
+    // one is a post-fixpoint of this iteration's operator; starting νX there instead
+    // of at true reaches the same greatest fixpoint in fewer steps. Rings past the
+    // previous iteration's last one start at its last ring's X, computed at its
+    // converged Y, which bounds every ring.
+    let mut prev: Vec<Vec<Vec<M::F>>> = vec![Vec::new(); g.guarantees.len()];
     loop {
         iterations += 1;
         let z_next = m.to_next(&z)?;
         let mut new_z = m.tt();
-        for js in &g.guarantees {
+        for (j, js) in g.guarantees.iter().enumerate() {
             let mut live = m.and(js, &z_next)?;
             let mut y = m.ff();
+            let mut rings: Vec<Vec<M::F>> = Vec::new();
             loop {
+                g.check(SOLVING)?;
                 let y_next = m.to_next(&y)?;
                 live = m.or(&live, &y_next)?;
                 let mut good = y.clone();
@@ -333,11 +664,20 @@ pub fn winning<M: Manager>(
                 let reach_live = if g.env_reads_next_sys {
                     None
                 } else {
-                    Some(m.and_exists(&g.sys_safety, &live, Quant::NextSys)?)
+                    Some(m.and_exists(&g.moves, &live, Quant::NextSys)?)
                 };
-                for (je, sys_not_je) in g.assumptions.iter().zip(&g.sys_safety_not_assumption) {
-                    let mut x = m.tt();
+                let r = rings.len();
+                let start = prev[j].get(r).or(prev[j].last());
+                let mut ring = Vec::with_capacity(g.assumptions.len());
+                for (i, (je, sys_not_je)) in g
+                    .assumptions
+                    .iter()
+                    .zip(&g.sys_safety_not_assumption)
+                    .enumerate()
+                {
+                    let mut x = start.map_or_else(|| m.tt(), |s| s[i].clone());
                     loop {
+                        g.check(SOLVING)?;
                         let x_next = m.to_next(&x)?;
                         let nx = match &reach_live {
                             Some(a) => {
@@ -358,12 +698,15 @@ pub fn winning<M: Manager>(
                         x = nx;
                     }
                     good = m.or(&good, &x)?;
+                    ring.push(x);
                 }
+                rings.push(ring);
                 if m.same(&good, &y) {
                     break;
                 }
                 y = good;
             }
+            prev[j] = rings;
             new_z = m.and(&new_z, &y)?;
             if let Some(sem) = early {
                 // new_z only shrinks with further goals and iterations.
@@ -393,8 +736,26 @@ pub fn solve_with<M: Manager>(
     spec: &Spec,
     opts: &SolveOptions,
 ) -> Result<Solution, BddError> {
+    solve_layout_with(m, spec, opts, None).map(|(s, _)| s)
+}
+
+/// [`solve_regions`] on a given manager; with `joint`, the system's side of the split
+/// cox also carries ρe (see [`Game::join_env_safety`]) when that keeps it small.
+pub fn solve_layout_with<M: Manager>(
+    m: &M,
+    spec: &Spec,
+    opts: &SolveOptions,
+    joint: Option<bool>,
+) -> Result<(Solution, Option<Regions>), BddError> {
     let start = Instant::now();
-    let g = Game::new(m, spec)?;
+    let mut g = Game::new_until(m, spec, opts.deadline)?;
+    let join = match joint {
+        Some(j) => j,
+        None => g.joint_is_small(m)?,
+    };
+    if join {
+        g.join_env_safety(m)?;
+    }
     let build_seconds = start.elapsed().as_secs_f64();
     let t = Instant::now();
     // The early stop only shortens unrealizable runs; a strategy needs the exact region.
@@ -408,22 +769,43 @@ pub fn solve_with<M: Manager>(
         None
     };
     let n = spec.vocab.len() as i32;
+    let all_states = 2f64.powi(n);
+    let winning_all = m.count_states(&fp.z);
+    let regions = if opts.counter_strategy {
+        // The fixpoint ran to the end (no early stop), so z is the exact region.
+        let reach = reachable(m, &g)?;
+        let states = m.count_states(&reach);
+        let sys_winning = m.count_states(&m.and(&reach, &fp.z)?);
+        Some(Regions {
+            counted_over: "reachable states",
+            states,
+            sys_winning,
+            env_winning: states - sys_winning,
+            all_states,
+            env_winning_all: all_states - winning_all,
+        })
+    } else {
+        None
+    };
     let stats = SolveStats {
-        states: 2f64.powi(n) as usize,
+        states: all_states as usize,
         choice_nodes: 0,
         edges: 0,
-        winning_states: m.count_states(&fp.z) as usize,
+        winning_states: winning_all as usize,
         // No explicit graph is built.
         graph_bytes: 0,
         build_seconds,
         solve_seconds: t.elapsed().as_secs_f64(),
     };
-    Ok(Solution {
-        realizable,
-        stats,
-        strategy,
-        counter_strategy: None,
-    })
+    Ok((
+        Solution {
+            realizable,
+            stats,
+            strategy,
+            counter_strategy: None,
+        },
+        regions,
+    ))
 }
 
 #[cfg(test)]

@@ -2,14 +2,16 @@
 //!
 //! `auto` first tries the explicit solver on a small exploration budget (games with few
 //! reachable states, such as those built from skills, are solved there in milliseconds,
-//! and only it extracts strategies and counter-strategies); a spec whose reachable
-//! graph outgrows the budget (grids, counters: the classic benchmark families) goes to
-//! the BDD solver, which never enumerates states.
+//! and only it extracts counter-strategies); a spec whose reachable graph outgrows the
+//! budget goes to the BDD solver if its safety sections translate quickly into BDDs
+//! (grids, counters: the classic benchmark families), else back to the explicit solver
+//! without a budget (large skill games, where BDDs blow up).
 
 use super::CliError;
 use crate::bdd;
-use crate::game::{self, GameError, Solution, SolveOptions};
+use crate::game::{self, Deadline, GameError, Solution, SolveOptions};
 use crate::spec::Spec;
+use std::time::{Duration, Instant};
 
 /// Which solver answers.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -41,8 +43,18 @@ impl Backend {
 /// milliseconds, which is what `auto` loses on a spec that goes to the BDD solver.
 pub const AUTO_MAX_STATES: usize = 20_000;
 
-/// Graph bytes the explicit solver may use under `auto` before the BDD solver takes over.
-pub const AUTO_MAX_GRAPH_BYTES: usize = 16 << 20;
+/// Graph bytes the explicit solver may use under `auto` before the BDD solver is
+/// considered: 2 MiB, about 110 000 edges, explored in some 20-50 ms. Every skill game
+/// up to pickplace_3x6 (2 400 states, 1 MB) fits; the classic families pass it within
+/// their first thousands of states. 16 MiB cost moving_obstacle_12x12 1.2 s before the
+/// BDD solver's 0.8 s.
+pub const AUTO_MAX_GRAPH_BYTES: usize = 2 << 20;
+
+/// How long `auto` lets [`bdd::looks_tractable`] probe the BDD translation after the
+/// explicit budget ran out: the families translate in milliseconds under one of the
+/// candidate orders; larger skill games (pickplace_3x6, 4x8) not in seconds, so after
+/// this they go back to the explicit solver (4x8: 2.1 s explicit, BDD over 60 s).
+pub const AUTO_BDD_PROBE: Duration = Duration::from_millis(500);
 
 /// Why a backend could not answer.
 #[derive(Debug, thiserror::Error)]
@@ -52,15 +64,35 @@ pub enum SolveError {
     Game(#[from] GameError),
     /// The BDD solver stopped.
     #[error("{0}")]
-    Bdd(#[from] bdd::BddError),
+    Bdd(bdd::BddError),
+}
+
+impl From<bdd::BddError> for SolveError {
+    /// The BDD solver's time limit becomes the explicit solver's
+    /// [`GameError::TimeLimit`] (no states explored), so that every command treats the
+    /// one `--time-limit` alike (exit code 3, `time limit` rows); the rest stay BDD
+    /// errors.
+    fn from(e: bdd::BddError) -> SolveError {
+        match e {
+            bdd::BddError::TimeLimit { phase, limit } => SolveError::Game(GameError::TimeLimit {
+                phase,
+                states: 0,
+                edges: 0,
+                limit,
+            }),
+            other => SolveError::Bdd(other),
+        }
+    }
 }
 
 impl SolveError {
-    /// Whether this is the explicit solver's state or memory limit (not a wrong input).
+    /// Whether this is a state or memory limit of either solver (not a wrong input;
+    /// the time limit is told apart by matching [`GameError::TimeLimit`]).
     pub fn is_limit(&self) -> bool {
         matches!(
             self,
             SolveError::Game(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
+                | SolveError::Bdd(bdd::BddError::NodeLimit { .. })
         )
     }
 }
@@ -74,6 +106,18 @@ impl From<SolveError> for CliError {
     }
 }
 
+/// A solution, the backend that gave it (never `Auto`), and from the BDD backend,
+/// when asked, the sizes of both winning regions.
+#[derive(Debug)]
+pub struct Solved {
+    /// The answer.
+    pub solution: Solution,
+    /// Who answered.
+    pub used: Backend,
+    /// From the BDD backend with `regions`: the winning regions' sizes.
+    pub regions: Option<bdd::Regions>,
+}
+
 /// Solves `spec` with `backend`; returns the solution and the backend that gave it
 /// (never `Auto`).
 pub fn solve(
@@ -81,23 +125,66 @@ pub fn solve(
     backend: Backend,
     opts: &SolveOptions,
 ) -> Result<(Solution, Backend), SolveError> {
+    solve_detailed(spec, backend, opts, false).map(|s| (s.solution, s.used))
+}
+
+/// [`solve`]; with `regions`, a BDD solve also counts both winning regions (the
+/// complete fixpoint, no early stop, plus a reachability pass).
+pub fn solve_detailed(
+    spec: &Spec,
+    backend: Backend,
+    opts: &SolveOptions,
+    regions: bool,
+) -> Result<Solved, SolveError> {
+    let by_bdd_in = |layout: Option<bdd::Layout>| -> Result<Solved, SolveError> {
+        let o = SolveOptions {
+            counter_strategy: opts.counter_strategy || regions,
+            ..opts.clone()
+        };
+        let (solution, regions) = match layout {
+            Some(l) => bdd::solve_regions_in(spec, &o, l)?,
+            None => bdd::solve_regions(spec, &o)?,
+        };
+        Ok(Solved {
+            solution,
+            used: Backend::Bdd,
+            regions,
+        })
+    };
+    let by_bdd = || by_bdd_in(None);
+    let explicit = |o: &SolveOptions| -> Result<Solved, GameError> {
+        Ok(Solved {
+            solution: game::solve(spec, o)?,
+            used: Backend::Explicit,
+            regions: None,
+        })
+    };
     match backend {
-        Backend::Explicit => Ok((game::solve(spec, opts)?, Backend::Explicit)),
-        Backend::Bdd => Ok((bdd::solve(spec, opts)?, Backend::Bdd)),
+        Backend::Explicit => Ok(explicit(opts)?),
+        Backend::Bdd => by_bdd(),
         Backend::Auto => {
             if opts.strategy || opts.counter_strategy {
-                return Ok((game::solve(spec, opts)?, Backend::Explicit));
+                return Ok(explicit(opts)?);
             }
             let small = SolveOptions {
                 max_states: opts.max_states.min(AUTO_MAX_STATES),
                 max_graph_bytes: opts.max_graph_bytes.min(AUTO_MAX_GRAPH_BYTES),
                 ..opts.clone()
             };
-            match game::solve(spec, &small) {
-                Ok(sol) => Ok((sol, Backend::Explicit)),
-                Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
-                | Err(GameError::Unsupported(_)) => Ok((bdd::solve(spec, opts)?, Backend::Bdd)),
-                Err(e @ GameError::TimeLimit { .. }) => Err(e.into()),
+            match explicit(&small) {
+                Ok(s) => return Ok(s),
+                Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {}
+                Err(GameError::Unsupported(_)) => return by_bdd(),
+                Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
+            }
+            let probe = Deadline::after(Instant::now(), AUTO_BDD_PROBE);
+            let probe = match opts.deadline {
+                Some(d) if d.at < probe.at => d,
+                _ => probe,
+            };
+            match bdd::looks_tractable(spec, Some(probe)) {
+                Some(layout) => by_bdd_in(Some(layout)),
+                None => Ok(explicit(opts)?),
             }
         }
     }
