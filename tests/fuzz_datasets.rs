@@ -9,10 +9,10 @@
 
 mod common;
 
+use common::fuzz::{no_panic, runner};
 use common::mutate::{apply, mutation};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use proptest::test_runner::TestCaseError;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
@@ -104,7 +104,7 @@ fn skills() -> &'static Vec<String> {
 }
 
 fn exercise(bytes: &[u8]) -> Result<(), TestCaseError> {
-    let outcome = catch_unwind(AssertUnwindSafe(|| -> Result<(), TestCaseError> {
+    no_panic(bytes, || -> Result<(), TestCaseError> {
         // The file reader rejects non-UTF-8 with a position before parsing.
         let Ok(text) = std::str::from_utf8(bytes) else {
             return Ok(());
@@ -144,25 +144,6 @@ fn exercise(bytes: &[u8]) -> Result<(), TestCaseError> {
             }
         }
         Ok(())
-    }));
-    match outcome {
-        Ok(r) => r,
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            Err(TestCaseError::fail(format!("panic: {msg}")))
-        }
-    }
-}
-
-fn runner(cases: u32) -> TestRunner {
-    TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
     })
 }
 

@@ -10,10 +10,10 @@
 
 mod common;
 
+use common::fuzz::{no_panic, runner};
 use common::mutate::{apply, mutation};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use proptest::test_runner::TestCaseError;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
@@ -146,7 +146,7 @@ const TASK: &str = "[INPUT]\ngo\n\n[OUTPUT]\nlamp\n\n[SYS_LIVENESS]\nlamp\n";
 
 /// Reads `bytes` as a model and as predicates; exercises whatever is accepted.
 fn exercise(bytes: &[u8]) -> Result<(), TestCaseError> {
-    let outcome = catch_unwind(AssertUnwindSafe(|| -> Result<(), TestCaseError> {
+    no_panic(bytes, || -> Result<(), TestCaseError> {
         let Ok(text) = std::str::from_utf8(bytes) else {
             return Ok(());
         };
@@ -182,18 +182,7 @@ fn exercise(bytes: &[u8]) -> Result<(), TestCaseError> {
             }
         }
         Ok(())
-    }));
-    match outcome {
-        Ok(r) => r,
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            Err(TestCaseError::fail(format!("panic: {msg}")))
-        }
-    }
+    })
 }
 
 fn toy_model() -> &'static SkillModel {
@@ -349,14 +338,6 @@ fn value_mutated(list: &'static [Vec<u8>]) -> impl Strategy<Value = Vec<u8>> {
             edit_at(&mut v, &mut k, e, &texts);
         }
         serde_json::to_vec_pretty(&v).unwrap_or_default()
-    })
-}
-
-fn runner(cases: u32) -> TestRunner {
-    TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
     })
 }
 

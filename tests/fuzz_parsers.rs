@@ -10,9 +10,10 @@
 
 mod common;
 
+use common::fuzz::{no_panic, runner};
 use common::mutate::{apply, mutation};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::TestCaseError;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -136,7 +137,7 @@ fn exercise(bytes: &[u8], slugsin_first: bool, solve: bool) -> Result<(), TestCa
 /// Runs both readers on `bytes`; on every accepted spec also the writers (whose output
 /// must read back) and, when `solve`, the solver under small limits.
 fn exercise_case(bytes: &[u8], slugsin_first: bool, solve: bool) -> Result<(), TestCaseError> {
-    let outcome = catch_unwind(AssertUnwindSafe(|| -> Result<(), TestCaseError> {
+    no_panic(bytes, || -> Result<(), TestCaseError> {
         // The readers see text; invalid UTF-8 is rejected by `Spec::read_file` before
         // them, so feed them the lossy text (and check the file-level error separately).
         let text = String::from_utf8_lossy(bytes);
@@ -182,21 +183,7 @@ fn exercise_case(bytes: &[u8], slugsin_first: bool, solve: bool) -> Result<(), T
             }
         }
         Ok(())
-    }));
-    match outcome {
-        Ok(r) => r,
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Err(TestCaseError::fail(format!(
-                "panicked: {msg}\ninput: {:?}",
-                String::from_utf8_lossy(bytes)
-            )))
-        }
-    }
+    })
 }
 
 /// Tokens of both formats, for token-soup inputs that get past the first character.
@@ -313,14 +300,6 @@ fn mutated_seed() -> impl Strategy<Value = Seed> {
         bad.len()
     );
     prop_oneof![3 => mutated(valid), 1 => mutated(bad)]
-}
-
-fn runner(cases: u32) -> TestRunner {
-    TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    })
 }
 
 /// Runs the three fuzzers with `cases` cases each; returns the total.

@@ -76,8 +76,14 @@ fn files() -> Vec<String> {
 
 /// `errors.tsv`: file name, then the exact error (without the `error: ` prefix).
 fn expected() -> Vec<(String, String)> {
-    let text = std::fs::read_to_string(corpus().join("errors.tsv")).expect("errors.tsv");
-    text.lines()
+    tsv_rows(&corpus().join("errors.tsv"))
+}
+
+/// The rows of an `errors.tsv` (after its header): name, then the exact error.
+fn tsv_rows(tsv: &Path) -> Vec<(String, String)> {
+    std::fs::read_to_string(tsv)
+        .expect("errors.tsv")
+        .lines()
         .skip(1)
         .filter(|l| !l.is_empty())
         .map(|l| {
@@ -85,6 +91,32 @@ fn expected() -> Vec<(String, String)> {
             (f.to_string(), m.to_string())
         })
         .collect()
+}
+
+/// Reads the expected errors of a corpus whose entries are `names` (sorted): with
+/// `MALFORMED_BLESS` set, first rewrites `tsv` from what `run` gives now (review the diff
+/// before committing it). Asserts the file lists exactly the entries, in order.
+fn expected_errors(
+    tsv: &Path,
+    header: &str,
+    names: &[String],
+    run: impl Fn(&str) -> String,
+) -> Vec<(String, String)> {
+    if std::env::var_os("MALFORMED_BLESS").is_some() {
+        let mut out = format!("{header}\terror\n");
+        for n in names {
+            out.push_str(&format!("{n}\t{}\n", run(n)));
+        }
+        std::fs::write(tsv, out).expect("write errors.tsv");
+    }
+    let expected = tsv_rows(tsv);
+    assert_eq!(
+        expected.iter().map(|(f, _)| f).collect::<Vec<_>>(),
+        names.iter().collect::<Vec<_>>(),
+        "{} must list exactly the corpus entries, sorted",
+        tsv.display()
+    );
+    expected
 }
 
 const LIMIT: Duration = Duration::from_secs(30);
@@ -111,21 +143,9 @@ fn malformed_corpus_gives_the_expected_errors() {
     let dir = corpus();
     let files = files();
     assert!(files.len() >= 60, "only {} corpus files", files.len());
-    if std::env::var_os("MALFORMED_BLESS").is_some() {
-        let mut out = String::from("file\terror\n");
-        for f in &files {
-            let o = run_in(&dir, &["synth", f], LIMIT);
-            out.push_str(&format!("{f}\t{}\n", single_error(&o, f)));
-        }
-        std::fs::write(dir.join("errors.tsv"), out).expect("write errors.tsv");
-    }
-    let expected = expected();
-    let listed: Vec<&String> = expected.iter().map(|(f, _)| f).collect();
-    assert_eq!(
-        listed,
-        files.iter().collect::<Vec<_>>(),
-        "errors.tsv must list exactly the corpus files, sorted"
-    );
+    let expected = expected_errors(&dir.join("errors.tsv"), "file", &files, |f| {
+        single_error(&run_in(&dir, &["synth", f], LIMIT), f)
+    });
     let mut failures = Vec::new();
     for (f, want) in &expected {
         for cmd in [
@@ -615,29 +635,7 @@ fn malformed_skill_models_give_the_expected_errors() {
         let o = run_in(&dir, &args, LIMIT);
         single_error(&o, f)
     };
-    let tsv = dir.join("errors.tsv");
-    if std::env::var_os("MALFORMED_BLESS").is_some() {
-        let mut out = String::from("file\terror\n");
-        for f in &files {
-            out.push_str(&format!("{f}\t{}\n", run(f)));
-        }
-        std::fs::write(&tsv, out).expect("write errors.tsv");
-    }
-    let expected: Vec<(String, String)> = std::fs::read_to_string(&tsv)
-        .expect("errors.tsv")
-        .lines()
-        .skip(1)
-        .filter(|l| !l.is_empty())
-        .map(|l| {
-            let (f, m) = l.split_once('\t').expect("two columns");
-            (f.to_string(), m.to_string())
-        })
-        .collect();
-    assert_eq!(
-        expected.iter().map(|(f, _)| f).collect::<Vec<_>>(),
-        files.iter().collect::<Vec<_>>(),
-        "errors.tsv must list exactly the corpus files, sorted"
-    );
+    let expected = expected_errors(&dir.join("errors.tsv"), "file", &files, run);
     let mut failures = Vec::new();
     for (f, want) in &expected {
         // Every message names the file, a line and a column.
@@ -684,29 +682,7 @@ fn malformed_datasets_give_the_expected_errors() {
             Err(_) => panic!("{case}: the reader panicked"),
         }
     };
-    let tsv = dir.join("errors.tsv");
-    if std::env::var_os("MALFORMED_BLESS").is_some() {
-        let mut out = String::from("case\terror\n");
-        for c in &cases {
-            out.push_str(&format!("{c}\t{}\n", run(c)));
-        }
-        std::fs::write(&tsv, out).expect("write errors.tsv");
-    }
-    let expected: Vec<(String, String)> = std::fs::read_to_string(&tsv)
-        .expect("errors.tsv")
-        .lines()
-        .skip(1)
-        .filter(|l| !l.is_empty())
-        .map(|l| {
-            let (f, m) = l.split_once('\t').expect("two columns");
-            (f.to_string(), m.to_string())
-        })
-        .collect();
-    assert_eq!(
-        expected.iter().map(|(f, _)| f).collect::<Vec<_>>(),
-        cases.iter().collect::<Vec<_>>(),
-        "errors.tsv must list exactly the cases, sorted"
-    );
+    let expected = expected_errors(&dir.join("errors.tsv"), "case", &cases, run);
     let mut failures = Vec::new();
     for (c, want) in &expected {
         let got = run(c);
