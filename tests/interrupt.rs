@@ -6,7 +6,7 @@
 use std::io::{BufRead, BufReader};
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 extern "C" {
@@ -137,6 +137,29 @@ fn interrupt_bench(test: &str, signal: i32) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Runs `cmd --time-limit 1 --jsonl FILE` on `n` random specs (more than fit in the
+/// limit): it must exit 3 with the time-limit message, having written some but not all
+/// rows. Returns the rows, the output and the scratch folder (to remove).
+fn time_limited(cmd: &str, test: &str, n: usize) -> (Vec<serde_json::Value>, Output, PathBuf) {
+    let dir = many_specs(test, n);
+    let file = dir.join("rows.jsonl");
+    let o = bin()
+        .args([cmd, "--time-limit", "1", "--jsonl"])
+        .arg(&file)
+        .arg(dir.join("specs"))
+        .output()
+        .expect("run the command");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("error: time limit reached (--time-limit 1)"),
+        "{err}"
+    );
+    let rows = read_jsonl(&file);
+    assert!(!rows.is_empty() && rows.len() < n, "{} rows", rows.len());
+    (rows, o, dir)
+}
+
 #[test]
 fn bench_jsonl_survives_sigint() {
     interrupt_bench("sigint", SIGINT);
@@ -149,23 +172,7 @@ fn bench_jsonl_survives_sigkill() {
 
 #[test]
 fn bench_time_limit_keeps_finished_rows() {
-    let n = 200;
-    let dir = many_specs("timelimit", n);
-    let file = dir.join("rows.jsonl");
-    let o = bin()
-        .args(["bench", "--time-limit", "1", "--jsonl"])
-        .arg(&file)
-        .arg(dir.join("specs"))
-        .output()
-        .expect("run bench");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
-    assert!(
-        err.contains("error: time limit reached (--time-limit 1)"),
-        "{err}"
-    );
-    let rows = read_jsonl(&file);
-    assert!(!rows.is_empty() && rows.len() < n, "{} rows", rows.len());
+    let (rows, o, dir) = time_limited("bench", "timelimit", 200);
     // Every row but possibly the last (cut by the limit) is a finished answer.
     for r in &rows[..rows.len() - 1] {
         assert_eq!(r["answer"], "realizable", "{r}");
@@ -368,23 +375,7 @@ fn fuzz_time_limit_keeps_its_lines_and_exits_3() {
 
 #[test]
 fn compare_time_limit_keeps_finished_rows() {
-    let n = 200;
-    let dir = many_specs("compare-tl", n);
-    let file = dir.join("rows.jsonl");
-    let o = bin()
-        .args(["compare", "--time-limit", "1", "--jsonl"])
-        .arg(&file)
-        .arg(dir.join("specs"))
-        .output()
-        .expect("run compare");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
-    assert!(
-        err.contains("error: time limit reached (--time-limit 1)"),
-        "{err}"
-    );
-    let rows = read_jsonl(&file);
-    assert!(!rows.is_empty() && rows.len() < n, "{} rows", rows.len());
+    let (rows, o, dir) = time_limited("compare", "compare-tl", 200);
     for r in &rows[..rows.len() - 1] {
         for b in ["explicit", "bdd", "auto"] {
             assert_eq!(r["backends"][b]["answer"], "realizable", "{r}");
