@@ -18,11 +18,7 @@ fn learned_blocks_preconditions_match_the_oracle_on_fresh_states() {
     check_domain("blocks");
 }
 
-/// Fails today: vials' lowest recall is 0.89 on fresh states (σ_pre misses symbol
-/// combinations the data never showed and the SVM rejects; precision is 1.0). Issue 6
-/// is open on this.
 #[test]
-#[ignore = "issue 6: vials recall 0.89 on fresh states (unseen sigma_pre combinations)"]
 fn learned_vials_preconditions_match_the_oracle_on_fresh_states() {
     check_domain("vials");
 }

@@ -400,6 +400,17 @@ fn observed_only_at_positives(tuples: &[(Vec<Option<usize>>, bool)], mask: &[usi
     }
 }
 
+/// Whether each of `combo`'s symbols occurs, at its factor, in some combination read
+/// only where the partition ran. The RBF classifier is local: a combination the data
+/// never showed (the vials data has 11 of the 12 placements of the other two vials
+/// around an empty destination) sits far from every training point and is rejected
+/// even though each of its parts was seen allowed. Accepting it generalises over the
+/// factors one at a time, never over what the data contradicts (combinations read at
+/// a negative are decided before this).
+fn supported_per_factor(combo: &[usize], positives: &hashbrown::HashSet<Vec<usize>>) -> bool {
+    (0..combo.len()).all(|i| positives.iter().any(|p| p[i] == combo[i]))
+}
+
 /// Symbol combinations on a mask read in the data.
 struct Observed {
     /// Read at some positive and at no negative: accepted without sampling.
@@ -473,7 +484,9 @@ fn sample_combinations(
             }
             sum += classifier.prob(&state);
         }
-        if sum / samples as f64 > opts.precondition_threshold {
+        if sum / samples as f64 > opts.precondition_threshold
+            || (draws > 0 && supported_per_factor(&combo, &seen.positives))
+        {
             out.push(
                 combo
                     .iter()
