@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::fuzz::{no_panic, runner};
+use common::fuzz::{long_run_cases, no_panic, runner};
 use common::mutate::{apply, mutation};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -196,10 +196,7 @@ fn fuzz_datasets_ci() {
 #[test]
 #[ignore = "long run: FUZZ_CASES=N cargo test --release --test fuzz_datasets -- --ignored"]
 fn fuzz_datasets_long() {
-    let cases: u32 = std::env::var("FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(100_000);
+    let cases = long_run_cases();
     let t = Instant::now();
     let n = fuzz(cases);
     eprintln!(

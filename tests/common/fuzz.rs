@@ -14,6 +14,14 @@ pub fn runner(cases: u32) -> TestRunner {
     })
 }
 
+/// Cases per fuzzer of an ignored long run: `FUZZ_CASES`, or 100,000.
+pub fn long_run_cases() -> u32 {
+    std::env::var("FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(100_000)
+}
+
 /// Runs `case`; a panic becomes a failing case that names the panic and `input`.
 pub fn no_panic(
     input: &[u8],
