@@ -10,11 +10,11 @@
 
 mod common;
 
-use common::fuzz::{long_run_cases, no_panic, runner};
+use common::fuzz::{long_run_cases, no_panic, runner, seed_files};
 use common::mutate::{apply, mutation};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -85,24 +85,6 @@ const TOKENS: &[&str] = &[
     "é",
 ];
 
-/// The text of every `*.json` file under `dir` (recursively), sorted by path.
-fn json_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut entries: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            json_files(&p, out);
-        } else if p.extension().is_some_and(|e| e == "json")
-            && p.metadata().map(|m| m.len() <= 64 << 10).unwrap_or(false)
-        {
-            out.push(p);
-        }
-    }
-}
-
 /// The contents of some files.
 type Files = Vec<Vec<u8>>;
 
@@ -113,7 +95,7 @@ fn seeds() -> &'static (Files, Files) {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let read = |dir: &str| {
             let mut v = Vec::new();
-            json_files(&root.join(dir), &mut v);
+            seed_files(&root.join(dir), &["json"], 64 << 10, &mut v);
             v.iter()
                 .map(|p| std::fs::read(p).expect("read seed"))
                 .collect::<Vec<_>>()

@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::fuzz::{long_run_cases, no_panic, runner};
+use common::fuzz::{long_run_cases, no_panic, runner, seed_files};
 use common::mutate::{apply, mutation};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -25,27 +25,8 @@ use taskrepair::spec::{slugsin, structured, write, Spec, SpecError};
 /// make each case slow without reaching other code).
 const MAX_SEED_BYTES: u64 = 24 << 10;
 
-fn seed_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut entries: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            seed_files(&p, out);
-        } else if matches!(
-            p.extension().and_then(|e| e.to_str()),
-            Some("slugsin" | "structuredslugs")
-        ) && p
-            .metadata()
-            .map(|m| m.len() <= MAX_SEED_BYTES)
-            .unwrap_or(false)
-        {
-            out.push(p);
-        }
-    }
-}
+/// The spec formats the seeds are read from.
+const SPEC_EXTS: &[&str] = &["slugsin", "structuredslugs"];
 
 /// A seed: whether it is `.slugsin`, and its bytes.
 type Seed = (bool, Vec<u8>);
@@ -66,10 +47,25 @@ fn seeds() -> &'static (Vec<Seed>, Vec<Seed>) {
     SEEDS.get_or_init(|| {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let mut valid = Vec::new();
-        seed_files(&root.join("../shared/conformance"), &mut valid);
-        seed_files(&root.join("datasets/examples"), &mut valid);
+        seed_files(
+            &root.join("../shared/conformance"),
+            SPEC_EXTS,
+            MAX_SEED_BYTES,
+            &mut valid,
+        );
+        seed_files(
+            &root.join("datasets/examples"),
+            SPEC_EXTS,
+            MAX_SEED_BYTES,
+            &mut valid,
+        );
         let mut bad = Vec::new();
-        seed_files(&root.join("tests/malformed"), &mut bad);
+        seed_files(
+            &root.join("tests/malformed"),
+            SPEC_EXTS,
+            MAX_SEED_BYTES,
+            &mut bad,
+        );
         (load(valid), load(bad))
     })
 }

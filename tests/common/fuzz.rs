@@ -3,6 +3,7 @@
 
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
 
 /// A runner of `cases` cases that keeps no failure files (the regressions worth keeping
 /// go into the corpus folders by hand).
@@ -39,6 +40,29 @@ pub fn no_panic(
                 "panicked: {msg}\ninput: {:?}",
                 String::from_utf8_lossy(input)
             )))
+        }
+    }
+}
+
+/// Seed files under `dir` (recursively, sorted by path) whose extension is one of `exts`
+/// and whose size is at most `max_bytes` (bigger ones make each case slow without
+/// reaching other code); appended to `out`.
+pub fn seed_files(dir: &Path, exts: &[&str], max_bytes: u64, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut entries: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            seed_files(&p, exts, max_bytes, out);
+        } else if p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| exts.contains(&e))
+            && p.metadata().map(|m| m.len() <= max_bytes).unwrap_or(false)
+        {
+            out.push(p);
         }
     }
 }
