@@ -275,6 +275,7 @@ impl Domain for Camera {
             factors: Vec::new(),
             symbols: Vec::new(),
             skills: Vec::new(),
+            projection: None,
         }
     }
     fn tasks(&self) -> Vec<TaskFile> {

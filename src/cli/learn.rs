@@ -3,15 +3,21 @@
 //!
 //! The CSV is the one `domains` writes (`episode,step,pre_<var>…,skill,post_<var>…,
 //! executable`, the given skills in `DIR/skills.txt`), read by
-//! `domains::dataset::read_transitions`; numeric states only for now (camera datasets
-//! are refused with a clear error until ICA is wired to the command line).
+//! `domains::dataset::read_transitions`. A camera dataset (`pre_image`, `post_image`:
+//! PNG files) is learned from the images alone: each image flattened to its grey
+//! levels, reduced to `--components` components (`learn::ica`), and the model keeps the
+//! projection; `--png` then draws the components' pixel rows side by side.
 
-use super::output::write_or_stdout;
+use super::output::{write_atomic, write_or_stdout};
 use super::CliError;
 use crate::domains::dataset::{self, read_transitions, Observation};
+use crate::domains::GrayImage;
 use crate::learn::evaluate::agreement;
-use crate::learn::{learn, LearnOptions, LearnReport, Row, Transitions};
+use crate::learn::ica::{IcaFit, PAPER_COMPONENTS};
+use crate::learn::{learn, learn_images, LearnOptions, LearnReport, Row, Transitions};
+use crate::skills::SkillModel;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// Arguments of `taskrepair learn`.
 #[derive(clap::Args, Debug)]
@@ -27,27 +33,115 @@ pub struct LearnArgs {
     /// Seed of the learner's random choices.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Camera datasets: the number of components images are reduced to (the first is
+    /// the exposure, the others independent components; the paper keeps 5).
+    #[arg(long, value_name = "K", default_value_t = PAPER_COMPONENTS)]
+    pub components: usize,
+    /// Camera datasets: draw the components' pixel rows (each rescaled to 0–255) side
+    /// by side into this PNG.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+}
+
+/// A dataset read for learning: numeric states, or flattened images of one size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dataset {
+    /// The rows (for images: one value per pixel, row-major).
+    pub data: Transitions,
+    /// For a camera dataset, the images' width and height.
+    pub image: Option<(usize, usize)>,
+}
+
+/// What `learn` made of a dataset.
+#[derive(Clone, Debug)]
+pub struct Learned {
+    /// The model.
+    pub model: SkillModel,
+    /// The learner's report.
+    pub report: LearnReport,
+    /// For a camera dataset, what the ICA found.
+    pub ica: Option<IcaFit>,
+}
+
+/// Learns from a read dataset: numeric states directly, images through
+/// [`learn_images`] with `components` components.
+pub fn learn_dataset(
+    ds: &Dataset,
+    components: usize,
+    opts: &LearnOptions,
+) -> Result<Learned, CliError> {
+    let other = |e: crate::learn::LearnError| CliError::Other(e.to_string());
+    match ds.image {
+        Some((w, h)) => {
+            let (model, report, fit) =
+                learn_images(&ds.data, w, h, components, opts).map_err(other)?;
+            Ok(Learned {
+                model,
+                report,
+                ica: Some(fit),
+            })
+        }
+        None => {
+            let (model, report) = learn(&ds.data, opts).map_err(other)?;
+            Ok(Learned {
+                model,
+                report,
+                ica: None,
+            })
+        }
+    }
 }
 
 /// Runs `learn`; returns 0.
 pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
-    let data = read_dir(&args.dir)?;
+    let t = Instant::now();
+    let ds = read_dataset(&args.dir)?;
+    let read_time = t.elapsed();
+    if args.png.is_some() && ds.image.is_none() {
+        return Err(CliError::Other(format!(
+            "{}: --png draws the components of a camera dataset; this one has numeric states",
+            args.dir.display()
+        )));
+    }
     let opts = LearnOptions {
         seed: args.seed,
         ..LearnOptions::default()
     };
-    let (model, report) = learn(&data, &opts).map_err(|e| CliError::Other(e.to_string()))?;
+    let learned = learn_dataset(&ds, args.components, &opts)?;
+    let model = &learned.model;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;
+    if let (Some(png), Some(p)) = (&args.png, &model.projection) {
+        write_atomic(png, &crate::domains::draw::projection_png(p))?;
+    }
     if args.report {
-        eprint!("{}", format_report(&report));
+        eprint!("{}", format_report(&learned.report));
+        eprintln!("time (ms): reading the dataset {:.1}", ms(read_time));
+        if let Some(fit) = &learned.ica {
+            eprint!("{}", format_ica(fit));
+        }
+        let f = crate::domains::bundle::figures(model);
+        eprintln!(
+            "Table 1: {} given skills, {} partitioned skills, {} symbols, {} factors, {} formulas in phi_skills",
+            f.given_skills, f.partitions, f.symbols, f.factors, f.formulas
+        );
         // A self-check on the training rows (fresh states need the simulator).
-        let states: Vec<(Vec<f64>, Vec<bool>)> = data
-            .rows
-            .iter()
-            .map(|r| (r.pre.clone(), r.executable.clone()))
-            .collect();
-        let agree =
-            agreement(&model, &data.skills, &states).map_err(|e| CliError::Other(e.to_string()))?;
+        let states: Vec<(Vec<f64>, Vec<bool>)> = match &model.projection {
+            Some(p) => ds
+                .data
+                .rows
+                .iter()
+                .map(|r| Ok((p.project(&r.pre)?, r.executable.clone())))
+                .collect::<Result<_, crate::skills::ModelError>>()
+                .map_err(|e| CliError::Other(e.to_string()))?,
+            None => ds
+                .data
+                .rows
+                .iter()
+                .map(|r| (r.pre.clone(), r.executable.clone()))
+                .collect(),
+        };
+        let agree = agreement(model, &ds.data.skills, &states)
+            .map_err(|e| CliError::Other(e.to_string()))?;
         let worst = |f: fn(&crate::learn::evaluate::Agreement) -> f64| {
             agree.iter().map(f).fold(1.0f64, f64::min)
         };
@@ -73,14 +167,37 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     Ok(0)
 }
 
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1000.0
+}
+
+/// What the ICA found, as lines of text.
+pub fn format_ica(f: &IcaFit) -> String {
+    let spectrum: Vec<String> = f
+        .difference_spectrum
+        .iter()
+        .map(|v| format!("{v:.3e}"))
+        .collect();
+    let neg: Vec<String> = f.negentropy.iter().map(|v| format!("{v:.4}")).collect();
+    format!(
+        "ICA: {} distinct images, whitened on {} differences; largest eigenvalues of the \
+         differences {} (the last is the first one left out); negentropy of the independent \
+         components {}; {} Jacobi sweeps\n",
+        f.images,
+        f.differences,
+        spectrum.join(", "),
+        neg.join(", "),
+        f.sweeps
+    )
+}
+
 /// The report as lines of text.
 pub fn format_report(r: &LearnReport) -> String {
-    let ms = |d: std::time::Duration| d.as_secs_f64() * 1000.0;
     let t = &r.times;
     format!(
         "given skills: {}\npartitioned skills: {}\nsymbols: {} ({} before merging, {} merged for overlap)\n\
          factors: {}\ntransitions: {} ({} left out as noise)\n\
-         time (ms): masks {:.1}, partition {:.1}, factors {:.1}, symbols {:.1}, preconditions {:.1}, effects {:.1}, total {:.1}\n",
+         time (ms): ICA {:.1}, masks {:.1}, partition {:.1}, factors {:.1}, symbols {:.1}, preconditions {:.1}, effects {:.1}, total {:.1}\n",
         r.given_skills,
         r.partitions,
         r.symbols,
@@ -89,6 +206,7 @@ pub fn format_report(r: &LearnReport) -> String {
         r.factors,
         r.transitions,
         r.noise_rows,
+        ms(t.ica),
         ms(t.masks),
         ms(t.partition),
         ms(t.factors),
@@ -100,28 +218,69 @@ pub fn format_report(r: &LearnReport) -> String {
 }
 
 /// Reads `dir/transitions.csv` with its `skills.txt` through the dataset reader (errors
-/// name file, line and column) into the learner's rows.
+/// name file, line and column) into the learner's rows (images flattened).
 pub fn read_dir(dir: &Path) -> Result<Transitions, CliError> {
-    let data = read_transitions(&dir.join("transitions.csv"))
-        .map_err(|e| CliError::Other(e.to_string()))?;
-    to_rows(data, dir)
+    Ok(read_dataset(dir)?.data)
 }
 
-/// The learner's input from a read dataset: numeric readings, executable flags per skill.
-fn to_rows(data: dataset::Transitions, dir: &Path) -> Result<Transitions, CliError> {
-    if data.images {
-        return Err(CliError::Other(format!(
-            "{}: a camera dataset (images); learning from images (ICA) is not wired to the \
-             command line yet",
-            dir.display()
-        )));
+/// Reads a dataset folder: numeric states as they are, camera images decoded (each file
+/// once) and flattened to their grey levels, all of one size.
+pub fn read_dataset(dir: &Path) -> Result<Dataset, CliError> {
+    let data = read_transitions(&dir.join("transitions.csv"))
+        .map_err(|e| CliError::Other(e.to_string()))?;
+    to_rows(data)
+}
+
+/// One decoded image per file, with the size every image must share.
+struct ImageCache {
+    size: Option<(usize, usize)>,
+    pixels: hashbrown::HashMap<PathBuf, Vec<f64>>,
+}
+
+impl ImageCache {
+    fn load(&mut self, p: &Path) -> Result<Vec<f64>, CliError> {
+        if let Some(v) = self.pixels.get(p) {
+            return Ok(v.clone());
+        }
+        let bytes = std::fs::read(p).map_err(|e| CliError::io(p, e))?;
+        let im = GrayImage::from_png(&bytes)
+            .map_err(|e| CliError::Other(format!("{}: {e}", p.display())))?;
+        match self.size {
+            None => self.size = Some((im.width, im.height)),
+            Some((w, h)) if (w, h) != (im.width, im.height) => {
+                return Err(CliError::Other(format!(
+                    "{}: an image of {} x {} pixels, the others are {w} x {h}",
+                    p.display(),
+                    im.width,
+                    im.height
+                )))
+            }
+            Some(_) => {}
+        }
+        let v: Vec<f64> = im.pixels.iter().map(|&b| f64::from(b)).collect();
+        self.pixels.insert(p.to_path_buf(), v.clone());
+        Ok(v)
     }
+}
+
+/// The learner's input from a read dataset: readings, executable flags per skill.
+fn to_rows(data: dataset::Transitions) -> Result<Dataset, CliError> {
     let n = data.skills.len();
+    let mut cache = ImageCache {
+        size: None,
+        pixels: hashbrown::HashMap::new(),
+    };
     let mut rows = Vec::with_capacity(data.rows.len());
     for t in data.rows {
-        let (Observation::State(pre), Observation::State(post)) = (t.pre, t.post) else {
-            // `images` is false, so the reader produced numbers for every reading.
-            continue;
+        let (pre, post) = match (t.pre, t.post) {
+            (Observation::State(a), Observation::State(b)) => (a, b),
+            (Observation::Image(a), Observation::Image(b)) => (cache.load(&a)?, cache.load(&b)?),
+            // The reader gives one kind of reading for a whole file.
+            _ => {
+                return Err(CliError::Other(
+                    "a row mixes a numeric state and an image".into(),
+                ))
+            }
         };
         let mut executable = vec![false; n];
         for k in t.executable {
@@ -134,10 +293,17 @@ fn to_rows(data: dataset::Transitions, dir: &Path) -> Result<Transitions, CliErr
             executable,
         });
     }
-    Ok(Transitions {
-        state_variables: data.state_variables,
-        skills: data.skills,
-        rows,
+    let state_variables = match (cache.size, data.images) {
+        (Some((w, h)), true) => (0..w * h).map(|i| format!("px{i}")).collect(),
+        _ => data.state_variables,
+    };
+    Ok(Dataset {
+        data: Transitions {
+            state_variables,
+            skills: data.skills,
+            rows,
+        },
+        image: if data.images { cache.size } else { None },
     })
 }
 
@@ -153,7 +319,9 @@ mod tests {
         assert_eq!(t.state_variables.len(), 9);
         assert!(t.rows.iter().all(|r| r.executable[r.skill]));
         let plates = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/plates");
-        let e = read_dir(&plates).expect_err("images are not wired yet");
-        assert!(e.to_string().contains("camera dataset"), "{e}");
+        let ds = read_dataset(&plates).expect("reads");
+        assert_eq!(ds.image, Some((120, 72)));
+        assert_eq!(ds.data.rows.len(), 100);
+        assert!(ds.data.rows.iter().all(|r| r.pre.len() == 120 * 72));
     }
 }

@@ -190,3 +190,39 @@ fn encode(c: &Canvas) -> Result<Vec<u8>, String> {
     }
     Ok(out)
 }
+
+/// Pixels between two components in [`projection_png`].
+const COMPONENT_GAP: usize = 2;
+
+/// `learn --png` for a camera dataset: each component's pixel row of `p` as a
+/// `width × height` greyscale image (its weights rescaled linearly to 0–255; a flat row,
+/// the exposure's, is mid-grey), side by side in component order with a white gap.
+pub fn projection_png(p: &crate::skills::Projection) -> Vec<u8> {
+    let (w, h) = (p.width, p.height);
+    let k = p.rows.len();
+    let total_w = k * w + k.saturating_sub(1) * COMPONENT_GAP;
+    let mut pixels = vec![255u8; total_w * h];
+    for (c, row) in p.rows.iter().enumerate() {
+        let lo = row.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let span = hi - lo;
+        let x0 = c * (w + COMPONENT_GAP);
+        for y in 0..h {
+            for x in 0..w {
+                let v = row.get(y * w + x).copied().unwrap_or(0.0);
+                let g = if span > 0.0 {
+                    (255.0 * (v - lo) / span).round().clamp(0.0, 255.0) as u8
+                } else {
+                    128
+                };
+                pixels[y * total_w + x0 + x] = g;
+            }
+        }
+    }
+    super::GrayImage {
+        width: total_w,
+        height: h,
+        pixels,
+    }
+    .to_png()
+}

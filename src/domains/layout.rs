@@ -485,6 +485,7 @@ pub fn derive_model(
         factors: voc.factors.clone(),
         symbols: voc.symbols.clone(),
         skills: model_skills,
+        projection: None,
     };
     (model, voc)
 }

@@ -185,6 +185,8 @@ pub struct StageTimes {
     pub precondition: Duration,
     /// Step 7: True/False/stay sets.
     pub effects: Duration,
+    /// Step 8 (camera data only): images to components.
+    pub ica: Duration,
     /// All of it.
     pub total: Duration,
 }
@@ -276,6 +278,7 @@ pub fn learn(
             .collect(),
         symbols: syms.symbols.iter().map(|s| s.to_symbol(&names)).collect(),
         skills: Vec::new(),
+        projection: None,
     };
 
     let t = Instant::now();
@@ -325,6 +328,29 @@ pub fn learn(
     model.validate()?;
     report.times.total = start.elapsed();
     Ok((model, report))
+}
+
+/// Learns a skill model from transitions whose states are camera images (`width ·
+/// height` grey levels each, row-major): step 8 reduces them to `components`
+/// components ([`ica::reduce`]), steps 1–7 run on those, and the model keeps the
+/// projection so that it senses new images the same way. Deterministic given
+/// `opts.seed`.
+pub fn learn_images(
+    data: &Transitions,
+    width: usize,
+    height: usize,
+    components: usize,
+    opts: &LearnOptions,
+) -> Result<(SkillModel, LearnReport, ica::IcaFit), LearnError> {
+    let start = Instant::now();
+    let (reduced, projection, fit) = ica::reduce(data, width, height, components)?;
+    let ica_time = start.elapsed();
+    let (mut model, mut report) = learn(&reduced, opts)?;
+    model.projection = Some(projection);
+    model.validate()?;
+    report.times.ica = ica_time;
+    report.times.total = start.elapsed();
+    Ok((model, report, fit))
 }
 
 /// Checks shapes and values before any stage runs.

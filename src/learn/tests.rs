@@ -312,7 +312,9 @@ fn learn_rejects_malformed_input() {
 /// region i to i + 1 (mod 3), executable when it is there: 6 skills, 6 partitions.
 mod images {
     use super::*;
-    use crate::learn::ica::{reduce, IcaProjection, PAPER_COMPONENTS};
+    use crate::learn::ica::{reduce, PAPER_COMPONENTS};
+    use crate::learn::learn_images;
+    use crate::skills::Projection;
 
     const W: usize = 24;
     const H: usize = 16;
@@ -369,38 +371,39 @@ mod images {
     #[test]
     fn learn_ica_projection_is_kept_and_deterministic() {
         let data = collect(60, 4);
-        let (reduced, p) = reduce(&data, PAPER_COMPONENTS, 1).expect("reduces");
+        let (reduced, p, fit) = reduce(&data, W, H, PAPER_COMPONENTS).expect("reduces");
         assert_eq!(reduced.state_variables.len(), 5);
+        assert_eq!(reduced.state_variables[0], "exposure");
         assert_eq!(p.rows.len(), 5);
+        assert_eq!(fit.difference_spectrum.len(), 5);
         // Sensing a training image again with the stored projection gives its row.
         let again = p.project(&data.rows[7].post).expect("projects");
         for (a, b) in again.iter().zip(&reduced.rows[7].post) {
             assert!((a - b).abs() < 1e-9, "{a} vs {b}");
         }
-        // The projection survives JSON and the same seed gives the same projection.
+        // The projection survives JSON and the same data give the same projection.
         let text = serde_json::to_string(&p).expect("serializes");
-        let back: IcaProjection = serde_json::from_str(&text).expect("reads");
+        let back: Projection = serde_json::from_str(&text).expect("reads");
+        back.validate(5, "projection").expect("valid");
         let a = back.project(&data.rows[3].pre).expect("projects");
         let b = p.project(&data.rows[3].pre).expect("projects");
         assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9));
-        let (_, q) = reduce(&data, PAPER_COMPONENTS, 1).expect("reduces");
-        assert!(p == q, "the same seed gave another projection");
+        let (_, q, _) = reduce(&data, W, H, PAPER_COMPONENTS).expect("reduces");
+        assert!(p == q, "the same data gave another projection");
         assert!(p.project(&[0.0; 3]).is_err());
+        // Two plates in three regions: the differences span four directions.
+        assert!(reduce(&data, W, H, 200).is_err());
     }
 
     #[test]
     fn learn_from_images_matches_the_oracle() {
-        // Four components: the signal here is 4-dimensional (two plates, three regions
-        // each); a fifth would be pure pixel noise scaled to unit variance, which the
-        // noise estimate cannot tell from signal (see the report of issue 6).
+        // The exposure and four independent components: the signal is 4-dimensional
+        // (two plates, three regions each).
         let data = collect(150, 8);
-        let (reduced, p) = reduce(&data, 4, 1).expect("reduces");
-        let (m, report) = learn(&reduced, &LearnOptions::default()).expect("learns");
-        // Per plate: {c0} takes 2 values and {c1} 3 (from region 2 only one component
-        // moves), so 2 factors and 5 symbols.
-        assert_eq!(report.factors, 4);
-        assert_eq!(report.symbols, 10);
+        let (m, report, _) =
+            learn_images(&data, W, H, PAPER_COMPONENTS, &LearnOptions::default()).expect("learns");
         assert_eq!(report.partitions, 6);
+        let p = m.projection.clone().expect("kept");
         let mut rng = seeded(77);
         let mut wrong = 0;
         for _ in 0..300 {

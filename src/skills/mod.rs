@@ -12,10 +12,12 @@ mod error;
 pub mod grounding;
 mod json_pos;
 pub mod predicates;
+pub mod projection;
 
 pub use error::{EncodeError, ModelError, ModelErrorKind};
 pub use grounding::ChaCha;
 pub use predicates::{Predicate, Predicates};
+pub use projection::Projection;
 
 use hashbrown::HashMap;
 use serde::{Deserialize, Serialize};
@@ -33,6 +35,11 @@ pub struct SkillModel {
     pub symbols: Vec<Symbol>,
     /// The skills; each partition becomes a system variable of the spec.
     pub skills: Vec<Skill>,
+    /// For a model learned from camera images: the projection from an image to the
+    /// state vector (one row per state variable), so that the model senses new images
+    /// as it saw the training ones. Absent for models over measured states.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub projection: Option<Projection>,
 }
 
 /// A factor: state variables that always change together.
@@ -237,6 +244,25 @@ impl SkillModel {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
+    /// The state vector of a camera image (8-bit greyscale, row-major) through the
+    /// model's [`Projection`]; an error when the model has none or the size differs.
+    pub fn sense_image(
+        &self,
+        width: usize,
+        height: usize,
+        pixels: &[u8],
+    ) -> Result<Vec<f64>, ModelError> {
+        match &self.projection {
+            Some(p) => p.project_gray(width, height, pixels),
+            None => Err(ModelError::at(
+                "projection",
+                ModelErrorKind::OutOfRange(
+                    "the model has no image projection (it was not learned from images)".into(),
+                ),
+            )),
+        }
+    }
+
     /// The index of a factor by name.
     pub fn factor_index(&self, name: &str) -> Option<usize> {
         self.factors.iter().position(|f| f.name == name)
@@ -289,6 +315,9 @@ impl SkillModel {
             if state.insert(v, ()).is_some() {
                 return err(format!("state_variables[{i}]"), K::Duplicate(v.clone()));
             }
+        }
+        if let Some(p) = &self.projection {
+            p.validate(self.state_variables.len(), "projection")?;
         }
         let mut used: HashMap<&str, ()> = HashMap::new();
         let mut factors: HashMap<&str, usize> = HashMap::new();

@@ -488,6 +488,7 @@ fn pickplace(objects: usize, locations: usize, fail: usize) -> SkillModel {
         factors: Vec::new(),
         symbols: Vec::new(),
         skills: Vec::new(),
+        projection: None,
     };
     for i in 0..objects {
         let vars = vec![format!("x{i}"), format!("y{i}")];

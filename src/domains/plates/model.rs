@@ -152,5 +152,6 @@ pub fn ground_truth() -> SkillModel {
         factors,
         symbols,
         skills: skills(),
+        projection: None,
     }
 }
