@@ -220,7 +220,7 @@ impl Blocks {
 
     /// The base task (Figure 7) with `extra` system safety lines and the one-block rule
     /// when `one` is set.
-    fn task(&self, name: &str, with_b: bool, extra: &[String], model: &SkillModel) -> TaskText {
+    fn task(&self, name: &str, with_b: bool, extra: &[String]) -> TaskText {
         let preds = self.predicates(with_b);
         let mut t = TaskText::new(name, preds.clone());
         t.inputs.push("Switch".into());
@@ -239,8 +239,6 @@ impl Blocks {
             })
             .collect();
         t.env_init.push(starts.join(" | "));
-        t.one_symbol_per_factor_at_start(model);
-        t.no_skill_at_start(model);
         t.env_liveness.push("f_to_c -> green_at_C".into());
         t.env_liveness.push("g_to_c -> green_at_C".into());
         t.sys_liveness
@@ -310,18 +308,14 @@ impl Domain for Blocks {
     }
 
     fn tasks(&self) -> Vec<TaskFile> {
-        let full = self.ground_truth();
-        let no_skill = self.model_without_c_to_b();
-        let no_data = self.model_without_c_to_b_data();
         let never_b = vec!["!green_at_B".to_string(), "!green_at_B'".to_string()];
         let never_c_to_b = vec!["!c_to_b".to_string(), "!c_to_b'".to_string()];
         vec![
-            self.task("base", true, &[], &full).finish(true),
-            self.task("unreal1", true, &never_b, &full).finish(false),
-            self.task("unreal2", true, &never_c_to_b, &full)
-                .finish(false),
-            self.task("unreal3", true, &[], &no_skill).finish(false),
-            self.task("unreal4", false, &[], &no_data).finish(false),
+            self.task("base", true, &[]).finish(true),
+            self.task("unreal1", true, &never_b).finish(false),
+            self.task("unreal2", true, &never_c_to_b).finish(false),
+            self.task("unreal3", true, &[]).finish(false),
+            self.task("unreal4", false, &[]).finish(false),
         ]
     }
 

@@ -3,7 +3,7 @@
 //! time" rule (paper eq. 19) over location propositions.
 
 use super::TaskFile;
-use crate::skills::{Predicate, Predicates, SkillModel};
+use crate::skills::{Predicate, Predicates};
 
 /// A predicate grounded by one example state.
 #[derive(Clone, Debug)]
@@ -44,38 +44,6 @@ impl TaskText {
             name: name.into(),
             preds,
             ..TaskText::default()
-        }
-    }
-
-    /// `[SYS_INIT]`: no skill partition of `model` runs at the start (without it, the
-    /// robotics semantics would ask every combination of running skills to win).
-    pub fn no_skill_at_start(&mut self, model: &SkillModel) {
-        self.sys_init.extend(
-            model
-                .skill_vars()
-                .into_iter()
-                .map(|v| format!("!{}", v.name)),
-        );
-    }
-
-    /// `[ENV_INIT]`: at most one symbol of each factor of `model` holds at the start.
-    /// The transition rules exclude the other starts anyway (the environment has no
-    /// move there), but without this line every one of them is a state of the game.
-    pub fn one_symbol_per_factor_at_start(&mut self, model: &SkillModel) {
-        for f in 0..model.factors.len() {
-            let syms = model.symbols_of(f);
-            let mut pairs = Vec::new();
-            for (k, &a) in syms.iter().enumerate() {
-                for &b in &syms[k + 1..] {
-                    pairs.push(format!(
-                        "!({} & {})",
-                        model.symbols[a].name, model.symbols[b].name
-                    ));
-                }
-            }
-            if !pairs.is_empty() {
-                self.env_init.push(pairs.join(" & "));
-            }
         }
     }
 

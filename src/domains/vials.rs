@@ -9,7 +9,7 @@
 use super::layout::{
     derive_model, derive_skill, move_outcomes, Layout, Location, Object, Outcomes, SkillSet,
 };
-use super::tasks::{one_moves, TaskText};
+use super::tasks::{one_moves, Pred, TaskText};
 use super::{Domain, ExpectedRepair, TaskFile, World};
 use crate::skills::{ChaCha, Skill, SkillModel};
 use rand::Rng;
@@ -137,8 +137,25 @@ impl Vials {
         (model, add)
     }
 
+    /// The task's name for vial `v` in region `r`: a predicate grounded by the region's
+    /// centre, so that the tasks encode on a learned model as on the ground truth.
     fn sym(&self, v: usize, r: u8) -> String {
-        format!("{}_{}", VIALS[v], region(r))
+        format!("{}_at_{}", VIALS[v], region(r))
+    }
+
+    /// The location predicates of every vial (example: the region's centre).
+    fn predicates(&self) -> Vec<Pred> {
+        let mut out = Vec::new();
+        for (v, ob) in self.layout.objects.iter().enumerate() {
+            for (r, l) in ob.locations.iter().enumerate() {
+                out.push(Pred {
+                    name: self.sym(v, r as u8),
+                    variables: ob.axes.iter().map(|a| format!("{}_{a}", ob.name)).collect(),
+                    example: l.coords.clone(),
+                });
+            }
+        }
+        out
     }
 
     /// Red and green never in the same yellow rack (eq. 16): the pairs of regions.
@@ -159,7 +176,7 @@ impl Vials {
     }
 
     fn task(&self, name: &str, unreal: bool) -> TaskText {
-        let mut t = TaskText::new(name, Vec::new());
+        let mut t = TaskText::new(name, self.predicates());
         t.inputs.push("React".into());
         // Every valid start that the strictest task (spec 6) allows, so that no task is
         // lost in its first state.
@@ -176,9 +193,6 @@ impl Vials {
             })
             .collect();
         t.env_init.push(starts.join(" | "));
-        let model = self.ground_truth();
-        t.one_symbol_per_factor_at_start(&model);
-        t.no_skill_at_start(&model);
         let rack: Vec<(usize, u8, usize, u8)> = Self::SAME_RACK
             .iter()
             .map(|&(g, r)| (GREEN, g, RED, r))
@@ -204,10 +218,15 @@ impl Vials {
                 .collect();
             t.sys_trans.extend(one_moves(&groups));
         }
+        // React: green right_bottom, red top_left, yellow top_right; else green
+        // top_left, red right_bottom, yellow right_top.
+        let goal = |at: [u8; 3]| -> String {
+            let s: Vec<String> = (0..3).map(|v| self.sym(v, at[v])).collect();
+            format!("({})", s.join(" & "))
+        };
+        t.sys_liveness.push(format!("React -> {}", goal([3, 0, 1])));
         t.sys_liveness
-            .push("React -> (green_right_bottom & red_top_left & yellow_top_right)".into());
-        t.sys_liveness
-            .push("!React -> (green_top_left & red_right_bottom & yellow_right_top)".into());
+            .push(format!("!React -> {}", goal([0, 3, 2])));
         t
     }
 }

@@ -14,6 +14,8 @@
 //!   next, as `s_i -> !(s_{i+1} | ... | s_n)` per symbol.
 //! * `[SYS_TRANS_HARD]`, φ^s_t,mx_skills: at most one skill runs, now and next, in the
 //!   same form.
+//! * `[ENV_INIT]`: at most one symbol of each factor holds at the start;
+//!   `[SYS_INIT]`: no skill runs at the start.
 //! * The task's sections are appended to the same sections, except its `[SYS_TRANS]`,
 //!   which goes to `[SYS_TRANS_HARD]`: the paper treats φ^s_t,task as hard (section 5.2).
 
@@ -264,6 +266,31 @@ pub fn encode_with_predicates(
     let mut sys_hard = at_most_one(a, &skill_var, false);
     sys_hard.extend(at_most_one(a, &skill_var, true));
 
+    // The start, as the skills' own invariants require it: at most one symbol of each
+    // factor (the transition rules exclude other starts anyway, since the environment
+    // has no move there, but without this line every one of them is a game state) and
+    // no skill running (without it, the robotics semantics would have to win from every
+    // combination of running skills). They belong to the model, not to a task, so that
+    // one task file encodes on any model of its domain, learned or written.
+    let mut env_init = Vec::new();
+    for f in 0..model.factors.len() {
+        let vars: Vec<VarId> = model
+            .symbols_of(f)
+            .into_iter()
+            .map(|i| sym_var[i])
+            .collect();
+        env_init.extend(at_most_one(a, &vars, false));
+    }
+    let sys_init: Vec<NodeId> = skill_var
+        .iter()
+        .map(|&s| {
+            let x = a.var(s, false);
+            a.not(x)
+        })
+        .collect();
+
+    spec.env_init = env_init.into_iter().map(generated).collect();
+    spec.sys_init = sys_init.into_iter().map(generated).collect();
     spec.env_trans = env_trans.into_iter().map(generated).collect();
     spec.sys_trans = sys_trans.into_iter().map(generated).collect();
     spec.env_trans_hard = env_hard.into_iter().map(generated).collect();

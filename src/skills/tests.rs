@@ -49,11 +49,6 @@ x0
 y0
 !y1
 
-[SYS_INIT]
-!move_x01
-!move_x10
-!flip_y
-
 [SYS_TRANS]
 lamp' <-> x1'
 
@@ -86,6 +81,8 @@ flip_y
 lamp
 
 [ENV_INIT]
+x0 -> !x1
+y0 -> !y1
 x0
 !x1
 y0
@@ -410,7 +407,9 @@ fn skills_encoding_round_trips_through_structuredslugs() {
     let back = structured::parse(&text, "written").expect("reads back");
     assert!(spec_equal(&spec, &back), "{text}");
     let alone = encode_skills(&model()).expect("encodes");
-    assert!(alone.env_liveness.is_empty() && alone.sys_init.is_empty());
+    // Alone, the model still fixes its start: one symbol per factor, no skill running.
+    assert!(alone.env_liveness.is_empty() && alone.sys_liveness.is_empty());
+    assert_eq!((alone.env_init.len(), alone.sys_init.len()), (2, 3));
     assert_eq!(alone.vocab.n_env(), 4);
     assert_eq!(alone.vocab.n_sys(), 3);
 }

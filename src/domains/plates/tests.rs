@@ -66,8 +66,15 @@ fn table_one_figures() {
         ),
         (6, 6, 6, 2, 31)
     );
-    // No other section is generated.
-    assert!(spec.env_init.is_empty() && spec.sys_init.is_empty());
+    // Besides the start (at most one symbol per factor, no skill running), no other
+    // section is generated.
+    let exclusions: usize = (0..m.factors.len())
+        .map(|f| m.symbols_of(f).len().saturating_sub(1))
+        .sum();
+    assert_eq!(
+        (spec.env_init.len(), spec.sys_init.len()),
+        (exclusions, partitions)
+    );
     assert!(spec.env_liveness.is_empty() && spec.sys_liveness.is_empty());
 }
 
