@@ -431,3 +431,49 @@ fn bdd_json_counts_the_environment_region_like_the_explicit_solver() {
         assert!(e["regions"].is_null());
     }
 }
+
+/// The pipeline through the binary on the bundled blocks data: learn, encode, synth. The
+/// base task is realizable on the learned model; spec 4 (learned with `--drop-skill
+/// c_to_b`) is not; an unknown skill to drop is an error naming the dataset's skills.
+#[test]
+fn learn_encode_synth_on_the_blocks_data() {
+    let dir = scratch("learn-pipeline");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/blocks");
+    let d = data.to_str().unwrap();
+    let tasks = data.join("tasks");
+    for (task, drop, want) in [("base", None, 10), ("unreal4", Some("c_to_b"), 20)] {
+        let model = dir.join(format!("{task}.skills.json"));
+        let mut args = vec!["learn", d, "-o", model.to_str().unwrap()];
+        if let Some(s) = drop {
+            args.extend(["--drop-skill", s]);
+        }
+        let o = run(&args);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        let spec = dir.join(format!("{task}.structuredslugs"));
+        let o = run(&[
+            "encode",
+            model.to_str().unwrap(),
+            tasks
+                .join(format!("{task}.structuredslugs"))
+                .to_str()
+                .unwrap(),
+            "--predicates",
+            tasks
+                .join(format!("{task}.predicates.json"))
+                .to_str()
+                .unwrap(),
+            "-o",
+            spec.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        let o = run(&["synth", spec.to_str().unwrap()]);
+        assert_eq!(code(&o), want, "{task}: {}", text(&o.stdout));
+    }
+    let o = run(&["learn", d, "--drop-skill", "c_to_x"]);
+    assert_eq!(code(&o), 1);
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("no skill `c_to_x`") && err.contains("c_to_b"),
+        "{err}"
+    );
+}

@@ -1,25 +1,33 @@
 //! Learning from the bundled datasets of the numeric domains (blocks, vials): the
 //! learned preconditions agree with the simulator's oracle on fresh random states
 //! (issue 6's target: precision and recall at least 0.99 for every skill), and the
-//! structure matches the ground truth.
+//! structure matches the ground truth; with the learned models every task of the domain
+//! has its answer (the variants' model changes applied to the learned model: a skill
+//! removed, or its data removed before learning) and the base task runs in closed loop.
 
 use std::path::Path;
+use taskrepair::check::{check_counter_strategy, check_strategy};
 use taskrepair::cli::learn::read_dir;
-use taskrepair::domains::by_name;
+use taskrepair::domains::{by_name, simulate, Domain, ModelChange, TaskFile};
+use taskrepair::game::{solve, InitSemantics, SolveOptions};
 use taskrepair::learn::evaluate::agreement;
-use taskrepair::learn::{learn, LearnOptions};
+use taskrepair::learn::{learn, LearnOptions, Transitions};
+use taskrepair::skills::encode::encode_with_predicates;
 use taskrepair::skills::grounding::seeded;
+use taskrepair::skills::predicates::{ground, Unmatched};
+use taskrepair::skills::{Predicate, Predicates, SkillModel};
+use taskrepair::spec::Spec;
 
 /// Fresh states per domain (the issue asks for 10,000; the test's figure is the same).
 const FRESH: usize = 10_000;
 
 #[test]
-fn learned_blocks_preconditions_match_the_oracle_on_fresh_states() {
+fn learned_blocks_model_matches_the_oracle_and_answers_every_task() {
     check_domain("blocks");
 }
 
 #[test]
-fn learned_vials_preconditions_match_the_oracle_on_fresh_states() {
+fn learned_vials_model_matches_the_oracle_and_answers_every_task() {
     check_domain("vials");
 }
 
@@ -65,5 +73,145 @@ fn check_domain(name: &str) {
                 a.false_negatives
             );
         }
+        let changed = tasks_on_the_learned_model(d.as_ref(), &data, &model);
+        // Blocks' specs 3 and 4 change the model; vials' tasks do not.
+        assert_eq!(changed, if name == "blocks" { 2 } else { 0 }, "{name}");
+        simulate_on_the_learned_model(d.as_ref(), &model);
     }
+}
+
+/// The model task `t` is posed over, made from the learned `model` (or learned anew from
+/// `data` without a skill's transitions).
+fn variant(d: &dyn Domain, t: &TaskFile, data: &Transitions, model: &SkillModel) -> SkillModel {
+    match d.model_change(&t.name) {
+        ModelChange::Unchanged => model.clone(),
+        ModelChange::WithoutSkill(name) => {
+            let mut m = model.clone();
+            let before = m.skills.len();
+            m.skills.retain(|s| s.name != name);
+            assert_eq!(m.skills.len() + 1, before, "{}: skill {name}", t.name);
+            m
+        }
+        ModelChange::WithoutData(name) => {
+            let less = data.without_skill(&name).expect("the skill is in the data");
+            learn(&less, &LearnOptions::default()).expect("learns").0
+        }
+    }
+}
+
+fn predicates(t: &TaskFile) -> Vec<Predicate> {
+    t.predicates
+        .as_deref()
+        .map(|p| {
+            Predicates::from_json(p)
+                .expect("predicates parse")
+                .predicates
+        })
+        .unwrap_or_default()
+}
+
+fn encode(model: &SkillModel, t: &TaskFile) -> Spec {
+    encode_with_predicates(model, &predicates(t), &t.text, &t.name)
+        .unwrap_or_else(|e| panic!("{}: {e}", t.name))
+}
+
+/// Every task's answer, under both semantics, on the learned model; strategies and
+/// counter-strategies pass the checker.
+/// Returns how many tasks changed the model.
+fn tasks_on_the_learned_model(d: &dyn Domain, data: &Transitions, model: &SkillModel) -> usize {
+    let tasks = d.tasks();
+    assert!(tasks.len() >= 2);
+    let mut changed = 0;
+    for t in &tasks {
+        let m = variant(d, t, data, model);
+        if d.model_change(&t.name) != ModelChange::Unchanged {
+            changed += 1;
+        }
+        if d.model_change(&t.name) == ModelChange::WithoutData("c_to_b".into()) {
+            // Spec 4's model: no symbol for green at B (the base task's predicate for
+            // it does not ground, even where unmatched factors may be empty).
+            let base = d
+                .tasks()
+                .into_iter()
+                .find(|t| t.name == "base")
+                .expect("base");
+            let at_b: Predicate = predicates(&base)
+                .into_iter()
+                .find(|p| p.name == "green_at_B")
+                .expect("green_at_B");
+            ground(
+                &m,
+                &Predicate {
+                    unmatched: Unmatched::Error,
+                    ..at_b
+                },
+                "green_at_B",
+            )
+            .expect_err("no symbol for green at B");
+            assert!(m.symbols.len() < model.symbols.len());
+        }
+        let spec = encode(&m, t);
+        for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
+            let opts = SolveOptions {
+                semantics,
+                strategy: true,
+                counter_strategy: true,
+                ..SolveOptions::default()
+            };
+            let sol = solve(&spec, &opts).expect("solves");
+            assert_eq!(
+                sol.realizable,
+                t.realizable,
+                "{}/{} on the learned model ({semantics:?})",
+                d.name(),
+                t.name
+            );
+            if let Some(s) = &sol.strategy {
+                check_strategy(&spec, s, semantics).expect("strategy checks");
+            }
+            if let Some(c) = &sol.counter_strategy {
+                check_counter_strategy(&spec, c, semantics).expect("counter-strategy checks");
+            }
+        }
+    }
+    changed
+}
+
+/// The base task in closed loop with the learned model sensing the simulator: every goal
+/// reached in every run, nothing violated, every sensed state one abstract state.
+fn simulate_on_the_learned_model(d: &dyn Domain, model: &SkillModel) {
+    let t = d
+        .tasks()
+        .into_iter()
+        .find(|t| t.name == "base")
+        .expect("base");
+    let spec = encode(model, &t);
+    let opts = SolveOptions {
+        strategy: true,
+        ..SolveOptions::default()
+    };
+    let strategy = solve(&spec, &opts)
+        .expect("solves")
+        .strategy
+        .expect("realizable");
+    let sim = simulate::SimOptions {
+        runs: 20,
+        steps: 100,
+        seed: 11,
+        ..simulate::SimOptions::default()
+    };
+    let r = simulate::simulate(d, model, &spec, &strategy, &sim).expect("runs");
+    let tot = &r.total;
+    assert_eq!(r.runs_all_goals, 20, "{}: {tot:?}", d.name());
+    assert_eq!(
+        (
+            tot.safety_violations,
+            tot.no_symbol_steps,
+            tot.ambiguous_steps,
+            tot.refused_skills
+        ),
+        (0, 0, 0, 0),
+        "{}",
+        d.name()
+    );
 }

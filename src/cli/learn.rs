@@ -27,11 +27,24 @@ pub struct LearnArgs {
     /// Seed of the learner's random choices.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Learn as if this skill had never been given: its transitions and its oracle
+    /// column are dropped first (blocks' spec 4: `--drop-skill c_to_b`). Repeatable.
+    #[arg(long = "drop-skill", value_name = "SKILL")]
+    pub drop_skill: Vec<String>,
 }
 
 /// Runs `learn`; returns 0.
 pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
-    let data = read_dir(&args.dir)?;
+    let mut data = read_dir(&args.dir)?;
+    for name in &args.drop_skill {
+        data = data.without_skill(name).ok_or_else(|| {
+            CliError::Other(format!(
+                "--drop-skill {name}: {} has no skill `{name}` (its skills: {})",
+                args.dir.display(),
+                data.skills.join(", ")
+            ))
+        })?;
+    }
     let opts = LearnOptions {
         seed: args.seed,
         ..LearnOptions::default()

@@ -9,7 +9,8 @@ use super::layout::{
     derive_model, derive_skill, pick, Layout, Location, Object, Outcomes, SkillSet,
 };
 use super::tasks::{one_moves, Pred, TaskText};
-use super::{Domain, ExpectedRepair, TaskFile, World};
+use super::{Domain, ExpectedRepair, ModelChange, TaskFile, World};
+use crate::skills::predicates::Unmatched;
 use crate::skills::{ChaCha, SkillModel};
 use rand::Rng;
 
@@ -193,10 +194,11 @@ impl Blocks {
         })
     }
 
-    /// The location predicates (example states) of every block, green over x, y only so
-    /// that they ground in the model without `c_to_b` data too (it has no symbol for
-    /// green on the table's z); `with_b` leaves out green at B, which that model cannot
-    /// ground.
+    /// The location predicates (example states) of every block, over all three axes.
+    /// A factor with no symbol containing the example means no symbol of it holds: the
+    /// model without `c_to_b` data has no symbol for green's height on the table, so
+    /// there "green at F" is green's x, y at F and none of its height symbols. `with_b`
+    /// leaves out green at B, which that model cannot ground at all.
     fn predicates(&self, with_b: bool) -> Vec<Pred> {
         let mut out = Vec::new();
         for (o, ob) in self.layout.objects.iter().enumerate() {
@@ -204,14 +206,11 @@ impl Blocks {
                 if o == GREEN && l.name == "B" && !with_b {
                     continue;
                 }
-                let axes = if o == GREEN { 2 } else { 3 };
                 out.push(Pred {
                     name: format!("{}_at_{}", ob.name, l.name),
-                    variables: ob.axes[..axes]
-                        .iter()
-                        .map(|a| format!("{}_{a}", ob.name))
-                        .collect(),
-                    example: l.coords[..axes].to_vec(),
+                    variables: ob.axes.iter().map(|a| format!("{}_{a}", ob.name)).collect(),
+                    example: l.coords.clone(),
+                    unmatched: Unmatched::None,
                 });
             }
         }
@@ -317,6 +316,14 @@ impl Domain for Blocks {
             self.task("unreal3", true, &[]).finish(false),
             self.task("unreal4", false, &[]).finish(false),
         ]
+    }
+
+    fn model_change(&self, task: &str) -> ModelChange {
+        match task {
+            "unreal3" => ModelChange::WithoutSkill(SKILLS[C_TO_B].into()),
+            "unreal4" => ModelChange::WithoutData(SKILLS[C_TO_B].into()),
+            _ => ModelChange::Unchanged,
+        }
     }
 
     fn task_model(&self, task: &str) -> SkillModel {

@@ -94,6 +94,12 @@ pub trait Domain: Send + Sync {
     fn task_model(&self, _task: &str) -> SkillModel {
         self.ground_truth()
     }
+    /// How task `task`'s model differs from the domain's model, said so that it can be
+    /// applied to a *learned* model too ([`Domain::task_model`] applies it to the ground
+    /// truth).
+    fn model_change(&self, _task: &str) -> ModelChange {
+        ModelChange::Unchanged
+    }
     /// The repair `domains.md` expects for each unrealizable task, as data.
     fn expected_repairs(&self) -> Vec<ExpectedRepair> {
         Vec::new()
@@ -102,6 +108,18 @@ pub trait Domain: Send + Sync {
     fn transitions(&self) -> usize {
         100
     }
+}
+
+/// How a task variant changes the domain's skill model.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ModelChange {
+    /// The model as it is.
+    Unchanged,
+    /// The model without this skill (blocks' spec 3): same symbols, one skill fewer.
+    WithoutSkill(String),
+    /// The model learned from the data without this skill's transitions (blocks' spec
+    /// 4): symbols only its effects created are gone too.
+    WithoutData(String),
 }
 
 /// The repair expected for one unrealizable task: skills which, added to the task's

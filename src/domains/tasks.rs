@@ -3,6 +3,7 @@
 //! time" rule (paper eq. 19) over location propositions.
 
 use super::TaskFile;
+use crate::skills::predicates::Unmatched;
 use crate::skills::{Predicate, Predicates};
 
 /// A predicate grounded by one example state.
@@ -14,6 +15,8 @@ pub struct Pred {
     pub variables: Vec<String>,
     /// The example's values.
     pub example: Vec<f64>,
+    /// What a factor with no symbol containing the example means.
+    pub unmatched: Unmatched,
 }
 
 /// A task under construction, section by section.
@@ -86,6 +89,7 @@ impl TaskText {
                     name: p.name.clone(),
                     variables: p.variables.clone(),
                     examples: vec![p.example.clone()],
+                    unmatched: p.unmatched,
                 })
                 .collect(),
         );

@@ -11,6 +11,7 @@ use super::layout::{
 };
 use super::tasks::{one_moves, Pred, TaskText};
 use super::{Domain, ExpectedRepair, TaskFile, World};
+use crate::skills::predicates::Unmatched;
 use crate::skills::{ChaCha, Skill, SkillModel};
 use rand::Rng;
 
@@ -152,6 +153,7 @@ impl Vials {
                     name: self.sym(v, r as u8),
                     variables: ob.axes.iter().map(|a| format!("{}_{a}", ob.name)).collect(),
                     example: l.coords.clone(),
+                    unmatched: Unmatched::Error,
                 });
             }
         }

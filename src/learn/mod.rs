@@ -40,6 +40,39 @@ pub struct Transitions {
     pub rows: Vec<Row>,
 }
 
+impl Transitions {
+    /// The data as if skill `name` had never been given: its rows and its column of
+    /// executable flags removed (blocks' spec 4 learns without the `c_to_b` data).
+    /// `None` if no skill has that name.
+    pub fn without_skill(&self, name: &str) -> Option<Transitions> {
+        let gone = self.skills.iter().position(|s| s == name)?;
+        let rows = self
+            .rows
+            .iter()
+            .filter(|r| r.skill != gone)
+            .map(|r| Row {
+                pre: r.pre.clone(),
+                skill: if r.skill > gone { r.skill - 1 } else { r.skill },
+                post: r.post.clone(),
+                executable: r
+                    .executable
+                    .iter()
+                    .enumerate()
+                    .filter(|&(i, _)| i != gone)
+                    .map(|(_, &e)| e)
+                    .collect(),
+            })
+            .collect();
+        let mut skills = self.skills.clone();
+        skills.remove(gone);
+        Some(Transitions {
+            state_variables: self.state_variables.clone(),
+            skills,
+            rows,
+        })
+    }
+}
+
 /// One recorded transition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {

@@ -4,6 +4,11 @@
 //! whose grounding sets contain an example: per example, for every factor the predicate's
 //! variables touch, one of the symbols of that factor whose box contains the example's
 //! values (compared on the variables given); the examples are alternatives.
+//!
+//! A factor none of whose symbols contains an example is an error by default (the
+//! example is probably wrong). With `"unmatched": "none"` it means that no symbol of that
+//! factor holds, which is what sensing that state would give: a start state such as
+//! "green at F" on a model that learned no symbol for green's height on the table.
 
 use super::{ModelError, ModelErrorKind, SkillModel};
 use crate::logic::{FormulaArena, NodeId, VarId};
@@ -20,6 +25,35 @@ pub struct Predicate {
     pub variables: Vec<String>,
     /// Example values (one entry per variable each); any of them makes the predicate hold.
     pub examples: Vec<Vec<f64>>,
+    /// What a factor none of whose symbols contains an example means.
+    #[serde(default, skip_serializing_if = "Unmatched::is_error")]
+    pub unmatched: Unmatched,
+}
+
+/// What a factor none of whose symbols contains a predicate's example means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Unmatched {
+    /// An error: the example names a value the model has no symbol for.
+    #[default]
+    Error,
+    /// No symbol of that factor holds.
+    None,
+}
+
+impl Unmatched {
+    fn is_error(&self) -> bool {
+        *self == Unmatched::Error
+    }
+}
+
+/// One factor's part of a grounded example.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Term {
+    /// One of these symbols (indices) holds: those containing the example.
+    OneOf(Vec<usize>),
+    /// None of these symbols (all of the factor's) holds.
+    NoneOf(Vec<usize>),
 }
 
 /// The contents of `predicates.json`.
@@ -79,13 +113,14 @@ impl Predicates {
 }
 
 /// A predicate mapped to symbols: per example, per touched factor, the symbols (indices)
-/// that contain it. Holds when for some example every factor has one of its symbols true.
+/// that contain it (or, for an unmatched factor, that none of its symbols holds). Holds
+/// when for some example every factor's term holds.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct GroundedPredicate {
     /// The predicate's name.
     pub name: String,
-    /// example → factor → symbols.
-    pub alternatives: Vec<Vec<Vec<usize>>>,
+    /// example → factor → term.
+    pub alternatives: Vec<Vec<Term>>,
 }
 
 impl GroundedPredicate {
@@ -98,12 +133,22 @@ impl GroundedPredicate {
             .map(|factors| {
                 let conj: Vec<NodeId> = factors
                     .iter()
-                    .map(|syms| {
-                        let lits: Vec<NodeId> = syms
-                            .iter()
-                            .map(|&s| arena.var(sym_var[s], primed))
-                            .collect();
-                        arena.or(lits)
+                    .map(|term| match term {
+                        Term::OneOf(syms) => {
+                            let lits: Vec<NodeId> = syms
+                                .iter()
+                                .map(|&s| arena.var(sym_var[s], primed))
+                                .collect();
+                            arena.or(lits)
+                        }
+                        Term::NoneOf(syms) => {
+                            let lits: Vec<NodeId> = syms
+                                .iter()
+                                .map(|&s| arena.var(sym_var[s], primed))
+                                .collect();
+                            let any = arena.or(lits);
+                            arena.not(any)
+                        }
                     })
                     .collect();
                 arena.and(conj)
@@ -134,7 +179,7 @@ pub fn ground(
             ModelErrorKind::OutOfRange("a predicate needs at least one example".into()),
         ));
     }
-    let mut alternatives: Vec<Vec<Vec<usize>>> = Vec::new();
+    let mut alternatives: Vec<Vec<Term>> = Vec::new();
     for (k, ex) in p.examples.iter().enumerate() {
         let q = format!("{path}.examples[{k}]");
         if ex.len() != p.variables.len() {
@@ -173,6 +218,10 @@ pub fn ground(
                     given.iter().all(|&(j, x)| b.low[j] < x && x < b.high[j])
                 })
                 .collect();
+            if syms.is_empty() && p.unmatched == Unmatched::None {
+                per_factor.push(Term::NoneOf(model.symbols_of(f)));
+                continue;
+            }
             if syms.is_empty() {
                 return Err(ModelError::at(
                     q,
@@ -182,7 +231,7 @@ pub fn ground(
                     )),
                 ));
             }
-            per_factor.push(syms);
+            per_factor.push(Term::OneOf(syms));
         }
         if !alternatives.contains(&per_factor) {
             alternatives.push(per_factor);

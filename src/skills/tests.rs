@@ -1,5 +1,6 @@
 use super::encode::{encode, encode_skills};
 use super::grounding::seeded;
+use super::predicates::Unmatched;
 use super::*;
 use crate::check::{check_counter_strategy, check_strategy};
 use crate::game::{solve, InitSemantics, SolveOptions};
@@ -612,19 +613,20 @@ fn pred(name: &str, vars: &[&str], examples: &[&[f64]]) -> Predicate {
         name: name.into(),
         variables: vars.iter().map(|v| v.to_string()).collect(),
         examples: examples.iter().map(|e| e.to_vec()).collect(),
+        unmatched: Unmatched::Error,
     }
 }
 
 #[test]
 fn skills_predicates_ground_to_symbols() {
     use super::encode::encode_with_predicates;
-    use super::predicates::ground;
+    use super::predicates::{ground, Term::*};
     let m = model();
     // Over a whole factor, over part of one, over two factors, with two examples.
     let g = ground(&m, &pred("right", &["x", "z"], &[&[1.0, 0.01]]), "p").expect("grounds");
-    assert_eq!(g.alternatives, vec![vec![vec![1]]]);
+    assert_eq!(g.alternatives, vec![vec![OneOf(vec![1])]]);
     let g = ground(&m, &pred("left", &["x"], &[&[0.02]]), "p").expect("grounds");
-    assert_eq!(g.alternatives, vec![vec![vec![0]]]);
+    assert_eq!(g.alternatives, vec![vec![OneOf(vec![0])]]);
     let g = ground(
         &m,
         &pred("corner", &["y", "x"], &[&[1.0, 1.0], &[0.0, 0.0]]),
@@ -633,12 +635,20 @@ fn skills_predicates_ground_to_symbols() {
     .expect("grounds");
     assert_eq!(
         g.alternatives,
-        vec![vec![vec![1], vec![3]], vec![vec![0], vec![2]]]
+        vec![
+            vec![OneOf(vec![1]), OneOf(vec![3])],
+            vec![OneOf(vec![0]), OneOf(vec![2])]
+        ]
     );
     // Errors.
     let e = ground(&m, &pred("mid", &["x"], &[&[0.5]]), "predicates[0]").expect_err("no symbol");
     assert_eq!(e.path, "predicates[0].examples[0]");
     assert!(matches!(e.kind, ModelErrorKind::Ungrounded(_)), "{e}");
+    // Unless the predicate says an unmatched factor means none of its symbols.
+    let mut mid = pred("mid", &["x", "z"], &[&[0.5, 0.01]]);
+    mid.unmatched = Unmatched::None;
+    let g = ground(&m, &mid, "p").expect("grounds");
+    assert_eq!(g.alternatives, vec![vec![NoneOf(vec![0, 1])]]);
     let e = ground(&m, &pred("w", &["w"], &[&[0.5]]), "p").expect_err("unknown");
     assert_eq!(e.kind, ModelErrorKind::UnknownStateVariable("w".into()));
     let e = ground(&m, &pred("d", &["x"], &[&[0.5, 1.0]]), "p").expect_err("dimension");
