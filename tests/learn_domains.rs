@@ -12,6 +12,7 @@ use taskrepair::domains::{by_name, simulate, Domain, ModelChange, TaskFile};
 use taskrepair::game::{solve, InitSemantics, SolveOptions};
 use taskrepair::learn::evaluate::agreement;
 use taskrepair::learn::{learn, LearnOptions, Transitions};
+use taskrepair::skills::compare::compare;
 use taskrepair::skills::encode::encode_with_predicates;
 use taskrepair::skills::grounding::seeded;
 use taskrepair::skills::predicates::{ground, Unmatched};
@@ -73,6 +74,14 @@ fn check_domain(name: &str) {
                 a.false_negatives
             );
         }
+        // Every learned symbol is one of the ground truth's (by grounding), and back.
+        let c = compare(&model, &truth);
+        assert_eq!(
+            (c.matched.len(), c.model_only.len(), c.reference_only.len()),
+            (truth.symbols.len(), 0, 0),
+            "{name}: {c:?}"
+        );
+        assert!(c.missing_skills.is_empty(), "{name}: {c:?}");
         let changed = tasks_on_the_learned_model(d.as_ref(), &data, &model);
         // Blocks' specs 3 and 4 change the model; vials' tasks do not.
         assert_eq!(changed, if name == "blocks" { 2 } else { 0 }, "{name}");
@@ -148,7 +157,11 @@ fn tasks_on_the_learned_model(d: &dyn Domain, data: &Transitions, model: &SkillM
                 "green_at_B",
             )
             .expect_err("no symbol for green at B");
-            assert!(m.symbols.len() < model.symbols.len());
+            // Exactly the two symbols only c_to_b's effect creates are missing: green's
+            // y at B and green's height on the table.
+            let c = compare(&m, &d.ground_truth());
+            assert_eq!(c.reference_only, ["green_y_B", "green_z_F_G_B"], "{c:?}");
+            assert!(c.model_only.is_empty(), "{c:?}");
         }
         let spec = encode(&m, t);
         for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {

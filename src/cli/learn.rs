@@ -11,6 +11,9 @@ use super::CliError;
 use crate::domains::dataset::{self, read_transitions, Observation};
 use crate::learn::evaluate::agreement;
 use crate::learn::{learn, LearnOptions, LearnReport, Row, Transitions};
+use crate::skills::compare::{compare, Comparison};
+use crate::skills::encode::encode_skills;
+use crate::skills::SkillModel;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `taskrepair learn`.
@@ -31,6 +34,10 @@ pub struct LearnArgs {
     /// column are dropped first (blocks' spec 4: `--drop-skill c_to_b`). Repeatable.
     #[arg(long = "drop-skill", value_name = "SKILL")]
     pub drop_skill: Vec<String>,
+    /// With `--report`: the model to compare with (default `DIR/ground_truth.skills.json`
+    /// when it exists).
+    #[arg(long, value_name = "FILE")]
+    pub truth: Option<PathBuf>,
 }
 
 /// Runs `learn`; returns 0.
@@ -53,6 +60,16 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     write_or_stdout(args.output.as_deref(), &model.to_json())?;
     if args.report {
         eprint!("{}", format_report(&report));
+        eprintln!("{}", table_one(&model, &report)?);
+        let truth = args.truth.clone().or_else(|| {
+            let p = args.dir.join("ground_truth.skills.json");
+            p.exists().then_some(p)
+        });
+        if let Some(t) = truth {
+            let reference =
+                SkillModel::read_file(&t).map_err(|e| CliError::Other(e.to_string()))?;
+            eprint!("{}", format_comparison(&compare(&model, &reference), &t));
+        }
         // A self-check on the training rows (fresh states need the simulator).
         let states: Vec<(Vec<f64>, Vec<bool>)> = data
             .rows
@@ -84,6 +101,76 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         );
     }
     Ok(0)
+}
+
+/// The paper's Table 1 row for the learned model: given and partitioned skills, symbols
+/// (factors), formulas of φ_skills (preconditions, effects, frame axiom, mutual
+/// exclusions: the lines the encoder writes besides the start) and transitions.
+fn table_one(model: &SkillModel, r: &LearnReport) -> Result<String, CliError> {
+    let spec = encode_skills(model).map_err(|e| CliError::Other(e.to_string()))?;
+    let formulas = spec.env_trans.len()
+        + spec.sys_trans.len()
+        + spec.env_trans_hard.len()
+        + spec.sys_trans_hard.len();
+    Ok(format!(
+        "table 1: given skills {}, partitioned {}, symbols {} ({} factors), formulas {}, transitions {}",
+        r.given_skills,
+        r.partitions,
+        model.symbols.len(),
+        model.factors.len(),
+        formulas,
+        r.transitions
+    ))
+}
+
+/// The comparison with a reference model as lines of text.
+pub fn format_comparison(c: &Comparison, reference: &Path) -> String {
+    // A handful of differing skills; the rest are usually alike.
+    const SHOWN: usize = 6;
+    let mut s = format!("compared with {}:\n", reference.display());
+    if c.matched.is_empty() && !c.reference_only.is_empty() {
+        s.push_str(
+            "  no symbol corresponds (the models are over different state variables or groundings)\n",
+        );
+    }
+    s.push_str(&format!(
+        "  symbols: {} correspond, {} only learned, {} only in the reference\n",
+        c.matched.len(),
+        c.model_only.len(),
+        c.reference_only.len()
+    ));
+    let list = |v: &[String]| v.join(", ");
+    if !c.model_only.is_empty() {
+        s.push_str(&format!("    only learned: {}\n", list(&c.model_only)));
+    }
+    if !c.reference_only.is_empty() {
+        s.push_str(&format!(
+            "    only in the reference: {}\n",
+            list(&c.reference_only)
+        ));
+    }
+    s.push_str(&format!(
+        "  skills: {} the same (partitions, preconditions, effects), {} differ, {} in one model only\n",
+        c.same_skills.len(),
+        c.different_skills.len(),
+        c.missing_skills.len()
+    ));
+    for (name, why) in c.different_skills.iter().take(SHOWN) {
+        s.push_str(&format!("    {name}: {why}\n"));
+    }
+    if c.different_skills.len() > SHOWN {
+        s.push_str(&format!(
+            "    ... and {} more\n",
+            c.different_skills.len() - SHOWN
+        ));
+    }
+    if !c.missing_skills.is_empty() {
+        s.push_str(&format!(
+            "    in one model only: {}\n",
+            list(&c.missing_skills)
+        ));
+    }
+    s
 }
 
 /// The report as lines of text.

@@ -7,6 +7,7 @@
 //! This module does not know how a model was learned: it only reads, checks and queries
 //! one.
 
+pub mod compare;
 pub mod encode;
 mod error;
 pub mod grounding;
