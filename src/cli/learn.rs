@@ -10,10 +10,11 @@ use super::output::write_or_stdout;
 use super::CliError;
 use crate::domains::dataset::{self, read_transitions, Observation};
 use crate::learn::evaluate::agreement;
-use crate::learn::{learn, LearnOptions, LearnReport, Row, Transitions};
+use crate::learn::{learn_with_progress, LearnOptions, LearnReport, Progress, Row, Transitions};
 use crate::skills::compare::{compare, Comparison};
 use crate::skills::encode::encode_skills;
 use crate::skills::SkillModel;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `taskrepair learn`.
@@ -56,7 +57,20 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         seed: args.seed,
         ..LearnOptions::default()
     };
-    let (model, report) = learn(&data, &opts).map_err(|e| CliError::Other(e.to_string()))?;
+    // Progress only for a person watching: stderr is also where errors go.
+    let show = std::io::stderr().is_terminal();
+    let progress = |p: Progress| {
+        if show {
+            let mut e = std::io::stderr().lock();
+            let _ = write!(e, "\r\x1b[Klearning: {} {}/{}", p.stage, p.done, p.total);
+            let _ = e.flush();
+        }
+    };
+    let learned = learn_with_progress(&data, &opts, &progress);
+    if show {
+        eprint!("\r\x1b[K");
+    }
+    let (model, report) = learned.map_err(|e| CliError::Other(e.to_string()))?;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;
     if args.report {
         eprint!("{}", format_report(&report));

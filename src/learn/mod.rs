@@ -255,6 +255,35 @@ pub fn learn(
     data: &Transitions,
     opts: &LearnOptions,
 ) -> Result<(SkillModel, LearnReport), LearnError> {
+    learn_with_progress(data, opts, &|_| {})
+}
+
+/// Where learning is, for a progress display: a stage's name and how much of it is done
+/// (`done` of `total` units; stages without units report 0 of 1, then 1 of 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// The stage (`masks`, `partition`, `factors`, `symbols`, `preconditions`, `effects`).
+    pub stage: &'static str,
+    /// Units done.
+    pub done: usize,
+    /// Units in the stage.
+    pub total: usize,
+}
+
+/// [`learn`], reporting progress to `progress` (called from worker threads too, so it
+/// must be `Sync`). The result is the same as [`learn`]'s.
+pub fn learn_with_progress(
+    data: &Transitions,
+    opts: &LearnOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<(SkillModel, LearnReport), LearnError> {
+    let stage = |stage: &'static str, done: usize| {
+        progress(Progress {
+            stage,
+            done,
+            total: 1,
+        })
+    };
     let start = Instant::now();
     validate(data)?;
     let mut report = LearnReport {
@@ -263,22 +292,26 @@ pub fn learn(
         ..LearnReport::default()
     };
 
+    stage("masks", 0);
     let t = Instant::now();
     let noise = masks::Noise::estimate(data, opts.mask)?;
     let row_masks = masks::effect_masks(data, &noise);
     report.tolerance = noise.tolerance.clone();
     report.times.masks = t.elapsed();
 
+    stage("partition", 0);
     let t = Instant::now();
     let parts = partition::partition(data, &row_masks, &noise, opts)?;
     report.noise_rows = parts.noise_rows;
     report.partitions = parts.partitions.len();
     report.times.partition = t.elapsed();
 
+    stage("factors", 0);
     let t = Instant::now();
     let facs = factors::factors(data.state_variables.len(), &parts.partitions);
     report.times.factors = t.elapsed();
 
+    stage("symbols", 0);
     let t = Instant::now();
     let syms = symbols::symbols(data, &parts.partitions, &facs, opts)?;
     report.symbols = syms.symbols.len();
@@ -312,13 +345,27 @@ pub fn learn(
     };
 
     let t = Instant::now();
-    let pre = precondition::preconditions(data, &parts.partitions, &facs, &model, opts)?;
+    let pre = precondition::preconditions_with_progress(
+        data,
+        &parts.partitions,
+        &facs,
+        &model,
+        opts,
+        &|done, total| {
+            progress(Progress {
+                stage: "preconditions",
+                done,
+                total,
+            })
+        },
+    )?;
     report.precondition_masks = pre
         .iter()
         .map(|p| p.mask.iter().map(|&f| names[f].clone()).collect())
         .collect();
     report.times.precondition = t.elapsed();
 
+    stage("effects", 0);
     let t = Instant::now();
     let skill_names = unique_names(&data.skills);
     for (a, name) in skill_names.iter().enumerate() {
@@ -355,6 +402,7 @@ pub fn learn(
         }
     }
     report.times.effects = t.elapsed();
+    stage("effects", 1);
     model.validate()?;
     report.times.total = start.elapsed();
     Ok((model, report))

@@ -17,6 +17,8 @@ use linfa::traits::{Fit, Predict};
 use linfa_svm::Svm;
 use ndarray::{Array1, Array2};
 use rand::seq::SliceRandom;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The learned precondition of one partition.
 #[derive(Clone, Debug, PartialEq)]
@@ -199,143 +201,173 @@ pub fn preconditions(
     model: &SkillModel,
     opts: &LearnOptions,
 ) -> Result<Vec<LearnedPrecondition>, LearnError> {
+    preconditions_with_progress(data, partitions, factors, model, opts, &|_, _| {})
+}
+
+/// [`preconditions`], calling `progress(done, total)` as partitions finish. Partitions
+/// are independent (each has its own seeded generator), so they run in parallel and
+/// the result does not depend on the number of threads.
+pub fn preconditions_with_progress(
+    data: &Transitions,
+    partitions: &[LearnedPartition],
+    factors: &[Vec<usize>],
+    model: &SkillModel,
+    opts: &LearnOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<LearnedPrecondition>, LearnError> {
     let scale = scaling(data);
-    let mut out = Vec::with_capacity(partitions.len());
-    for (p, part) in partitions.iter().enumerate() {
-        let mut rng = seeded(opts.seed ^ (p as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let own = part.rows();
-        let mut pos: Vec<&[f64]> = own.iter().map(|&r| data.rows[r].pre.as_slice()).collect();
-        // A skill with one partition may run wherever the oracle allowed it, also where
-        // another skill was picked: those states are positives too. (With several
-        // partitions it is unknown which one such a state belongs to.)
-        if partitions.iter().filter(|q| q.skill == part.skill).count() == 1 {
-            pos.extend(
-                data.rows
-                    .iter()
-                    .filter(|r| r.executable[part.skill] && r.skill != part.skill)
-                    .map(|r| r.pre.as_slice()),
-            );
-        }
-        let mut neg: Vec<&[f64]> = data
-            .rows
-            .iter()
-            .filter(|r| !r.executable[part.skill])
-            .map(|r| r.pre.as_slice())
-            .collect();
-        for (q, other) in partitions.iter().enumerate() {
-            if q != p && other.skill == part.skill {
-                neg.extend(other.rows().iter().map(|&r| data.rows[r].pre.as_slice()));
-            }
-        }
-        if neg.is_empty() {
-            out.push(LearnedPrecondition {
-                mask: Vec::new(),
-                combinations: vec![Vec::new()],
-                cv_accuracy: 1.0,
-            });
-            continue;
-        }
-        // The symbol reading of every example, before subsampling: the consistency
-        // test and the observed combinations need the rare near-miss negatives (a vial
-        // blocking the destination) that subsampling would likely drop.
-        let labelled: Vec<(&[f64], bool)> = pos
-            .iter()
-            .map(|&x| (x, true))
-            .chain(neg.iter().map(|&x| (x, false)))
-            .collect();
-        let all_tuples = symbol_tuples(model, &labelled)?;
-        // Bound the SVM's cost: at most half the budget for either class.
-        let half = (opts.svm_max_points / 2).max(1);
-        pos.shuffle(&mut rng);
-        neg.shuffle(&mut rng);
-        let keep_pos = pos
-            .len()
-            .min(half.max(opts.svm_max_points.saturating_sub(neg.len())));
-        let keep_neg = neg
-            .len()
-            .min(opts.svm_max_points.saturating_sub(keep_pos).max(1));
-        pos.truncate(keep_pos.max(1));
-        neg.truncate(keep_neg);
-        let mut examples: Vec<(&[f64], bool)> = pos
-            .iter()
-            .map(|&x| (x, true))
-            .chain(neg.iter().map(|&x| (x, false)))
-            .collect();
-        examples.shuffle(&mut rng);
-        let vars_of = |mask: &[usize]| -> Vec<usize> {
-            let mut v: Vec<usize> = mask
+    let done = AtomicUsize::new(0);
+    (0..partitions.len())
+        .into_par_iter()
+        .map(|p| {
+            let r = one_partition(data, partitions, p, factors, model, opts, &scale);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, partitions.len());
+            r
+        })
+        .collect()
+}
+
+/// σ_pre and the mask of partition `p`.
+fn one_partition(
+    data: &Transitions,
+    partitions: &[LearnedPartition],
+    p: usize,
+    factors: &[Vec<usize>],
+    model: &SkillModel,
+    opts: &LearnOptions,
+    scale: &(Vec<f64>, Vec<f64>),
+) -> Result<LearnedPrecondition, LearnError> {
+    let part = &partitions[p];
+    let mut rng = seeded(opts.seed ^ (p as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let own = part.rows();
+    let mut pos: Vec<&[f64]> = own.iter().map(|&r| data.rows[r].pre.as_slice()).collect();
+    // A skill with one partition may run wherever the oracle allowed it, also where
+    // another skill was picked: those states are positives too. (With several
+    // partitions it is unknown which one such a state belongs to.)
+    if partitions.iter().filter(|q| q.skill == part.skill).count() == 1 {
+        pos.extend(
+            data.rows
                 .iter()
-                .flat_map(|&f| factors[f].iter().copied())
-                .collect();
-            v.sort_unstable();
-            v
-        };
-        // 3-fold cross-validated balanced accuracy (folds: every third example of the
-        // shuffled list); one hold-out third was too noisy with a dozen positives.
-        let cv = |mask: &[usize]| -> Result<f64, LearnError> {
-            if examples.len() < 9 {
-                let c = train(&examples, &vars_of(mask), &scale, opts)?;
-                return Ok(balanced_accuracy(&c, &examples));
-            }
-            let mut sum = 0.0;
-            for k in 0..3 {
-                let split = |keep: bool| -> Vec<(&[f64], bool)> {
-                    examples
-                        .iter()
-                        .enumerate()
-                        .filter(|(i, _)| (i % 3 == k) != keep)
-                        .map(|(_, e)| *e)
-                        .collect()
-                };
-                let c = train(&split(true), &vars_of(mask), &scale, opts)?;
-                sum += balanced_accuracy(&c, &split(false));
-            }
-            Ok(sum / 3.0)
-        };
-        let mut mask: Vec<usize> = (0..factors.len()).collect();
-        let acc;
-        match opts.selection {
-            MaskSelection::Consistency => {
-                for f in 0..factors.len() {
-                    let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
-                    if consistent(&all_tuples, &trial) {
-                        mask = trial;
-                    }
-                }
-                acc = cv(&mask)?;
-            }
-            MaskSelection::CrossValidated => {
-                let full_acc = cv(&mask)?;
-                let mut best = full_acc;
-                for f in 0..factors.len() {
-                    let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
-                    let a = cv(&trial)?;
-                    if a >= full_acc - opts.selection_tolerance {
-                        mask = trial;
-                        best = a;
-                    }
-                }
-                acc = best;
-            }
+                .filter(|r| r.executable[part.skill] && r.skill != part.skill)
+                .map(|r| r.pre.as_slice()),
+        );
+    }
+    let mut neg: Vec<&[f64]> = data
+        .rows
+        .iter()
+        .filter(|r| !r.executable[part.skill])
+        .map(|r| r.pre.as_slice())
+        .collect();
+    for (q, other) in partitions.iter().enumerate() {
+        if q != p && other.skill == part.skill {
+            neg.extend(other.rows().iter().map(|&r| data.rows[r].pre.as_slice()));
         }
-        let mut classifier = train(&examples, &vars_of(&mask), &scale, opts)?;
-        let seen = observed_only_at_positives(&all_tuples, &mask);
-        let mut combinations =
-            sample_combinations(model, &mask, &classifier, &seen, opts, &mut rng)?;
-        if combinations.is_empty() && classifier.score == Score::Platt {
-            // The partition was seen to run, so some combination must allow it; Platt
-            // probabilities fitted on few positives can sit below the threshold
-            // everywhere (seen on the vials data), the decision boundary does not.
-            classifier.score = Score::Vote;
-            combinations = sample_combinations(model, &mask, &classifier, &seen, opts, &mut rng)?;
-        }
-        out.push(LearnedPrecondition {
-            mask,
-            combinations,
-            cv_accuracy: acc,
+    }
+    if neg.is_empty() {
+        return Ok(LearnedPrecondition {
+            mask: Vec::new(),
+            combinations: vec![Vec::new()],
+            cv_accuracy: 1.0,
         });
     }
-    Ok(out)
+    // The symbol reading of every example, before subsampling: the consistency
+    // test and the observed combinations need the rare near-miss negatives (a vial
+    // blocking the destination) that subsampling would likely drop.
+    let labelled: Vec<(&[f64], bool)> = pos
+        .iter()
+        .map(|&x| (x, true))
+        .chain(neg.iter().map(|&x| (x, false)))
+        .collect();
+    let all_tuples = symbol_tuples(model, &labelled)?;
+    // Bound the SVM's cost: at most half the budget for either class.
+    let half = (opts.svm_max_points / 2).max(1);
+    pos.shuffle(&mut rng);
+    neg.shuffle(&mut rng);
+    let keep_pos = pos
+        .len()
+        .min(half.max(opts.svm_max_points.saturating_sub(neg.len())));
+    let keep_neg = neg
+        .len()
+        .min(opts.svm_max_points.saturating_sub(keep_pos).max(1));
+    pos.truncate(keep_pos.max(1));
+    neg.truncate(keep_neg);
+    let mut examples: Vec<(&[f64], bool)> = pos
+        .iter()
+        .map(|&x| (x, true))
+        .chain(neg.iter().map(|&x| (x, false)))
+        .collect();
+    examples.shuffle(&mut rng);
+    let vars_of = |mask: &[usize]| -> Vec<usize> {
+        let mut v: Vec<usize> = mask
+            .iter()
+            .flat_map(|&f| factors[f].iter().copied())
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    // 3-fold cross-validated balanced accuracy (folds: every third example of the
+    // shuffled list); one hold-out third was too noisy with a dozen positives.
+    let cv = |mask: &[usize]| -> Result<f64, LearnError> {
+        if examples.len() < 9 {
+            let c = train(&examples, &vars_of(mask), scale, opts)?;
+            return Ok(balanced_accuracy(&c, &examples));
+        }
+        let mut sum = 0.0;
+        for k in 0..3 {
+            let split = |keep: bool| -> Vec<(&[f64], bool)> {
+                examples
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| (i % 3 == k) != keep)
+                    .map(|(_, e)| *e)
+                    .collect()
+            };
+            let c = train(&split(true), &vars_of(mask), scale, opts)?;
+            sum += balanced_accuracy(&c, &split(false));
+        }
+        Ok(sum / 3.0)
+    };
+    let mut mask: Vec<usize> = (0..factors.len()).collect();
+    let acc;
+    match opts.selection {
+        MaskSelection::Consistency => {
+            for f in 0..factors.len() {
+                let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
+                if consistent(&all_tuples, &trial) {
+                    mask = trial;
+                }
+            }
+            acc = cv(&mask)?;
+        }
+        MaskSelection::CrossValidated => {
+            let full_acc = cv(&mask)?;
+            let mut best = full_acc;
+            for f in 0..factors.len() {
+                let trial: Vec<usize> = mask.iter().copied().filter(|&g| g != f).collect();
+                let a = cv(&trial)?;
+                if a >= full_acc - opts.selection_tolerance {
+                    mask = trial;
+                    best = a;
+                }
+            }
+            acc = best;
+        }
+    }
+    let mut classifier = train(&examples, &vars_of(&mask), scale, opts)?;
+    let seen = observed_only_at_positives(&all_tuples, &mask);
+    let mut combinations = sample_combinations(model, &mask, &classifier, &seen, opts, &mut rng)?;
+    if combinations.is_empty() && classifier.score == Score::Platt {
+        // The partition was seen to run, so some combination must allow it; Platt
+        // probabilities fitted on few positives can sit below the threshold
+        // everywhere (seen on the vials data), the decision boundary does not.
+        classifier.score = Score::Vote;
+        combinations = sample_combinations(model, &mask, &classifier, &seen, opts, &mut rng)?;
+    }
+    Ok(LearnedPrecondition {
+        mask,
+        combinations,
+        cv_accuracy: acc,
+    })
 }
 
 /// A state read as symbols (per factor, the first symbol holding there, if any) with
