@@ -14,8 +14,13 @@ use crate::domains::dataset::{self, read_transitions, Observation};
 use crate::domains::GrayImage;
 use crate::learn::evaluate::agreement;
 use crate::learn::ica::{IcaFit, PAPER_COMPONENTS};
-use crate::learn::{learn, learn_images, LearnOptions, LearnReport, Row, Transitions};
+use crate::learn::{
+    learn_images, learn_with_progress, LearnOptions, LearnReport, Progress, Row, Transitions,
+};
+use crate::skills::compare::{compare, Comparison};
+use crate::skills::encode::encode_skills;
 use crate::skills::SkillModel;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -33,6 +38,14 @@ pub struct LearnArgs {
     /// Seed of the learner's random choices.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Learn as if this skill had never been given: its transitions and its oracle
+    /// column are dropped first (blocks' spec 4: `--drop-skill c_to_b`). Repeatable.
+    #[arg(long = "drop-skill", value_name = "SKILL")]
+    pub drop_skill: Vec<String>,
+    /// With `--report`: the model to compare with (default `DIR/ground_truth.skills.json`
+    /// when it exists).
+    #[arg(long, value_name = "FILE")]
+    pub truth: Option<PathBuf>,
     /// Camera datasets: the number of components images are reduced to (the first is
     /// the exposure, the others independent components; the paper keeps 5).
     #[arg(long, value_name = "K", default_value_t = PAPER_COMPONENTS)]
@@ -69,12 +82,13 @@ pub fn learn_dataset(
     ds: &Dataset,
     components: usize,
     opts: &LearnOptions,
+    progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<Learned, CliError> {
     let other = |e: crate::learn::LearnError| CliError::Other(e.to_string());
     match ds.image {
         Some((w, h)) => {
             let (model, report, fit) =
-                learn_images(&ds.data, w, h, components, opts).map_err(other)?;
+                learn_images(&ds.data, w, h, components, opts, progress).map_err(other)?;
             Ok(Learned {
                 model,
                 report,
@@ -82,7 +96,7 @@ pub fn learn_dataset(
             })
         }
         None => {
-            let (model, report) = learn(&ds.data, opts).map_err(other)?;
+            let (model, report) = learn_with_progress(&ds.data, opts, progress).map_err(other)?;
             Ok(Learned {
                 model,
                 report,
@@ -95,8 +109,17 @@ pub fn learn_dataset(
 /// Runs `learn`; returns 0.
 pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     let t = Instant::now();
-    let ds = read_dataset(&args.dir)?;
+    let mut ds = read_dataset(&args.dir)?;
     let read_time = t.elapsed();
+    for name in &args.drop_skill {
+        ds.data = ds.data.without_skill(name).ok_or_else(|| {
+            CliError::Other(format!(
+                "--drop-skill {name}: {} has no skill `{name}` (its skills: {})",
+                args.dir.display(),
+                ds.data.skills.join(", ")
+            ))
+        })?;
+    }
     if args.png.is_some() && ds.image.is_none() {
         return Err(CliError::Other(format!(
             "{}: --png draws the components of a camera dataset; this one has numeric states",
@@ -107,7 +130,20 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         seed: args.seed,
         ..LearnOptions::default()
     };
-    let learned = learn_dataset(&ds, args.components, &opts)?;
+    // Progress only for a person watching: stderr is also where errors go.
+    let show = std::io::stderr().is_terminal();
+    let progress = |p: Progress| {
+        if show {
+            let mut e = std::io::stderr().lock();
+            let _ = write!(e, "\r\x1b[Klearning: {} {}/{}", p.stage, p.done, p.total);
+            let _ = e.flush();
+        }
+    };
+    let learned = learn_dataset(&ds, args.components, &opts, &progress);
+    if show {
+        eprint!("\r\x1b[K");
+    }
+    let learned = learned?;
     let model = &learned.model;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;
     if let (Some(png), Some(p)) = (&args.png, &model.projection) {
@@ -119,11 +155,16 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         if let Some(fit) = &learned.ica {
             eprint!("{}", format_ica(fit));
         }
-        let f = crate::domains::bundle::figures(model);
-        eprintln!(
-            "Table 1: {} given skills, {} partitioned skills, {} symbols, {} factors, {} formulas in phi_skills",
-            f.given_skills, f.partitions, f.symbols, f.factors, f.formulas
-        );
+        eprintln!("{}", table_one(model, &learned.report)?);
+        let truth = args.truth.clone().or_else(|| {
+            let p = args.dir.join("ground_truth.skills.json");
+            p.exists().then_some(p)
+        });
+        if let Some(t) = truth {
+            let reference =
+                SkillModel::read_file(&t).map_err(|e| CliError::Other(e.to_string()))?;
+            eprint!("{}", format_comparison(&compare(model, &reference), &t));
+        }
         // A self-check on the training rows (fresh states need the simulator).
         let states: Vec<(Vec<f64>, Vec<bool>)> = match &model.projection {
             Some(p) => ds
@@ -215,6 +256,76 @@ pub fn format_report(r: &LearnReport) -> String {
         ms(t.effects),
         ms(t.total),
     )
+}
+
+/// The paper's Table 1 row for the learned model: given and partitioned skills, symbols
+/// (factors), formulas of φ_skills (preconditions, effects, frame axiom, mutual
+/// exclusions: the lines the encoder writes besides the start) and transitions.
+fn table_one(model: &SkillModel, r: &LearnReport) -> Result<String, CliError> {
+    let spec = encode_skills(model).map_err(|e| CliError::Other(e.to_string()))?;
+    let formulas = spec.env_trans.len()
+        + spec.sys_trans.len()
+        + spec.env_trans_hard.len()
+        + spec.sys_trans_hard.len();
+    Ok(format!(
+        "table 1: given skills {}, partitioned {}, symbols {} ({} factors), formulas {}, transitions {}",
+        r.given_skills,
+        r.partitions,
+        model.symbols.len(),
+        model.factors.len(),
+        formulas,
+        r.transitions
+    ))
+}
+
+/// The comparison with a reference model as lines of text.
+pub fn format_comparison(c: &Comparison, reference: &Path) -> String {
+    // A handful of differing skills; the rest are usually alike.
+    const SHOWN: usize = 6;
+    let mut s = format!("compared with {}:\n", reference.display());
+    if c.matched.is_empty() && !c.reference_only.is_empty() {
+        s.push_str(
+            "  no symbol corresponds (the models are over different state variables or groundings)\n",
+        );
+    }
+    s.push_str(&format!(
+        "  symbols: {} correspond, {} only learned, {} only in the reference\n",
+        c.matched.len(),
+        c.model_only.len(),
+        c.reference_only.len()
+    ));
+    let list = |v: &[String]| v.join(", ");
+    if !c.model_only.is_empty() {
+        s.push_str(&format!("    only learned: {}\n", list(&c.model_only)));
+    }
+    if !c.reference_only.is_empty() {
+        s.push_str(&format!(
+            "    only in the reference: {}\n",
+            list(&c.reference_only)
+        ));
+    }
+    s.push_str(&format!(
+        "  skills: {} the same (partitions, preconditions, effects), {} differ, {} in one model only\n",
+        c.same_skills.len(),
+        c.different_skills.len(),
+        c.missing_skills.len()
+    ));
+    for (name, why) in c.different_skills.iter().take(SHOWN) {
+        s.push_str(&format!("    {name}: {why}\n"));
+    }
+    if c.different_skills.len() > SHOWN {
+        s.push_str(&format!(
+            "    ... and {} more\n",
+            c.different_skills.len() - SHOWN
+        ));
+    }
+    if !c.missing_skills.is_empty() {
+        s.push_str(&format!(
+            "    in one model only: {}\n",
+            list(&c.missing_skills)
+        ));
+    }
+    s
 }
 
 /// Reads `dir/transitions.csv` with its `skills.txt` through the dataset reader (errors

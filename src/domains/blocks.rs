@@ -9,7 +9,8 @@ use super::layout::{
     derive_model, derive_skill, pick, Layout, Location, Object, Outcomes, SkillSet,
 };
 use super::tasks::{one_moves, Pred, TaskText};
-use super::{Domain, ExpectedRepair, TaskFile, World};
+use super::{Domain, ExpectedRepair, ModelChange, TaskFile, World};
+use crate::skills::predicates::Unmatched;
 use crate::skills::{ChaCha, SkillModel};
 use rand::Rng;
 
@@ -193,10 +194,11 @@ impl Blocks {
         })
     }
 
-    /// The location predicates (example states) of every block, green over x, y only so
-    /// that they ground in the model without `c_to_b` data too (it has no symbol for
-    /// green on the table's z); `with_b` leaves out green at B, which that model cannot
-    /// ground.
+    /// The location predicates (example states) of every block, over all three axes.
+    /// A factor with no symbol containing the example means no symbol of it holds: the
+    /// model without `c_to_b` data has no symbol for green's height on the table, so
+    /// there "green at F" is green's x, y at F and none of its height symbols. `with_b`
+    /// leaves out green at B, which that model cannot ground at all.
     fn predicates(&self, with_b: bool) -> Vec<Pred> {
         let mut out = Vec::new();
         for (o, ob) in self.layout.objects.iter().enumerate() {
@@ -204,14 +206,11 @@ impl Blocks {
                 if o == GREEN && l.name == "B" && !with_b {
                     continue;
                 }
-                let axes = if o == GREEN { 2 } else { 3 };
                 out.push(Pred {
                     name: format!("{}_at_{}", ob.name, l.name),
-                    variables: ob.axes[..axes]
-                        .iter()
-                        .map(|a| format!("{}_{a}", ob.name))
-                        .collect(),
-                    example: l.coords[..axes].to_vec(),
+                    variables: ob.axes.iter().map(|a| format!("{}_{a}", ob.name)).collect(),
+                    example: l.coords.clone(),
+                    unmatched: Unmatched::None,
                 });
             }
         }
@@ -220,7 +219,7 @@ impl Blocks {
 
     /// The base task (Figure 7) with `extra` system safety lines and the one-block rule
     /// when `one` is set.
-    fn task(&self, name: &str, with_b: bool, extra: &[String], model: &SkillModel) -> TaskText {
+    fn task(&self, name: &str, with_b: bool, extra: &[String]) -> TaskText {
         let preds = self.predicates(with_b);
         let mut t = TaskText::new(name, preds.clone());
         t.inputs.push("Switch".into());
@@ -239,8 +238,6 @@ impl Blocks {
             })
             .collect();
         t.env_init.push(starts.join(" | "));
-        t.one_symbol_per_factor_at_start(model);
-        t.no_skill_at_start(model);
         t.env_liveness.push("f_to_c -> green_at_C".into());
         t.env_liveness.push("g_to_c -> green_at_C".into());
         t.sys_liveness
@@ -310,19 +307,23 @@ impl Domain for Blocks {
     }
 
     fn tasks(&self) -> Vec<TaskFile> {
-        let full = self.ground_truth();
-        let no_skill = self.model_without_c_to_b();
-        let no_data = self.model_without_c_to_b_data();
         let never_b = vec!["!green_at_B".to_string(), "!green_at_B'".to_string()];
         let never_c_to_b = vec!["!c_to_b".to_string(), "!c_to_b'".to_string()];
         vec![
-            self.task("base", true, &[], &full).finish(true),
-            self.task("unreal1", true, &never_b, &full).finish(false),
-            self.task("unreal2", true, &never_c_to_b, &full)
-                .finish(false),
-            self.task("unreal3", true, &[], &no_skill).finish(false),
-            self.task("unreal4", false, &[], &no_data).finish(false),
+            self.task("base", true, &[]).finish(true),
+            self.task("unreal1", true, &never_b).finish(false),
+            self.task("unreal2", true, &never_c_to_b).finish(false),
+            self.task("unreal3", true, &[]).finish(false),
+            self.task("unreal4", false, &[]).finish(false),
         ]
+    }
+
+    fn model_change(&self, task: &str) -> ModelChange {
+        match task {
+            "unreal3" => ModelChange::WithoutSkill(SKILLS[C_TO_B].into()),
+            "unreal4" => ModelChange::WithoutData(SKILLS[C_TO_B].into()),
+            _ => ModelChange::Unchanged,
+        }
     }
 
     fn task_model(&self, task: &str) -> SkillModel {

@@ -400,8 +400,15 @@ mod images {
         // The exposure and four independent components: the signal is 4-dimensional
         // (two plates, three regions each).
         let data = collect(150, 8);
-        let (m, report, _) =
-            learn_images(&data, W, H, PAPER_COMPONENTS, &LearnOptions::default()).expect("learns");
+        let (m, report, _) = learn_images(
+            &data,
+            W,
+            H,
+            PAPER_COMPONENTS,
+            &LearnOptions::default(),
+            &|_| {},
+        )
+        .expect("learns");
         assert_eq!(report.partitions, 6);
         let p = m.projection.clone().expect("kept");
         let mut rng = seeded(77);
