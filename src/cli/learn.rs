@@ -15,7 +15,8 @@ use crate::domains::GrayImage;
 use crate::learn::evaluate::agreement;
 use crate::learn::ica::{IcaFit, PAPER_COMPONENTS};
 use crate::learn::{
-    learn_images, learn_with_progress, LearnOptions, LearnReport, Progress, Row, Transitions,
+    learn_images, learn_with_progress, DensityKind, LearnOptions, LearnReport, Progress, Row,
+    Transitions,
 };
 use crate::skills::compare::{compare, Comparison};
 use crate::skills::encode::encode_skills;
@@ -77,7 +78,10 @@ pub struct Learned {
 }
 
 /// Learns from a read dataset: numeric states directly, images through
-/// [`learn_images`] with `components` components.
+/// [`learn_images`] with `components` components and KDE symbol densities, as the paper
+/// did for its camera images (7.3): a symbol's data there are a handful of post-states
+/// (green dirty → clean has 9 rows), whose Gaussian sd underestimates the jitter of
+/// fresh images (lowest recall 0.987 against 0.998 with KDE, on 10,000 fresh images).
 pub fn learn_dataset(
     ds: &Dataset,
     components: usize,
@@ -87,8 +91,12 @@ pub fn learn_dataset(
     let other = |e: crate::learn::LearnError| CliError::Other(e.to_string());
     match ds.image {
         Some((w, h)) => {
+            let opts = LearnOptions {
+                density: DensityKind::Kde,
+                ..opts.clone()
+            };
             let (model, report, fit) =
-                learn_images(&ds.data, w, h, components, opts, progress).map_err(other)?;
+                learn_images(&ds.data, w, h, components, &opts, progress).map_err(other)?;
             Ok(Learned {
                 model,
                 report,

@@ -99,13 +99,15 @@ fn mean_free(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x - m).collect()
 }
 
-/// Standard deviation, in pixels, of the Gaussian low-pass applied before the ICA.
-pub fn blur_sd() -> f64 {
-    std::env::var("BLUR")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(2.0)
-}
+/// Standard deviation, in pixels, of the Gaussian low-pass the images get before the
+/// ICA (the rows read the raw image through its adjoint). Every component is a sum of
+/// training differences, so without it each row carries those images' pixel noise and
+/// the training images project tighter than fresh ones (a symbol's sd 0.039 on the
+/// training images against 0.06 on fresh ones), which made 5-sd boxes miss; a plate's
+/// jitter (at most 3 px) is smoothed at the same scale. On the plates data, with KDE
+/// symbols, 4 px gives the lowest recall 0.998 on 10,000 fresh images (2 px: 0.988;
+/// no low-pass: 0.87 with Gaussian symbols).
+pub const BLUR_SD: f64 = 4.0;
 
 /// One pass of a Gaussian low-pass along one axis of a `width × height` image, weights
 /// renormalised at the borders; with `transpose` the adjoint map (for rows).
@@ -272,7 +274,7 @@ pub fn fit(
     let raw_mean: Vec<f64> = (0..d)
         .map(|j| images.iter().map(|im| im[j]).sum::<f64>() / n as f64)
         .collect();
-    let sd = blur_sd();
+    let sd = BLUR_SD;
     let free: Vec<Vec<f64>> = images
         .iter()
         .map(|im| blur(&mean_free(im), width, height, sd, false))

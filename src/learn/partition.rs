@@ -11,6 +11,9 @@ use linfa::ParamGuard;
 use linfa_clustering::Dbscan;
 use ndarray::Array2;
 
+/// Rows that make "nothing moves" an outcome of a skill (see [`partition`]).
+pub const MIN_NOTHING_MOVES: usize = 2;
+
 /// One outcome j of a partition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LearnedOutcome {
@@ -85,7 +88,16 @@ pub fn partition(
         }
         let mut clusters = Vec::new();
         for (mask, rows) in groups {
-            if rows.len() < opts.dbscan_min_points {
+            // A group that changes nothing has no post-states to cluster (its effect is
+            // "nothing moves"), so DBSCAN's density rule does not apply to it; two rows
+            // make it an outcome (one could be a glitch). On the plates data the green
+            // clean → set skill failed in 2 of its 10 rows.
+            let needed = if mask.iter().any(|&m| m) {
+                opts.dbscan_min_points
+            } else {
+                opts.dbscan_min_points.min(MIN_NOTHING_MOVES)
+            };
+            if rows.len() < needed {
                 out.noise_rows += rows.len();
                 continue;
             }
@@ -192,6 +204,19 @@ fn own_neighbour_share(data: &Transitions, a: &[usize], b: &[usize], sd: &[f64])
     sa.min(sb)
 }
 
+/// Mean over the starts of `a` of the squared distance to the nearest start of `b`.
+fn start_distance(data: &Transitions, a: &[usize], b: &[usize], sd: &[f64]) -> f64 {
+    let total: f64 = a
+        .iter()
+        .map(|&ra| {
+            b.iter()
+                .map(|&rb| dist2(&data.rows[ra].pre, &data.rows[rb].pre, sd))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .sum();
+    total / a.len().max(1) as f64
+}
+
 fn find(parent: &mut [usize], mut i: usize) -> usize {
     while parent[i] != i {
         parent[i] = parent[parent[i]];
@@ -211,15 +236,42 @@ fn group_by_start(
 ) -> Vec<LearnedPartition> {
     clusters.sort_by_key(|c| c.rows.first().copied().unwrap_or(usize::MAX));
     let n = clusters.len();
+    // A "nothing moves" cluster below DBSCAN's density cannot show whether its starts
+    // mix with another cluster's (two failures from one configuration are each other's
+    // nearest starts); it is a failure of the skill where it ran, so it joins the
+    // cluster whose starts are nearest to its own.
+    let small_nothing =
+        |c: &Cluster| c.mask.iter().all(|&m| !m) && c.rows.len() < opts.dbscan_min_points;
     let mut parent: Vec<usize> = (0..n).collect();
     for i in 0..n {
         for j in i + 1..n {
+            if small_nothing(&clusters[i]) || small_nothing(&clusters[j]) {
+                continue;
+            }
             let share =
                 own_neighbour_share(data, &clusters[i].rows, &clusters[j].rows, &noise.obs_sd);
             if share < opts.start_separation {
                 let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
                 parent[ri.max(rj)] = ri.min(rj);
             }
+        }
+    }
+    for i in 0..n {
+        if !small_nothing(&clusters[i]) {
+            continue;
+        }
+        let nearest = (0..n)
+            .filter(|&j| j != i && !small_nothing(&clusters[j]))
+            .map(|j| {
+                (
+                    start_distance(data, &clusters[i].rows, &clusters[j].rows, &noise.obs_sd),
+                    j,
+                )
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((_, j)) = nearest {
+            let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+            parent[ri.max(rj)] = ri.min(rj);
         }
     }
     let mut out: Vec<(usize, LearnedPartition)> = Vec::new();
