@@ -33,10 +33,15 @@ pub struct EncodeArgs {
 pub fn run(args: &EncodeArgs) -> Result<i32, CliError> {
     let model = SkillModel::read_file(&args.skills).map_err(|e| CliError::Other(e.to_string()))?;
     let task = std::fs::read_to_string(&args.task).map_err(|e| CliError::io(&args.task, e))?;
-    let predicates = match &args.predicates {
+    let mut predicates = match &args.predicates {
         Some(p) => Predicates::read_file(p).map_err(|e| CliError::Other(e.to_string()))?,
         None => Predicates::default(),
     };
+    // A model that senses images grounds predicates by their example images.
+    if model.projection.is_some() {
+        crate::domains::image::load_predicate_images(&mut predicates)
+            .map_err(|e| CliError::Other(e.to_string()))?;
+    }
     let spec = encode_with_predicates(
         &model,
         &predicates.predicates,

@@ -62,33 +62,50 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         ))
     })?;
     let named = d.tasks().into_iter().find(|t| t.name == args.task);
-    let (text, file, mut preds, task_model) = match &named {
+    let (text, file, task_preds, task_model) = match &named {
         Some(t) => {
             let p = match &t.predicates {
-                Some(p) => {
-                    Predicates::from_json(p)
-                        .map_err(|e| other(e.to_string()))?
-                        .predicates
-                }
-                None => Vec::new(),
+                Some(p) => Predicates::from_json(p).map_err(|e| other(e.to_string()))?,
+                None => Predicates::default(),
             };
             (t.text.clone(), t.name.clone(), p, d.task_model(&t.name))
         }
         None => {
             let path = PathBuf::from(&args.task);
             let text = std::fs::read_to_string(&path).map_err(|e| CliError::io(&path, e))?;
-            (text, args.task.clone(), Vec::new(), d.ground_truth())
+            (
+                text,
+                args.task.clone(),
+                Predicates::default(),
+                d.ground_truth(),
+            )
         }
     };
-    if let Some(p) = &args.predicates {
-        preds = Predicates::read_file(p)
-            .map_err(|e| other(e.to_string()))?
-            .predicates;
-    }
     let model = match &args.model {
         Some(p) => SkillModel::read_file(p).map_err(|e| other(e.to_string()))?,
         None => task_model,
     };
+    // A model that senses images grounds predicates by their example images: a named
+    // task's are rendered in memory, a file's are read beside it.
+    let images = model.projection.is_some();
+    let mut preds = match &args.predicates {
+        Some(p) => {
+            let mut p = Predicates::read_file(p).map_err(|e| other(e.to_string()))?;
+            if images {
+                domains::image::load_predicate_images(&mut p).map_err(|e| other(e.to_string()))?;
+            }
+            p
+        }
+        None => {
+            let mut p = task_preds;
+            if let (true, Some(t)) = (images, &named) {
+                domains::image::load_task_images(&mut p, &t.images)
+                    .map_err(|e| other(e.to_string()))?;
+            }
+            p
+        }
+    };
+    let preds = std::mem::take(&mut preds.predicates);
     let spec =
         encode_with_predicates(&model, &preds, &text, &file).map_err(|e| other(e.to_string()))?;
     let opts = SolveOptions {

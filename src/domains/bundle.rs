@@ -1,7 +1,9 @@
 //! One domain's folder of `datasets/` (what `taskrepair datasets` writes):
 //! `transitions.csv` (+ `images/` for camera domains), `skills.txt` (the given skills),
-//! `ground_truth.skills.json`, `predicates.json` (the base task's, if it uses any),
-//! `tasks/<name>.structuredslugs` (+ `<name>.predicates.json`, and `<name>.skills.json`
+//! `ground_truth.skills.json`, `predicates.json` (the base task's, if it uses any and
+//! names no example images, whose paths are relative to `tasks/`),
+//! `tasks/<name>.structuredslugs` (+ `<name>.predicates.json` with the example images it
+//! names, and `<name>.skills.json`
 //! when the task is posed over another model than the ground truth),
 //! `expected_repairs.json` and a generated `README.md`. Everything follows from the
 //! seed, byte for byte.
@@ -121,13 +123,15 @@ pub fn write_bundle(domain: &dyn Domain, seed: u64, dir: &Path) -> Result<Summar
     let tasks = domain.tasks();
     if let Some(p) = tasks
         .iter()
-        .find(|t| t.name == "base")
+        .find(|t| t.name == "base" && t.images.is_empty())
         .and_then(|t| t.predicates.as_ref())
     {
         write(&dir.join("predicates.json"), p.as_bytes(), &mut files)?;
     }
     mkdir(&dir.join("tasks"))?;
     let mut task_rows = String::new();
+    // Example images shared by several tasks' predicates are written once.
+    let mut written_images: Vec<PathBuf> = Vec::new();
     for t in &tasks {
         let base = dir.join("tasks");
         write(
@@ -143,6 +147,17 @@ pub fn write_bundle(domain: &dyn Domain, seed: u64, dir: &Path) -> Result<Summar
                 &mut files,
             )?;
             let _ = write!(extra, " `--predicates tasks/{}.predicates.json`", t.name);
+            for (name, im) in &t.images {
+                let p = base.join(name);
+                if written_images.contains(&p) {
+                    continue;
+                }
+                if let Some(parent) = p.parent() {
+                    mkdir(parent)?;
+                }
+                write(&p, &im.to_png(), &mut files)?;
+                written_images.push(p);
+            }
         }
         let model = domain.task_model(&t.name);
         let model_file = if model != truth {

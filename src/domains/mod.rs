@@ -55,6 +55,9 @@ pub struct TaskFile {
     pub text: String,
     /// Example-grounded predicates the task uses, as `predicates.json` text, if any.
     pub predicates: Option<String>,
+    /// The example images those predicates name (file names relative to the task's
+    /// folder, as the predicates write them), for models that sense images.
+    pub images: Vec<(String, GrayImage)>,
     /// Whether the ground-truth model plus this task is realizable.
     pub realizable: bool,
 }

@@ -214,6 +214,28 @@ fn sense(
     Ok((env, none, many))
 }
 
+/// What the model reads of the observed state `x`: `x` itself, or, for a model that
+/// senses camera images (it carries a projection), the components of the image the
+/// domain's camera takes of `x` (drawn from `rng`; models without one draw nothing, so
+/// their runs are unchanged).
+fn camera(
+    domain: &dyn Domain,
+    model: &SkillModel,
+    x: &[f64],
+    rng: &mut crate::skills::ChaCha,
+) -> Result<Vec<f64>, SimError> {
+    if model.projection.is_none() {
+        return Ok(x.to_vec());
+    }
+    let im = domain.render(x, rng).ok_or_else(|| {
+        SimError::Mismatch(format!(
+            "the model senses camera images, and the {} simulator has no camera",
+            domain.name()
+        ))
+    })?;
+    Ok(model.sense_image(im.width, im.height, &im.pixels)?)
+}
+
 /// Runs the strategy `s` of `spec` (the encoding of `model` plus a task) on `domain`.
 pub fn simulate(
     domain: &dyn Domain,
@@ -269,7 +291,8 @@ pub fn simulate(
                 .iter()
                 .map(|_| rng.gen_range(0..2))
                 .collect();
-            let (env, none, many) = sense(model, &wiring, &x, &user)?;
+            let reading = camera(domain, model, &x, &mut rng)?;
+            let (env, none, many) = sense(model, &wiring, &reading, &user)?;
             if let Some(&n) = s
                 .initial
                 .iter()
@@ -309,7 +332,8 @@ pub fn simulate(
             let x = domain.observe(&world, &mut rng);
             // The user: keep the inputs, or now and then take another value the
             // strategy allows (so the spec's assumptions on them hold).
-            let (sensed, none, many) = sense(model, &wiring, &x, &user)?;
+            let reading = camera(domain, model, &x, &mut rng)?;
+            let (sensed, none, many) = sense(model, &wiring, &reading, &user)?;
             run.no_symbol_steps += usize::from(none);
             run.ambiguous_steps += usize::from(many);
             let matches_symbols = |m: usize| {

@@ -90,6 +90,8 @@ impl TaskText {
                     variables: p.variables.clone(),
                     examples: vec![p.example.clone()],
                     unmatched: p.unmatched,
+                    images: Vec::new(),
+                    loaded: Vec::new(),
                 })
                 .collect(),
         );
@@ -103,6 +105,7 @@ impl TaskText {
             name: self.name.clone(),
             text: self.text(),
             predicates: self.predicates_json(),
+            images: Vec::new(),
             realizable,
         }
     }

@@ -5,6 +5,16 @@
 //! variables touch, one of the symbols of that factor whose box contains the example's
 //! values (compared on the variables given); the examples are alternatives.
 //!
+//! A model that senses camera images (one with a `projection`) cannot read example
+//! values of named state variables: its state is what the projection makes of an image.
+//! For it a predicate gives example *images* (`images`: PNG files, relative to the
+//! predicates file's folder): each image is projected through the model's projection
+//! and stands for, per factor, the symbols whose box contains its components; the
+//! images are alternatives like the value examples. A predicate may carry both kinds,
+//! so that one task file serves a model over measured states and one learned from
+//! images. Images are decoded by the caller ([`Predicates::load_images`]): this module
+//! knows no image format.
+//!
 //! A factor none of whose symbols contains an example is an error by default (the
 //! example is probably wrong). With `"unmatched": "none"` it means that no symbol of that
 //! factor holds, which is what sensing that state would give: a start state such as
@@ -28,6 +38,24 @@ pub struct Predicate {
     /// What a factor none of whose symbols contains an example means.
     #[serde(default, skip_serializing_if = "Unmatched::is_error")]
     pub unmatched: Unmatched,
+    /// Example camera images (file names relative to the predicates file's folder), for
+    /// models that sense images; any of them makes the predicate hold.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub images: Vec<String>,
+    /// The decoded `images`, in order ([`Predicates::load_images`]).
+    #[serde(skip)]
+    pub loaded: Vec<ExampleImage>,
+}
+
+/// A decoded example image: 8-bit greyscale, row-major.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExampleImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// `width · height` grey levels.
+    pub pixels: Vec<u8>,
 }
 
 /// What a factor none of whose symbols contains a predicate's example means.
@@ -94,6 +122,64 @@ impl Predicates {
         let mut p = Predicates::from_json(&text).map_err(with_file)?;
         p.source = Some((name, text));
         Ok(p)
+    }
+
+    /// The folder image names are relative to: the predicates file's, when read from
+    /// one.
+    pub fn folder(&self) -> Option<std::path::PathBuf> {
+        self.source.as_ref().map(|(f, _)| {
+            Path::new(f)
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default()
+        })
+    }
+
+    /// Decodes every predicate's example images with `load` (given the name as written,
+    /// it returns the image or why not). A name must be a relative path inside the
+    /// folder (no `..`, not absolute); errors name the image's place in the file.
+    pub fn load_images(
+        &mut self,
+        load: &mut dyn FnMut(&str) -> Result<ExampleImage, String>,
+    ) -> Result<(), ModelError> {
+        for i in 0..self.predicates.len() {
+            let mut loaded = Vec::new();
+            for (k, name) in self.predicates[i].images.iter().enumerate() {
+                let path = format!("predicates[{i}].images[{k}]");
+                let rel = Path::new(name);
+                let inside = !name.is_empty()
+                    && !rel.is_absolute()
+                    && rel
+                        .components()
+                        .all(|c| matches!(c, std::path::Component::Normal(_)));
+                if !inside {
+                    return Err(self.place(ModelError::at(
+                        path,
+                        ModelErrorKind::OutOfRange(format!(
+                            "image `{name}` is not a relative path inside the predicates' folder"
+                        )),
+                    )));
+                }
+                let im = load(name).map_err(|why| {
+                    self.place(ModelError::at(
+                        path.clone(),
+                        ModelErrorKind::Io(format!("image `{name}`: {why}")),
+                    ))
+                })?;
+                if im.width.saturating_mul(im.height) != im.pixels.len() {
+                    return Err(self.place(ModelError::at(
+                        path,
+                        ModelErrorKind::Dimension {
+                            expected: im.width.saturating_mul(im.height),
+                            found: im.pixels.len(),
+                        },
+                    )));
+                }
+                loaded.push(im);
+            }
+            self.predicates[i].loaded = loaded;
+        }
+        Ok(())
     }
 
     /// Places an error about these predicates (a path `predicates[..]...`) in the file
@@ -165,6 +251,18 @@ pub fn ground(
     p: &Predicate,
     path: &str,
 ) -> Result<GroundedPredicate, ModelError> {
+    if model.projection.is_some() {
+        return ground_images(model, p, path);
+    }
+    if p.examples.is_empty() && !p.images.is_empty() {
+        return Err(ModelError::at(
+            format!("{path}.examples"),
+            ModelErrorKind::OutOfRange(
+                "the model reads measured states, and this predicate has only example images"
+                    .into(),
+            ),
+        ));
+    }
     for (i, v) in p.variables.iter().enumerate() {
         if !model.state_variables.contains(v) {
             return Err(ModelError::at(
@@ -233,6 +331,85 @@ pub fn ground(
             }
             per_factor.push(Term::OneOf(syms));
         }
+        if !alternatives.contains(&per_factor) {
+            alternatives.push(per_factor);
+        }
+    }
+    Ok(GroundedPredicate {
+        name: p.name.clone(),
+        alternatives,
+    })
+}
+
+/// The term of factor `f` for a state `x` over all of the model's state variables: the
+/// symbols whose box contains it, or per `unmatched`.
+fn term_of(
+    model: &SkillModel,
+    f: usize,
+    x: &[f64],
+    unmatched: Unmatched,
+    path: &str,
+) -> Result<Term, ModelError> {
+    let idx: Vec<usize> = model.factors[f]
+        .variables
+        .iter()
+        .filter_map(|v| model.state_variables.iter().position(|w| w == v))
+        .collect();
+    let syms: Vec<usize> = model
+        .symbols_of(f)
+        .into_iter()
+        .filter(|&s| {
+            let b = model.bounds(s);
+            idx.iter()
+                .enumerate()
+                .all(|(j, &i)| b.low[j] < x[i] && x[i] < b.high[j])
+        })
+        .collect();
+    if !syms.is_empty() {
+        return Ok(Term::OneOf(syms));
+    }
+    match unmatched {
+        Unmatched::None => Ok(Term::NoneOf(model.symbols_of(f))),
+        Unmatched::Error => Err(ModelError::at(
+            path,
+            ModelErrorKind::Ungrounded(format!(
+                "no symbol of factor `{}` contains this example",
+                model.factors[f].name
+            )),
+        )),
+    }
+}
+
+/// [`ground`] for a model that senses images: each example image projected, every
+/// factor's term taken from its components.
+fn ground_images(
+    model: &SkillModel,
+    p: &Predicate,
+    path: &str,
+) -> Result<GroundedPredicate, ModelError> {
+    if p.images.is_empty() {
+        return Err(ModelError::at(
+            format!("{path}.images"),
+            ModelErrorKind::OutOfRange(
+                "the model senses camera images; the predicate needs example images".into(),
+            ),
+        ));
+    }
+    if p.loaded.len() != p.images.len() {
+        return Err(ModelError::at(
+            format!("{path}.images"),
+            ModelErrorKind::OutOfRange("the example images were not loaded".into()),
+        ));
+    }
+    let mut alternatives: Vec<Vec<Term>> = Vec::new();
+    for (k, im) in p.loaded.iter().enumerate() {
+        let q = format!("{path}.images[{k}]");
+        let x = model
+            .sense_image(im.width, im.height, &im.pixels)
+            .map_err(|e| ModelError::at(q.clone(), e.kind))?;
+        let per_factor = (0..model.factors.len())
+            .map(|f| term_of(model, f, &x, p.unmatched, &q))
+            .collect::<Result<Vec<_>, _>>()?;
         if !alternatives.contains(&per_factor) {
             alternatives.push(per_factor);
         }

@@ -615,6 +615,8 @@ fn pred(name: &str, vars: &[&str], examples: &[&[f64]]) -> Predicate {
         variables: vars.iter().map(|v| v.to_string()).collect(),
         examples: examples.iter().map(|e| e.to_vec()).collect(),
         unmatched: Unmatched::Error,
+        images: Vec::new(),
+        loaded: Vec::new(),
     }
 }
 

@@ -4,8 +4,16 @@
 //! and the degenerate suggestion of its synthesis-based repair (Figure 15c), kept for
 //! the repair issue to reproduce the contrast.
 //!
-//! Tasks are written over the ground-truth symbol and skill names (`blue_set`,
-//! `green_clean_to_set`, …) and the user variables `BluePerson`, `GreenPerson`.
+//! Tasks are written over location predicates (`blue_at_set`, …; [`predicates`]), the
+//! given skills' names (`green_clean_to_set`, …) and the user variables `BluePerson`,
+//! `GreenPerson`, so that they encode on any model of the plates: each predicate is
+//! grounded by the plate's spot in its region (for models over the latent state, such
+//! as the ground truth, where it is exactly the symbol `blue_set`) and by camera images
+//! of the plate there with the other plate in each of its three regions (for models
+//! learned from images, which sense through their projection: each image grounds to
+//! the symbols containing its components, the three images are alternatives, so the
+//! predicate says nothing about the other plate). The start of the model (at most one
+//! symbol per factor, no skill running) is the encoder's.
 //!
 //! The fairness assumptions read the next state, `!a | green_set'`: whenever the
 //! clean → set skill `a` runs, infinitely often it succeeds. The paper writes eq. 15 as
@@ -15,10 +23,12 @@
 //! executable only until it succeeds, so running it without pause forces success
 //! either way), but only the primed one says what the paper means.
 
-use super::model::{move_outcome, nothing_moves, symbol};
-use super::{BLUE, CLEAN, DIRTY, GREEN, PLATES, SET};
-use crate::domains::{TaskFile, World};
-use crate::skills::{Partition, Skill, SkillModel};
+use super::model::{move_outcome, nothing_moves, symbol, STATE_VARIABLES};
+use super::{BLUE, CLEAN, DIRTY, GREEN, PLATES, REGIONS, SET, SPOTS};
+use crate::domains::{GrayImage, TaskFile, World};
+use crate::skills::grounding::seeded;
+use crate::skills::predicates::{ExampleImage, Unmatched};
+use crate::skills::{Partition, Predicate, Predicates, Skill, SkillModel};
 use serde::Serialize;
 
 /// Which task: the base task or unrealizable specification 5.
@@ -44,21 +54,101 @@ impl Variant {
 /// The user variables (environment inputs), one per plate.
 pub const PERSONS: [&str; 2] = ["BluePerson", "GreenPerson"];
 
-/// A configuration as a full assignment of the six symbols.
-fn configuration(at: &[u8]) -> String {
-    let lits: Vec<String> = (0..2)
-        .flat_map(|p| {
-            (0..3u8).map(move |r| {
-                let s = symbol(p, r);
-                if at[p] == r {
-                    s
-                } else {
-                    format!("!{s}")
-                }
+/// The location predicate "`plate` is in region `r`" (`blue_at_set`, …).
+pub fn at(plate: usize, r: u8) -> String {
+    format!("{}_at_{}", PLATES[plate], REGIONS[r as usize])
+}
+
+/// The file name (relative to the tasks' folder) of the example image with blue in
+/// region `b` and green in region `g`.
+pub fn example_name(b: u8, g: u8) -> String {
+    format!(
+        "examples/blue_{}_green_{}.png",
+        REGIONS[b as usize], REGIONS[g as usize]
+    )
+}
+
+/// The nine example images: the camera's view of both plates at their spots (no
+/// jitter), one per configuration, each rendered with its own fixed seed (the exposure
+/// and pixel noise of one photograph).
+pub fn example_images() -> Vec<(String, GrayImage)> {
+    let mut out = Vec::new();
+    for b in 0..3u8 {
+        for g in 0..3u8 {
+            let (bx, by) = SPOTS[BLUE][b as usize];
+            let (gx, gy) = SPOTS[GREEN][g as usize];
+            let mut rng = seeded(1000 + u64::from(3 * b + g));
+            if let Some(im) = super::render::render(&[bx, by, gx, gy], &mut rng) {
+                out.push((example_name(b, g), im));
+            }
+        }
+    }
+    out
+}
+
+/// The six location predicates: `plate` in region `r`, by its spot (over the plate's
+/// two latent variables) and by the three example images with the plate there.
+pub fn predicates() -> Vec<Predicate> {
+    let mut out = Vec::new();
+    for plate in [BLUE, GREEN] {
+        for r in 0..3u8 {
+            let (x, y) = SPOTS[plate][r as usize];
+            let images = (0..3u8)
+                .map(|o| {
+                    if plate == BLUE {
+                        example_name(r, o)
+                    } else {
+                        example_name(o, r)
+                    }
+                })
+                .collect();
+            out.push(Predicate {
+                name: at(plate, r),
+                variables: vec![
+                    STATE_VARIABLES[2 * plate].to_string(),
+                    STATE_VARIABLES[2 * plate + 1].to_string(),
+                ],
+                examples: vec![vec![x, y]],
+                unmatched: Unmatched::Error,
+                images,
+                loaded: Vec::new(),
+            });
+        }
+    }
+    out
+}
+
+/// [`predicates`] with their example images decoded (for models that sense images).
+pub fn predicates_loaded() -> Vec<Predicate> {
+    let images = example_images();
+    let mut p = Predicates::new(predicates());
+    let mut load = |name: &str| -> Result<ExampleImage, String> {
+        images
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, im)| ExampleImage {
+                width: im.width,
+                height: im.height,
+                pixels: im.pixels.clone(),
             })
-        })
-        .collect();
-    format!("({})", lits.join(" & "))
+            .ok_or_else(|| format!("no example image `{name}`"))
+    };
+    // The names are the ones example_images renders, so loading cannot fail.
+    match p.load_images(&mut load) {
+        Ok(()) => p.predicates,
+        Err(_) => predicates(),
+    }
+}
+
+/// The predicates as `predicates.json` text.
+pub fn predicates_json() -> String {
+    // Plain strings and finite numbers always serialize.
+    serde_json::to_string_pretty(&Predicates::new(predicates())).unwrap_or_default() + "\n"
+}
+
+/// A configuration: one location predicate per plate.
+fn configuration(at_: &[u8]) -> String {
+    format!("({} & {})", at(BLUE, at_[BLUE]), at(GREEN, at_[GREEN]))
 }
 
 /// The start of every task: both plates clean, the table waiting to be set. The paper
@@ -73,16 +163,15 @@ pub fn initial_setup() -> World {
     }
 }
 
-/// The task text of `variant` for `model` from the [`initial_setup`].
-pub fn task_text(variant: Variant, model: &SkillModel) -> String {
-    task_text_with_starts(variant, model, &[initial_setup()])
+/// The task text of `variant` from the [`initial_setup`].
+pub fn task_text(variant: Variant) -> String {
+    task_text_with_starts(variant, &[initial_setup()])
 }
 
-/// The task text of `variant` for `model`: the environment starts in one of `starts`,
-/// no skill of `model` runs at the start (eq. 2 constrains only next states), fairness
-/// for both clean → set skills, the four liveness goals of Figure 8, and for spec 5 the
-/// two safety lines of Figure 15(a).
-pub fn task_text_with_starts(variant: Variant, model: &SkillModel, starts: &[World]) -> String {
+/// The task text of `variant`: the environment starts in one of `starts`, fairness for
+/// both clean → set skills, the four liveness goals of Figure 8, and for spec 5 the two
+/// safety lines of Figure 15(a); over [`predicates`].
+pub fn task_text_with_starts(variant: Variant, starts: &[World]) -> String {
     let mut t = String::new();
     t.push_str("# Baxter Plates, ");
     t.push_str(match variant {
@@ -97,44 +186,36 @@ pub fn task_text_with_starts(variant: Variant, model: &SkillModel, starts: &[Wor
     t.push_str("\n[ENV_INIT]\n");
     let starts: Vec<String> = starts.iter().map(|w| configuration(&w.at)).collect();
     t.push_str(&starts.join(" | "));
-    t.push_str("\n\n[SYS_INIT]\n");
-    for v in model.skill_vars() {
-        t.push_str(&format!("!{}\n", v.name));
-    }
-    t.push_str("\n[ENV_LIVENESS]\n");
+    t.push_str("\n\n[ENV_LIVENESS]\n");
     for p in [GREEN, BLUE] {
-        t.push_str(&format!(
-            "!{}_clean_to_set | {}'\n",
-            PLATES[p],
-            symbol(p, SET)
-        ));
+        t.push_str(&format!("!{}_clean_to_set | {}'\n", PLATES[p], at(p, SET)));
     }
     if variant == Variant::Unreal5 {
         t.push_str("\n[SYS_TRANS]\n");
         for p in [BLUE, GREEN] {
-            let (who, set) = (PERSONS[p], symbol(p, SET));
+            let (who, set) = (PERSONS[p], at(p, SET));
             t.push_str(&format!("({who} & {who}' & {set}) -> {set}'\n"));
         }
     }
     t.push_str("\n[SYS_LIVENESS]\n");
     for p in [BLUE, GREEN] {
-        t.push_str(&format!("{} -> {}\n", PERSONS[p], symbol(p, SET)));
+        t.push_str(&format!("{} -> {}\n", PERSONS[p], at(p, SET)));
     }
     for p in [BLUE, GREEN] {
-        t.push_str(&format!("!{} -> !{}\n", PERSONS[p], symbol(p, SET)));
+        t.push_str(&format!("!{} -> !{}\n", PERSONS[p], at(p, SET)));
     }
     t
 }
 
-/// The base task and spec 5 over the ground-truth model.
+/// The base task and spec 5, with their predicates and example images.
 pub fn tasks() -> Vec<TaskFile> {
-    let model = super::model::ground_truth();
     [(Variant::Base, true), (Variant::Unreal5, false)]
         .into_iter()
         .map(|(v, realizable)| TaskFile {
             name: v.name().to_string(),
-            text: task_text(v, &model),
-            predicates: None,
+            text: task_text(v),
+            predicates: Some(predicates_json()),
+            images: example_images(),
             realizable,
         })
         .collect()

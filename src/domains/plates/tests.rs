@@ -1,11 +1,12 @@
 use super::model::{ground_truth, symbol};
 use super::tasks::{
-    expected_repair, synthesis_suggestion, task_text, task_text_with_starts, tasks, Variant,
+    expected_repair, predicates_loaded, synthesis_suggestion, task_text, task_text_with_starts,
+    tasks, Variant,
 };
 use super::*;
 use crate::check::{check_counter_strategy, check_strategy};
 use crate::game::{solve, InitSemantics, Solution, SolveOptions};
-use crate::skills::encode::{encode, encode_skills};
+use crate::skills::encode::{encode_skills, encode_with_predicates};
 use crate::skills::grounding::seeded;
 use crate::skills::Outcome;
 use crate::spec::Spec;
@@ -31,8 +32,13 @@ fn solve_checked(spec: &Spec, sem: InitSemantics) -> Solution {
     sol
 }
 
+/// Encodes a plates task over the location predicates.
+fn encode(model: &SkillModel, text: &str, name: &str) -> Result<Spec, crate::skills::EncodeError> {
+    encode_with_predicates(model, &predicates_loaded(), text, name)
+}
+
 fn spec_for(model: &SkillModel, v: Variant) -> Spec {
-    encode(model, &task_text(v, model), v.name()).expect("encodes")
+    encode(model, &task_text(v), v.name()).expect("encodes")
 }
 
 #[test]
@@ -87,7 +93,7 @@ fn base_is_realizable_and_spec_5_is_not() {
         } else {
             Variant::Unreal5
         };
-        assert_eq!(t.text, task_text(v, &m));
+        assert_eq!(t.text, task_text(v));
         let spec = encode(&m, &t.text, &t.name).expect("encodes");
         for sem in BOTH {
             let sol = solve_checked(&spec, sem);
@@ -107,7 +113,7 @@ fn answers_hold_from_every_start() {
         (&given, Variant::Unreal5, false),
         (&repaired, Variant::Unreal5, true),
     ] {
-        let spec = encode(m, &task_text_with_starts(v, m, &worlds()), v.name()).expect("encodes");
+        let spec = encode(m, &task_text_with_starts(v, &worlds()), v.name()).expect("encodes");
         for sem in BOTH {
             assert_eq!(
                 solve_checked(&spec, sem).realizable,
@@ -150,15 +156,15 @@ fn synthesis_suggestion_is_degenerate() {
     assert!(!s.wanted && s.add.is_empty());
     let m = s.apply(&ground_truth());
     assert_eq!(m.skills.len(), 6);
-    let text = task_text(Variant::Unreal5, &m);
+    let text = task_text(Variant::Unreal5);
     let spec = encode(&m, &text, "unreal5").expect("encodes");
     assert!(solve_checked(&spec, InitSemantics::Slugs).realizable);
-    let fairness = "!green_clean_to_set | green_set'\n";
+    let fairness = "!green_clean_to_set | green_at_set'\n";
     assert!(text.contains(fairness));
     let without = text.replace(fairness, "");
     let spec = encode(&m, &without, "unreal5").expect("encodes");
     assert!(!solve_checked(&spec, InitSemantics::Slugs).realizable);
-    let all = task_text_with_starts(Variant::Unreal5, &m, &worlds());
+    let all = task_text_with_starts(Variant::Unreal5, &worlds());
     let spec = encode(&m, &all, "unreal5").expect("encodes");
     assert!(!solve_checked(&spec, InitSemantics::Slugs).realizable);
 }
@@ -168,7 +174,7 @@ fn synthesis_suggestion_is_degenerate() {
 #[test]
 fn base_needs_fairness() {
     let m = ground_truth();
-    let text = task_text(Variant::Base, &m);
+    let text = task_text(Variant::Base);
     let start = text.find("[ENV_LIVENESS]").expect("has fairness");
     let end = start + text[start..].find("\n\n").expect("section ends");
     let without = format!("{}{}", &text[..start], &text[end..]);
