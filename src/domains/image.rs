@@ -187,6 +187,60 @@ impl GrayImage {
     }
 }
 
+/// Decodes the example images `predicates` name, from PNG files relative to the
+/// folder they were read from (the current folder for predicates made in memory);
+/// files beyond [`super::dataset::MAX_IMAGE_BYTES`] are refused.
+pub fn load_predicate_images(
+    predicates: &mut crate::skills::Predicates,
+) -> Result<(), crate::skills::ModelError> {
+    let dir = predicates.folder().unwrap_or_default();
+    predicates.load_images(&mut |name| {
+        let path = dir.join(name);
+        let bytes = std::fs::File::open(&path)
+            .and_then(|f| {
+                let mut b = Vec::new();
+                std::io::Read::read_to_end(
+                    &mut std::io::Read::take(f, super::dataset::MAX_IMAGE_BYTES + 1),
+                    &mut b,
+                )?;
+                Ok(b)
+            })
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        if bytes.len() as u64 > super::dataset::MAX_IMAGE_BYTES {
+            return Err(format!(
+                "{}: more than {} bytes",
+                path.display(),
+                super::dataset::MAX_IMAGE_BYTES
+            ));
+        }
+        let im = GrayImage::from_png(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(crate::skills::predicates::ExampleImage {
+            width: im.width,
+            height: im.height,
+            pixels: im.pixels,
+        })
+    })
+}
+
+/// Decodes the example images `predicates` name from a task's images in memory
+/// ([`super::TaskFile::images`]).
+pub fn load_task_images(
+    predicates: &mut crate::skills::Predicates,
+    images: &[(String, GrayImage)],
+) -> Result<(), crate::skills::ModelError> {
+    predicates.load_images(&mut |name| {
+        images
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, im)| crate::skills::predicates::ExampleImage {
+                width: im.width,
+                height: im.height,
+                pixels: im.pixels.clone(),
+            })
+            .ok_or_else(|| format!("the task has no image `{name}`"))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -344,58 +398,4 @@ mod tests {
             Err(ImageError::WrongColorType { bits: 16, .. })
         ));
     }
-}
-
-/// Decodes the example images `predicates` name, from PNG files relative to the
-/// folder they were read from (the current folder for predicates made in memory);
-/// files beyond [`super::dataset::MAX_IMAGE_BYTES`] are refused.
-pub fn load_predicate_images(
-    predicates: &mut crate::skills::Predicates,
-) -> Result<(), crate::skills::ModelError> {
-    let dir = predicates.folder().unwrap_or_default();
-    predicates.load_images(&mut |name| {
-        let path = dir.join(name);
-        let bytes = std::fs::File::open(&path)
-            .and_then(|f| {
-                let mut b = Vec::new();
-                std::io::Read::read_to_end(
-                    &mut std::io::Read::take(f, super::dataset::MAX_IMAGE_BYTES + 1),
-                    &mut b,
-                )?;
-                Ok(b)
-            })
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        if bytes.len() as u64 > super::dataset::MAX_IMAGE_BYTES {
-            return Err(format!(
-                "{}: more than {} bytes",
-                path.display(),
-                super::dataset::MAX_IMAGE_BYTES
-            ));
-        }
-        let im = GrayImage::from_png(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(crate::skills::predicates::ExampleImage {
-            width: im.width,
-            height: im.height,
-            pixels: im.pixels,
-        })
-    })
-}
-
-/// Decodes the example images `predicates` name from a task's images in memory
-/// ([`super::TaskFile::images`]).
-pub fn load_task_images(
-    predicates: &mut crate::skills::Predicates,
-    images: &[(String, GrayImage)],
-) -> Result<(), crate::skills::ModelError> {
-    predicates.load_images(&mut |name| {
-        images
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, im)| crate::skills::predicates::ExampleImage {
-                width: im.width,
-                height: im.height,
-                pixels: im.pixels.clone(),
-            })
-            .ok_or_else(|| format!("the task has no image `{name}`"))
-    })
 }
