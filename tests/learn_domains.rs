@@ -255,6 +255,34 @@ fn learned_plates_preconditions_match_the_oracle_on_fresh_images() {
         model.symbols.len(),
         model.factors.len()
     );
+    // One partition per given skill; both clean -> set skills have the "nothing moves"
+    // outcome (they fail with p 0.15), the others one outcome; one factor per plate with
+    // a symbol per region (the ground truth's structure, over image components).
+    assert_eq!(report.partitions, ds.data.skills.len());
+    for s in &model.skills {
+        assert_eq!(s.partitions.len(), 1, "{}", s.name);
+        let outcomes = &s.partitions[0].outcomes;
+        let nothing: Vec<f64> = outcomes
+            .iter()
+            .filter(|o| o.becomes_true.is_empty() && o.becomes_false.is_empty())
+            .map(|o| o.frequency)
+            .collect();
+        if s.name.ends_with("clean_to_set") {
+            assert_eq!((outcomes.len(), nothing.len()), (2, 1), "{}", s.name);
+            assert!(
+                nothing[0] > 0.0 && nothing[0] < 0.5,
+                "{}: {nothing:?}",
+                s.name
+            );
+        } else {
+            assert_eq!((outcomes.len(), nothing.len()), (1, 0), "{}", s.name);
+        }
+    }
+    assert_eq!((model.symbols.len(), model.factors.len()), (6, 2));
+    for f in 0..model.factors.len() {
+        assert_eq!(model.symbols_of(f).len(), 3, "factor {f}");
+    }
+    assert!(report.times.total.as_secs_f64() < 5.0, "{:?}", report.times);
     let d = by_name("plates").expect("domain");
     let mut rng = seeded(99);
     let n = plates_fresh();
@@ -293,4 +321,76 @@ fn learned_plates_preconditions_match_the_oracle_on_fresh_images() {
             a.recall()
         );
     }
+}
+
+/// With the model learned from the plates images, the tasks (over location predicates
+/// grounded by example images) keep their answers in both semantics, and the base task
+/// runs in closed loop, the model sensing rendered images through its projection.
+#[test]
+fn learned_plates_model_answers_the_tasks_and_runs_in_closed_loop() {
+    use taskrepair::cli::learn::{learn_dataset, read_dataset};
+    use taskrepair::domains::image::load_task_images;
+    use taskrepair::learn::ica::PAPER_COMPONENTS;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets");
+    let ds = read_dataset(&root.join("plates")).expect("dataset reads");
+    let model = learn_dataset(&ds, PAPER_COMPONENTS, &LearnOptions::default(), &|_| {})
+        .expect("learns")
+        .model;
+    let d = by_name("plates").expect("domain");
+    let encode_plates = |t: &TaskFile| -> Spec {
+        let mut p =
+            Predicates::from_json(t.predicates.as_deref().expect("predicates")).expect("parse");
+        load_task_images(&mut p, &t.images).expect("images load");
+        encode_with_predicates(&model, &p.predicates, &t.text, &t.name)
+            .unwrap_or_else(|e| panic!("{}: {e}", t.name))
+    };
+    let tasks = d.tasks();
+    assert_eq!(tasks.len(), 2);
+    for t in &tasks {
+        let spec = encode_plates(t);
+        for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
+            let opts = SolveOptions {
+                semantics,
+                strategy: true,
+                counter_strategy: true,
+                ..SolveOptions::default()
+            };
+            let sol = solve(&spec, &opts).expect("solves");
+            assert_eq!(sol.realizable, t.realizable, "{} ({semantics:?})", t.name);
+            if let Some(s) = &sol.strategy {
+                check_strategy(&spec, s, semantics).expect("strategy checks");
+            }
+            if let Some(c) = &sol.counter_strategy {
+                check_counter_strategy(&spec, c, semantics).expect("counter-strategy checks");
+            }
+        }
+    }
+    let base = tasks.iter().find(|t| t.name == "base").expect("base");
+    let spec = encode_plates(base);
+    let opts = SolveOptions {
+        strategy: true,
+        ..SolveOptions::default()
+    };
+    let strategy = solve(&spec, &opts)
+        .expect("solves")
+        .strategy
+        .expect("realizable");
+    let sim = simulate::SimOptions {
+        runs: 10,
+        steps: 60,
+        seed: 1,
+        ..simulate::SimOptions::default()
+    };
+    let r = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim).expect("runs");
+    let tot = &r.total;
+    assert_eq!(r.runs_all_goals, 10, "{tot:?}");
+    assert_eq!(
+        (
+            tot.safety_violations,
+            tot.no_symbol_steps,
+            tot.ambiguous_steps,
+            tot.refused_skills
+        ),
+        (0, 0, 0, 0)
+    );
 }
