@@ -688,3 +688,105 @@ fn skills_predicates_ground_to_symbols() {
     let e = encode_with_predicates(&m, &preds, "[OUTPUT]\nright\n", "t").expect_err("output");
     assert!(matches!(e, EncodeError::WrongPlayer { .. }), "{e}");
 }
+
+/// A model that senses 2 × 1 images: one component (the first pixel), two symbols.
+fn camera_model() -> SkillModel {
+    let text = r#"{
+ "state_variables": ["c0"],
+ "factors": [{"name": "f", "variables": ["c0"]}],
+ "symbols": [
+  {"name": "lo", "factor": "f", "grounding": {"kind": "gaussian", "mean": [0.0], "covariance": [[0.01]]}},
+  {"name": "hi", "factor": "f", "grounding": {"kind": "gaussian", "mean": [10.0], "covariance": [[0.01]]}}
+ ],
+ "skills": [],
+ "projection": {"width": 2, "height": 1, "mean": [0.0, 0.0], "rows": [[1.0, 0.0]], "scale": [1.0]}
+}"#;
+    SkillModel::from_json(text).expect("the camera model is valid")
+}
+
+fn image(pixels: &[u8]) -> predicates::ExampleImage {
+    predicates::ExampleImage {
+        width: pixels.len(),
+        height: 1,
+        pixels: pixels.to_vec(),
+    }
+}
+
+#[test]
+fn a_projection_senses_images_and_survives_json() {
+    let m = camera_model();
+    assert_eq!(m.sense_image(2, 1, &[10, 200]).expect("senses"), vec![10.0]);
+    assert!(m.sense_image(1, 2, &[10, 200]).is_err(), "size is checked");
+    let back = SkillModel::from_json(&m.to_json()).expect("round trip");
+    assert_eq!(back, m);
+    // A model over measured states has no projection and says so.
+    assert!(model().sense_image(2, 1, &[0, 0]).is_err());
+    let mut bad = m.clone();
+    if let Some(p) = bad.projection.as_mut() {
+        p.scale[0] = -1.0;
+    }
+    let e = bad.validate().expect_err("negative scale");
+    assert_eq!(e.path, "projection.scale[0]");
+}
+
+#[test]
+fn image_predicates_ground_through_the_projection() {
+    let m = camera_model();
+    let mut p = Predicates::new(vec![Predicate {
+        images: vec!["a.png".into(), "sub/b.png".into()],
+        ..pred("at_hi", &["x"], &[&[1.0]])
+    }]);
+    let mut load = |name: &str| match name {
+        "a.png" => Ok(image(&[10, 0])),
+        "sub/b.png" => Ok(image(&[10, 90])),
+        _ => Err("missing".to_string()),
+    };
+    p.load_images(&mut load).expect("loads");
+    let g = predicates::ground(&m, &p.predicates[0], "predicates[0]").expect("grounds");
+    // Both images project into `hi`; the alternatives are merged.
+    let hi = m.symbol_index("hi").expect("hi");
+    assert_eq!(
+        g.alternatives,
+        vec![vec![predicates::Term::OneOf(vec![hi])]]
+    );
+    // The value example is for models over measured states; here it is not read (the
+    // variable `x` is not one of the model's).
+    let mut none = p.predicates[0].clone();
+    none.images.clear();
+    none.loaded.clear();
+    let e = predicates::ground(&m, &none, "predicates[0]").expect_err("needs images");
+    assert_eq!(e.path, "predicates[0].images");
+    let mut unloaded = p.predicates[0].clone();
+    unloaded.loaded.clear();
+    assert!(predicates::ground(&m, &unloaded, "predicates[0]").is_err());
+    let mut far = p.predicates[0].clone();
+    far.loaded[1] = image(&[50, 0]);
+    let e = predicates::ground(&m, &far, "predicates[0]").expect_err("no symbol at 50");
+    assert_eq!(e.path, "predicates[0].images[1]");
+    let mut small = p.predicates[0].clone();
+    small.loaded[0] = image(&[10]);
+    let e = predicates::ground(&m, &small, "predicates[0]").expect_err("wrong size");
+    assert_eq!(e.path, "predicates[0].images[0]");
+    // Names must stay inside the folder, and a loader's failure names the image.
+    for bad in ["../a.png", "/tmp/a.png", ""] {
+        let mut q = Predicates::new(vec![Predicate {
+            images: vec![bad.into()],
+            ..pred("p", &["x"], &[&[1.0]])
+        }]);
+        let e = q.load_images(&mut load).expect_err(bad);
+        assert_eq!(e.path, "predicates[0].images[0]", "{bad}");
+    }
+    let mut q = Predicates::new(vec![Predicate {
+        images: vec!["c.png".into()],
+        ..pred("p", &["x"], &[&[1.0]])
+    }]);
+    let e = q.load_images(&mut load).expect_err("missing");
+    assert!(e.to_string().contains("missing"), "{e}");
+    // A model over measured states cannot use a predicate given by images only.
+    let only_images = Predicate {
+        examples: Vec::new(),
+        ..p.predicates[0].clone()
+    };
+    let e = predicates::ground(&model(), &only_images, "predicates[0]").expect_err("no values");
+    assert_eq!(e.path, "predicates[0].examples");
+}
