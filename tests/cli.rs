@@ -477,3 +477,78 @@ fn learn_encode_synth_on_the_blocks_data() {
         "{err}"
     );
 }
+
+/// The camera pipeline through the binary: `learn` on the plates images (with
+/// `--report` and `--png`), `encode` with the predicates' example images, `synth`, and
+/// `simulate` with the learned model sensing rendered images. `--png` on numeric data is
+/// an error.
+#[test]
+fn learn_from_images_then_encode_synth_simulate() {
+    let dir = scratch("learn-plates");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/plates");
+    let d = data.to_str().unwrap();
+    let model = dir.join("learned.skills.json");
+    let png = dir.join("components.png");
+    let o = run(&[
+        "learn",
+        d,
+        "-o",
+        model.to_str().unwrap(),
+        "--report",
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let report = text(&o.stderr);
+    assert!(report.contains("partitioned skills: 6"), "{report}");
+    assert!(report.contains("time (ms): ICA"), "{report}");
+    let bytes = std::fs::read(&png).expect("png written");
+    assert_eq!(&bytes[1..4], b"PNG");
+    let tasks = data.join("tasks");
+    for (task, want) in [("base", 10), ("unreal5", 20)] {
+        let spec = dir.join(format!("{task}.structuredslugs"));
+        let o = run(&[
+            "encode",
+            model.to_str().unwrap(),
+            tasks
+                .join(format!("{task}.structuredslugs"))
+                .to_str()
+                .unwrap(),
+            "--predicates",
+            tasks
+                .join(format!("{task}.predicates.json"))
+                .to_str()
+                .unwrap(),
+            "-o",
+            spec.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        let o = run(&["synth", spec.to_str().unwrap()]);
+        assert_eq!(code(&o), want, "{task}: {}", text(&o.stdout));
+    }
+    let o = run(&[
+        "simulate",
+        "plates",
+        "--model",
+        model.to_str().unwrap(),
+        "--task",
+        "base",
+        "--runs",
+        "5",
+    ]);
+    assert_eq!(code(&o), 0, "{}{}", text(&o.stdout), text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("every goal reached in 5 runs"),
+        "{}",
+        text(&o.stdout)
+    );
+    let blocks = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/blocks");
+    let o = run(&[
+        "learn",
+        blocks.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 1);
+    assert!(text(&o.stderr).contains("--png"), "{}", text(&o.stderr));
+}
