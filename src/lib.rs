@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 
 pub mod bdd;
+pub mod canvas;
 pub mod check;
 pub mod cli;
 pub mod domains;

@@ -477,3 +477,40 @@ fn learn_encode_synth_on_the_blocks_data() {
         "{err}"
     );
 }
+
+/// `learn --png` draws the learned symbols: a PNG with every block's colour in it (the
+/// map's boxes and bands, the height strips).
+#[test]
+fn learn_draws_the_symbols() {
+    let dir = scratch("learn-png");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/blocks");
+    let png = dir.join("symbols.png");
+    let o = run(&[
+        "learn",
+        data.to_str().unwrap(),
+        "-o",
+        dir.join("m.json").to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let bytes = std::fs::read(&png).expect("png written");
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    let info = reader.next_frame(&mut buf).expect("decodes");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    let px: Vec<[u8; 3]> = buf[..info.buffer_size()]
+        .chunks(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    for (name, c) in [
+        ("red", [210, 40, 40]),
+        ("blue", [40, 70, 210]),
+        ("green", [30, 160, 60]),
+    ] {
+        let n = px.iter().filter(|&&p| p == c).count();
+        assert!(n > 100, "{name}: {n} pixels");
+    }
+}

@@ -6,13 +6,14 @@
 //! `domains::dataset::read_transitions`; numeric states only for now (camera datasets
 //! are refused with a clear error until ICA is wired to the command line).
 
-use super::output::write_or_stdout;
+use super::output::{write_atomic, write_or_stdout};
 use super::CliError;
 use crate::domains::dataset::{self, read_transitions, Observation};
 use crate::learn::evaluate::agreement;
 use crate::learn::{learn_with_progress, LearnOptions, LearnReport, Progress, Row, Transitions};
 use crate::skills::compare::{compare, Comparison};
 use crate::skills::encode::encode_skills;
+use crate::skills::figure::symbols_png;
 use crate::skills::SkillModel;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -39,6 +40,10 @@ pub struct LearnArgs {
     /// when it exists).
     #[arg(long, value_name = "FILE")]
     pub truth: Option<PathBuf>,
+    /// Draw the learned symbols' groundings as a PNG picture (the paper's Figure 4):
+    /// boxes over the table seen from above, one strip per other variable.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
 }
 
 /// Runs `learn`; returns 0.
@@ -72,6 +77,10 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     }
     let (model, report) = learned.map_err(|e| CliError::Other(e.to_string()))?;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;
+    if let Some(p) = &args.png {
+        let png = symbols_png(&model).map_err(CliError::Other)?;
+        write_atomic(p, &png)?;
+    }
     if args.report {
         eprint!("{}", format_report(&report));
         eprintln!("{}", table_one(&model, &report)?);

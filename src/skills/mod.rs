@@ -10,6 +10,7 @@
 pub mod compare;
 pub mod encode;
 mod error;
+pub mod figure;
 pub mod grounding;
 mod json_pos;
 pub mod predicates;
