@@ -74,6 +74,18 @@ fn check_domain(name: &str) {
                 a.false_negatives
             );
         }
+        // Every symbol grounds one object: its factor's variables are one object's axes
+        // (for blocks, red's and blue's x and y always change together, so they form one
+        // factor; green's axes change apart and each is a factor of its own).
+        for sym in &model.symbols {
+            let f = model.factor_index(&sym.factor).expect("factor");
+            let objects: std::collections::BTreeSet<&str> = model.factors[f]
+                .variables
+                .iter()
+                .map(|v| v.rsplit_once('_').map_or(v.as_str(), |(o, _)| o))
+                .collect();
+            assert_eq!(objects.len(), 1, "{name}: {} over {objects:?}", sym.name);
+        }
         // Every learned symbol is one of the ground truth's (by grounding), and back.
         let c = compare(&model, &truth);
         assert_eq!(
