@@ -20,6 +20,7 @@ use crate::learn::{
 };
 use crate::skills::compare::{compare, Comparison};
 use crate::skills::encode::encode_skills;
+use crate::skills::figure::symbols_png;
 use crate::skills::SkillModel;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -51,8 +52,10 @@ pub struct LearnArgs {
     /// the exposure, the others independent components; the paper keeps 5).
     #[arg(long, value_name = "K", default_value_t = PAPER_COMPONENTS)]
     pub components: usize,
-    /// Camera datasets: draw the components' pixel rows (each rescaled to 0–255) side
-    /// by side into this PNG.
+    /// Draw the model as a PNG picture: the learned symbols' groundings (the paper's
+    /// Figure 4: boxes over the table seen from above, one strip per other variable),
+    /// or for a camera dataset the components' pixel rows (each rescaled to 0–255) side
+    /// by side.
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
 }
@@ -128,12 +131,6 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
             ))
         })?;
     }
-    if args.png.is_some() && ds.image.is_none() {
-        return Err(CliError::Other(format!(
-            "{}: --png draws the components of a camera dataset; this one has numeric states",
-            args.dir.display()
-        )));
-    }
     let opts = LearnOptions {
         seed: args.seed,
         ..LearnOptions::default()
@@ -154,8 +151,12 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     let learned = learned?;
     let model = &learned.model;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;
-    if let (Some(png), Some(p)) = (&args.png, &model.projection) {
-        write_atomic(png, &crate::domains::draw::projection_png(p))?;
+    if let Some(path) = &args.png {
+        let png = match &model.projection {
+            Some(p) => crate::domains::draw::projection_png(p),
+            None => symbols_png(model).map_err(CliError::Other)?,
+        };
+        write_atomic(path, &png)?;
     }
     if args.report {
         eprint!("{}", format_report(&learned.report));
