@@ -172,7 +172,18 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         if let Some(t) = truth {
             let reference =
                 SkillModel::read_file(&t).map_err(|e| CliError::Other(e.to_string()))?;
-            eprint!("{}", format_comparison(&compare(model, &reference), &t));
+            if reference.state_variables == model.state_variables {
+                eprint!("{}", format_comparison(&compare(model, &reference), &t));
+            } else {
+                // Symbols over image components cannot be matched with symbols over
+                // positions by their groundings.
+                eprintln!(
+                    "not compared with {}: it is over other state variables ({}) than the learned model ({})",
+                    t.display(),
+                    reference.state_variables.join(", "),
+                    model.state_variables.join(", ")
+                );
+            }
         }
         // A self-check on the training rows (fresh states need the simulator).
         let states: Vec<(Vec<f64>, Vec<bool>)> = match &model.projection {
