@@ -96,6 +96,7 @@ pub fn symbols(
         merge(&mut groups, &floor[f], opts, &mut out.overlap_merges);
         // Index by the mean's first component so names read in spatial order.
         groups.sort_by(|a, b| a.mean[0].total_cmp(&b.mean[0]));
+        widen_boxes(&mut groups);
         for (k, g) in groups.into_iter().enumerate() {
             let id = out.symbols.len();
             for &(p, o) in &g.sources {
@@ -295,6 +296,55 @@ fn same_distribution(a: &Group, b: &Group, opts: &LearnOptions) -> bool {
             let ratio = a.sd[i].max(b.sd[i]) / a.sd[i].min(b.sd[i]).max(1e-300);
             (a.mean[i] - b.mean[i]).abs() < 2.0 * pooled && ratio < 2.0
         })
+    }
+}
+
+/// How much wider than the sample sd the grounding box is drawn: the one-sided 95%
+/// upper confidence bound of an sd estimated from `n` points, sqrt((n − 1) / χ²_0.05(n − 1))
+/// (Wilson–Hilferty's approximation of the quantile). A sample sd from a few dozen
+/// points is often 20–30% low, and a box of 5 such sds then misses real readings at
+/// its edges (seen in closed loop: one vial reading in 180,000, plate images in 2 of
+/// 6,000 steps); the bound makes that rare without changing the symbol's density.
+fn sd_upper_factor(n: usize) -> f64 {
+    if n < 3 {
+        return 3.0;
+    }
+    let k = (n - 1) as f64;
+    let z = -1.644_853_6;
+    let q = k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3);
+    (k / q).sqrt().clamp(1.0, 3.0)
+}
+
+/// Widens each symbol's box from 5 sample sds to 5 upper-bound sds around its mean,
+/// except where two widened boxes of the factor would then overlap: those keep the
+/// plain box (sensing must stay unambiguous).
+fn widen_boxes(groups: &mut [Group]) {
+    let wide: Vec<Bounds> = groups
+        .iter()
+        .map(|g| {
+            let f = sd_upper_factor(g.data.len());
+            let half = |i: usize| (g.bounds.high[i] - g.bounds.low[i]) / 2.0 * f;
+            let centre = |i: usize| (g.bounds.high[i] + g.bounds.low[i]) / 2.0;
+            let d = g.bounds.low.len();
+            Bounds {
+                low: (0..d).map(|i| centre(i) - half(i)).collect(),
+                high: (0..d).map(|i| centre(i) + half(i)).collect(),
+            }
+        })
+        .collect();
+    let mut keep_plain = vec![false; groups.len()];
+    for i in 0..groups.len() {
+        for j in i + 1..groups.len() {
+            if boxes_overlap(&wide[i], &wide[j]) {
+                keep_plain[i] = true;
+                keep_plain[j] = true;
+            }
+        }
+    }
+    for (g, (w, plain)) in groups.iter_mut().zip(wide.into_iter().zip(keep_plain)) {
+        if !plain {
+            g.bounds = w;
+        }
     }
 }
 
