@@ -231,7 +231,16 @@ pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, 
         });
     }
     let mut best: Option<(usize, Vec<usize>)> = None;
-    for pos in [order::sys_first_order(spec), force.clone()] {
+    // Each candidate after the first is probed in a store bounded by four times the
+    // best so far, so a bad one gives up early: system-first first (factory: the
+    // interleaved order of the arms blows up to the whole probe store, 0.7 s),
+    // then interleaved (moving obstacle: 1.9 k nodes on 24x24, so FORCE, 22 k, is cut
+    // off at once).
+    for pos in [
+        order::sys_first_order(spec),
+        order::interleaved_order(spec),
+        force.clone(),
+    ] {
         if best.as_ref().is_some_and(|(_, p)| *p == pos) {
             continue;
         }

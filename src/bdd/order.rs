@@ -8,6 +8,7 @@
 //! cheap static order from the lines' supports does the same here. Current and next
 //! copies stay adjacent (interleaved); only the order of spec variables changes.
 
+use crate::logic::Node;
 use crate::spec::{Section, Spec};
 
 /// FORCE iterations; the order converges in a few dozen on spec-sized inputs.
@@ -96,4 +97,100 @@ pub fn sys_first_order(spec: &Spec) -> Vec<usize> {
             }
         })
         .collect()
+}
+
+/// Position of each spec variable with the bits of related integers interleaved, most
+/// significant bit first, aligned by significance: integers (of two bits or more)
+/// whose bits meet in one formula node (`robx < obsx`, `robx' + 1 <= robx + movx`:
+/// comparators and adders combine bit k of both) form a block, and blocks and the
+/// remaining variables follow declaration order (a block where its first member is
+/// declared). On moving_obstacle_24x24 the blocks are {obsx, robx, movx} and {obsy,
+/// roby, movy}: ρe ∧ ρs has 1.9 k nodes against FORCE's 22 k, the winning region's
+/// iterates a fifth of the nodes, and the fixpoint runs 19x faster. Without such
+/// blocks (integers never compared with each other) only the bit order changes, MSB
+/// first, which also helped there (5.5 s to 3.9 s).
+pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
+    let n = spec.vocab.len();
+    // Integer of each bit, for integers of at least two bits.
+    let mut int_of: Vec<Option<usize>> = vec![None; n];
+    for (k, iv) in spec.ints.iter().enumerate() {
+        if iv.bits.len() >= 2 {
+            for b in &iv.bits {
+                if let Some(slot) = int_of.get_mut(b.index()) {
+                    *slot = Some(k);
+                }
+            }
+        }
+    }
+    let mut uf: Vec<usize> = (0..spec.ints.len()).collect();
+    fn find(uf: &mut [usize], mut a: usize) -> usize {
+        while uf[a] != a {
+            uf[a] = uf[uf[a]];
+            a = uf[a];
+        }
+        a
+    }
+    let arena = &spec.arena;
+    let literal_int = |c: &crate::logic::NodeId| -> Option<usize> {
+        match arena.node(*c) {
+            Node::Var { var, .. } => int_of.get(var.index()).copied().flatten(),
+            Node::Not(a) => match arena.node(*a) {
+                Node::Var { var, .. } => int_of.get(var.index()).copied().flatten(),
+                _ => None,
+            },
+            _ => None,
+        }
+    };
+    for id in 0..arena.len() {
+        let id = crate::logic::NodeId(id as u32);
+        let kids = arena.children(id);
+        let mut first: Option<usize> = None;
+        for c in &kids {
+            if let Some(k) = literal_int(c) {
+                match first {
+                    None => first = Some(k),
+                    Some(f) => {
+                        let (a, b) = (find(&mut uf, f), find(&mut uf, k));
+                        uf[a] = b;
+                    }
+                }
+            }
+        }
+    }
+    // Declaration order of units: a block at its first declared bit, other
+    // variables alone.
+    let mut order: Vec<usize> = Vec::with_capacity(n);
+    let mut placed = vec![false; n];
+    for v in 0..n {
+        if placed[v] {
+            continue;
+        }
+        let Some(k) = int_of[v] else {
+            placed[v] = true;
+            order.push(v);
+            continue;
+        };
+        let root = find(&mut uf, k);
+        let members: Vec<&crate::spec::IntVar> = (0..spec.ints.len())
+            .filter(|&m| spec.ints[m].bits.len() >= 2 && find(&mut uf, m) == root)
+            .map(|m| &spec.ints[m])
+            .collect();
+        let width = members.iter().map(|iv| iv.bits.len()).max().unwrap_or(0);
+        for bit in (0..width).rev() {
+            for iv in &members {
+                if let Some(b) = iv.bits.get(bit) {
+                    let b = b.index();
+                    if b < n && !placed[b] {
+                        placed[b] = true;
+                        order.push(b);
+                    }
+                }
+            }
+        }
+    }
+    let mut out = vec![0usize; n];
+    for (k, &v) in order.iter().enumerate() {
+        out[v] = k;
+    }
+    out
 }

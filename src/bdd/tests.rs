@@ -123,6 +123,7 @@ fn both_candidate_orders_and_the_joined_cox_agree_on_a_larger_spec() {
     for pos in [
         order::force_order(&s),
         order::sys_first_order(&s),
+        order::interleaved_order(&s),
         layout.pos,
     ] {
         for joint in [false, true] {
@@ -145,4 +146,41 @@ fn both_candidate_orders_and_the_joined_cox_agree_on_a_larger_spec() {
     assert!(answers.iter().all(|a| *a == answers[0]), "{answers:?}");
     // The system can follow x (both move by at most one) and then match it.
     assert!(answers[0].0);
+}
+
+#[test]
+fn interleaved_order_alternates_the_bits_of_compared_integers() {
+    // x and y meet bit by bit in `y = x` (and y' <= y + 1 keeps y alone); z is only
+    // compared with itself, so it stays a block of its own, MSB first.
+    let text = "[INPUT]\nx: 0...63\nb\nz: 0...3\n[OUTPUT]\ny: 0...63\n\
+        [ENV_TRANS]\nz' <= z + 1\n[SYS_TRANS]\ny' <= y + 1\n[SYS_LIVENESS]\ny = x\n";
+    let s = crate::spec::structured::parse(text, "t.structuredslugs").expect("parses");
+    let pos = order::interleaved_order(&s);
+    let mut sorted = pos.clone();
+    sorted.sort_unstable();
+    assert_eq!(
+        sorted,
+        (0..s.vocab.len()).collect::<Vec<_>>(),
+        "a permutation"
+    );
+    let bits = |name: &str| {
+        s.ints
+            .iter()
+            .find(|iv| iv.name == name)
+            .expect("declared")
+            .bits
+            .iter()
+            .map(|b| pos[b.index()])
+            .collect::<Vec<_>>()
+    };
+    let (x, y, z) = (bits("x"), bits("y"), bits("z"));
+    // x@5 y@5 x@4 y@4 ... x@0 y@0 from the top.
+    for k in 0..6 {
+        assert_eq!(x[k], 2 * (5 - k), "x bit {k}");
+        assert_eq!(y[k], 2 * (5 - k) + 1, "y bit {k}");
+    }
+    // b next, then z MSB first.
+    let b = s.vocab.get("b").expect("declared").index();
+    assert_eq!(pos[b], 12);
+    assert_eq!(z, vec![14, 13]);
 }
