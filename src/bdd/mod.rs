@@ -214,12 +214,14 @@ pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> Option<Layout
 }
 
 /// Picks the variable order without dynamic reordering (which OxiDD does not have):
-/// for specs of more than 16 variables the candidates FORCE ([`order::force_order`])
-/// and system-first ([`order::sys_first_order`]) are each translated in a small
-/// probe store, and the one with the smaller ρe ∧ ρs wins (a candidate whose
-/// translation outgrows the store, or four times the best so far, loses). On the
-/// families this picks FORCE for moving obstacle (18 k against 78 k nodes on 20x20)
-/// and system-first for factory (46 k against 847 k on 9x3).
+/// for specs of more than 16 variables the candidates system-first
+/// ([`order::sys_first_order`]), related integers bit-interleaved
+/// ([`order::interleaved_order`]) and FORCE ([`order::force_order`]) are each
+/// translated in a small probe store, and the one with the smallest ρe ∧ ρs wins (a
+/// candidate whose translation outgrows the store, or twice the best so far plus 64 Ki
+/// nodes, loses). On the families this picks interleaved for moving obstacle (1.9 k
+/// against FORCE's 18 k and system-first's 78 k nodes on 20x20) and system-first for
+/// factory (46 k against 847 k on 9x3).
 pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
     let force = order::force_order(spec);
@@ -231,8 +233,8 @@ pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, 
         });
     }
     let mut best: Option<(usize, Vec<usize>)> = None;
-    // Each candidate after the first is probed in a store bounded by four times the
-    // best so far, so a bad one gives up early: system-first first (factory: the
+    // Each candidate after the first is probed in a store bounded by twice the best
+    // so far (plus room for the variables), so a bad one gives up early: system-first first (factory: the
     // interleaved order of the arms blows up to the whole probe store, 0.7 s),
     // then interleaved (moving obstacle: 1.9 k nodes on 24x24, so FORCE, 22 k, is cut
     // off at once).
@@ -245,7 +247,7 @@ pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, 
             continue;
         }
         let cap = best.as_ref().map_or(PROBE_NODES, |(size, _)| {
-            PROBE_NODES.min(4 * size + (1 << 16))
+            PROBE_NODES.min(2 * size + (1 << 16))
         });
         let m = Oxidd::new(n, n_env, Some(pos.clone()), cap, 1)?;
         let size = match Game::new_until(&m, spec, deadline) {
