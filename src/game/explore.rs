@@ -14,7 +14,7 @@ use super::replies::ReplyCache;
 use super::states::StateStore;
 use super::{past, Deadline, GameError};
 use crate::logic::enumerate::{Enumerator, Target, Workspace};
-use crate::logic::succ::{FastEnumerator, FastWorkspace};
+use crate::logic::succ::{FastEnumerator, FastWorkspace, SplitCache};
 use crate::logic::{set_bit, FormulaArena, NodeId, Player, Program, VarId};
 use crate::spec::Spec;
 use rayon::prelude::*;
@@ -94,15 +94,30 @@ struct Context<'a> {
 /// Scratch memory of one thread.
 struct Worker {
     env_ws: FastWorkspace,
+    /// Environment moves per component of ρe, keyed by the bits each component reads.
+    env_cache: SplitCache,
+    /// Reused per state: zero words, the unprimed choice labels, the masked state.
+    zero: Vec<u64>,
+    here: Vec<Option<bool>>,
+    masked: Vec<u64>,
     sys_ws: FastWorkspace,
     scratch: Vec<u8>,
     replies: ReplyCache,
 }
 
-/// The environment moves of one state: per move its reply-set key (x', then the
-/// state's bits under the key mask) and its choice-level label values.
+/// States per batch of [`Context::moves`]: one batch's buffers serve that many states
+/// (no allocation per state), and a chunk still has many batches to share.
+const BATCH: usize = 64;
+
+/// The environment moves of a batch of consecutive states: per move its reply-set key
+/// (x', then the state's bits under the key mask) and its choice-level label values.
+#[derive(Default)]
 struct Moves {
+    /// Per state of the batch, the end of its moves (in moves, not words).
+    ends: Vec<u32>,
     keys: Vec<u64>,
+    /// Each key's hash in the reply-set store (computed here, in parallel).
+    hashes: Vec<u32>,
     labels: Vec<bool>,
     interrupted: bool,
 }
@@ -110,6 +125,8 @@ struct Moves {
 /// The replies of one new reply set: the targets (x', y') and their entry-level labels.
 struct Replies {
     targets: Vec<u64>,
+    /// Each target's hash in the state store.
+    hashes: Vec<u32>,
     labels: Vec<bool>,
     interrupted: bool,
     /// More replies than the budget had room for.
@@ -117,46 +134,75 @@ struct Replies {
 }
 
 impl Context<'_> {
-    fn moves(&self, cur: &[u64], w: &mut Worker) -> Moves {
-        let words = self.words;
-        let zero = vec![0u64; words];
-        let Worker {
-            env_ws, scratch, ..
-        } = w;
-        // Unprimed liveness formulas depend on the source state only.
-        let here: Vec<Option<bool>> = self
-            .choice_ids
-            .iter()
-            .map(|&k| {
-                let g = &self.goals[k];
-                (!g.primed).then(|| g.program.eval(cur, &zero, scratch))
-            })
+    /// The moves of states `batch` (ids in `states`), appended to one [`Moves`].
+    fn moves_batch(
+        &self,
+        batch: std::ops::Range<usize>,
+        states: &StateStore,
+        sets: &StateStore,
+        w: &mut Worker,
+    ) -> Moves {
+        let mut m = Moves::default();
+        for s in batch {
+            self.moves(states.get(s as u32), w, &mut m);
+            m.ends.push((m.keys.len() / (2 * self.words)) as u32);
+            if m.interrupted {
+                break;
+            }
+        }
+        m.hashes = m
+            .keys
+            .chunks_exact(2 * self.words)
+            .map(|k| sets.hash(k))
             .collect();
-        let masked: Vec<u64> = cur.iter().zip(self.key_mask).map(|(a, m)| a & m).collect();
-        let mut keys = Vec::new();
-        let mut labels = Vec::new();
-        let interrupted = past(self.deadline);
-        if !interrupted {
-            self.env_enum
-                .for_each(cur, &zero, env_ws, &mut |xn: &[u64]| {
-                    keys.extend_from_slice(xn);
-                    keys.extend_from_slice(&masked);
-                    for (j, &k) in self.choice_ids.iter().enumerate() {
-                        let v =
-                            here[j].unwrap_or_else(|| self.goals[k].program.eval(cur, xn, scratch));
-                        labels.push(v);
-                    }
-                    true
-                });
-        }
-        Moves {
-            keys,
-            labels,
-            interrupted: interrupted || env_ws.interrupted,
-        }
+        m
     }
 
-    fn replies(&self, cur: &[u64], xn: &[u64], room: usize, w: &mut Worker) -> Replies {
+    fn moves(&self, cur: &[u64], w: &mut Worker, out: &mut Moves) {
+        let words = self.words;
+        let Worker {
+            env_ws,
+            env_cache,
+            zero,
+            here,
+            masked,
+            scratch,
+            ..
+        } = w;
+        zero.clear();
+        zero.resize(words, 0);
+        // Unprimed liveness formulas depend on the source state only.
+        here.clear();
+        here.extend(self.choice_ids.iter().map(|&k| {
+            let g = &self.goals[k];
+            (!g.primed).then(|| g.program.eval(cur, zero, scratch))
+        }));
+        masked.clear();
+        masked.extend(cur.iter().zip(self.key_mask).map(|(a, m)| a & m));
+        let Moves { keys, labels, .. } = out;
+        let interrupted = past(self.deadline);
+        if !interrupted {
+            env_cache.for_each(self.env_enum, cur, zero, env_ws, &mut |xn: &[u64]| {
+                keys.extend_from_slice(xn);
+                keys.extend_from_slice(masked);
+                for (j, &k) in self.choice_ids.iter().enumerate() {
+                    let v = here[j].unwrap_or_else(|| self.goals[k].program.eval(cur, xn, scratch));
+                    labels.push(v);
+                }
+                true
+            });
+        }
+        out.interrupted |= interrupted || env_ws.interrupted;
+    }
+
+    fn replies(
+        &self,
+        cur: &[u64],
+        xn: &[u64],
+        room: usize,
+        states: &StateStore,
+        w: &mut Worker,
+    ) -> Replies {
         let Worker {
             sys_ws,
             scratch,
@@ -179,8 +225,13 @@ impl Context<'_> {
             }
             true
         });
+        let hashes = targets
+            .chunks_exact(self.words)
+            .map(|t| states.hash(t))
+            .collect();
         Replies {
             targets,
+            hashes,
             labels,
             interrupted: sys_ws.interrupted,
             overflow,
@@ -356,6 +407,10 @@ pub(crate) fn explore_chunked(
         .map(|_| {
             let mut w = Worker {
                 env_ws: FastWorkspace::default(),
+                env_cache: SplitCache::new(),
+                zero: Vec::new(),
+                here: Vec::new(),
+                masked: Vec::new(),
                 sys_ws: FastWorkspace::default(),
                 scratch: Vec::new(),
                 replies: ReplyCache::new(arena, &sys_safety, &spec.vocab),
@@ -408,10 +463,14 @@ pub(crate) fn explore_chunked(
         let chunk = next..states.len().min(next + chunk_size);
         next = chunk.end;
         let store = &states;
-        let moved: Vec<Moves> = chunk
+        let batches: Vec<std::ops::Range<usize>> = chunk
             .clone()
-            .into_par_iter()
-            .map(|s| ctx.moves(store.get(s as u32), &mut worker()))
+            .step_by(BATCH)
+            .map(|b| b..(b + BATCH).min(chunk.end))
+            .collect();
+        let moved: Vec<Moves> = batches
+            .par_iter()
+            .map(|b| ctx.moves_batch(b.clone(), store, &sets, &mut worker()))
             .collect();
         if moved.iter().any(|m| m.interrupted) || past(deadline) {
             return Err(time_limit(
@@ -420,29 +479,35 @@ pub(crate) fn explore_chunked(
                 choice_state.len() + n_edges,
             ));
         }
-        // (set id, state that first met it, its move index) of the sets new here.
+        // (state that first met it, its batch, its move index there) of the sets new here.
         let mut fresh: Vec<(u32, u32, usize)> = Vec::new();
         let cl = choice_ids.len();
-        for (s, m) in chunk.clone().zip(&moved) {
-            for (i, key) in m.keys.chunks_exact(2 * words).enumerate() {
-                choice_state.push(s as u32);
-                for (j, &k) in choice_ids.iter().enumerate() {
-                    bits[k].push(m.labels[i * cl + j]);
+        let mut n_moves = 0usize;
+        for (bi, (b, m)) in batches.iter().zip(&moved).enumerate() {
+            let mut i = 0usize;
+            for (s, &end) in b.clone().zip(&m.ends) {
+                for i in std::mem::replace(&mut i, end as usize)..end as usize {
+                    let key = &m.keys[i * 2 * words..(i + 1) * 2 * words];
+                    choice_state.push(s as u32);
+                    for (j, &k) in choice_ids.iter().enumerate() {
+                        bits[k].push(m.labels[i * cl + j]);
+                    }
+                    let (r, new) = sets.intern_hashed(key, m.hashes[i]);
+                    choice_set.push(r);
+                    n_moves += 1;
+                    if new {
+                        fresh.push((s as u32, bi as u32, i));
+                    }
                 }
-                let (r, new) = sets.intern(key);
-                choice_set.push(r);
-                if new {
-                    fresh.push((r, s as u32, i));
+                state_choices.push(choice_state.len() as u32);
+                if budget.over(
+                    states.len(),
+                    choice_state.len(),
+                    sets.len(),
+                    entry_target.len(),
+                ) {
+                    return Err(limit_error(false, states.len(), n_edges));
                 }
-            }
-            state_choices.push(choice_state.len() as u32);
-            if budget.over(
-                states.len(),
-                choice_state.len(),
-                sets.len(),
-                entry_target.len(),
-            ) {
-                return Err(limit_error(false, states.len(), n_edges));
             }
         }
         // Replies of the new sets; each may add at most what is left of the budget.
@@ -454,9 +519,9 @@ pub(crate) fn explore_chunked(
         );
         let replied: Vec<Replies> = fresh
             .par_iter()
-            .map(|&(_, s, i)| {
-                let key = &moved[s as usize - chunk.start].keys[i * 2 * words..(i + 1) * 2 * words];
-                ctx.replies(store.get(s), &key[..words], room, &mut worker())
+            .map(|&(s, b, i)| {
+                let key = &moved[b as usize].keys[i * 2 * words..(i + 1) * 2 * words];
+                ctx.replies(store.get(s), &key[..words], room, store, &mut worker())
             })
             .collect();
         if replied.iter().any(|r| r.interrupted) || past(deadline) {
@@ -473,7 +538,7 @@ pub(crate) fn explore_chunked(
                 return Err(limit_error(states_bound, states.len(), n_edges));
             }
             for (i, next) in r.targets.chunks_exact(words).enumerate() {
-                let (t, _) = states.intern(next);
+                let (t, _) = states.intern_hashed(next, r.hashes[i]);
                 entry_target.push(t);
                 for (j, &k) in entry_ids.iter().enumerate() {
                     bits[k].push(r.labels[i * el + j]);
@@ -489,12 +554,7 @@ pub(crate) fn explore_chunked(
                 return Err(limit_error(false, states.len(), n_edges));
             }
         }
-        for &r in &choice_set[choice_set.len()
-            - moved
-                .iter()
-                .map(|m| m.keys.len() / (2 * words))
-                .sum::<usize>()..]
-        {
+        for &r in &choice_set[choice_set.len() - n_moves..] {
             n_edges += (set_entries[r as usize + 1] - set_entries[r as usize]) as usize;
         }
     }

@@ -10,7 +10,9 @@ use std::hash::{BuildHasher, Hasher};
 pub struct StateStore {
     words: usize,
     data: Vec<u64>,
-    index: HashTable<u32>,
+    /// (id, hash) per stored item: growing the table reuses the hashes instead of
+    /// rehashing every item's words.
+    index: HashTable<(u32, u32)>,
     hasher: hashbrown::DefaultHashBuilder,
 }
 
@@ -25,12 +27,26 @@ impl StateStore {
         }
     }
 
-    fn hash(hasher: &hashbrown::DefaultHashBuilder, s: &[u64]) -> u64 {
+    fn hash_with(hasher: &hashbrown::DefaultHashBuilder, s: &[u64]) -> u32 {
         let mut h = hasher.build_hasher();
         for w in s {
             h.write_u64(*w);
         }
-        h.finish()
+        let h = h.finish();
+        (h >> 32) as u32 ^ h as u32
+    }
+
+    /// The table hash of a stored 32-bit hash: spread over all 64 bits (hashbrown
+    /// takes the bucket from the low bits and the tag from the high ones).
+    #[inline]
+    fn spread(h: u32) -> u64 {
+        (h as u64 | 1 << 32).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+    }
+
+    /// The hash of `state` for [`StateStore::intern_hashed`]; it only reads the store,
+    /// so other threads may compute it while the store is shared.
+    pub fn hash(&self, state: &[u64]) -> u32 {
+        Self::hash_with(&self.hasher, state)
     }
 
     /// Number of states.
@@ -56,35 +72,38 @@ impl StateStore {
 
     /// The id of `state`, interning it if new; the flag says whether it was new.
     pub fn intern(&mut self, state: &[u64]) -> (u32, bool) {
+        let h = self.hash(state);
+        self.intern_hashed(state, h)
+    }
+
+    /// [`StateStore::intern`] with `h == self.hash(state)` computed beforehand.
+    pub fn intern_hashed(&mut self, state: &[u64], h: u32) -> (u32, bool) {
         debug_assert_eq!(state.len(), self.words);
-        let h = Self::hash(&self.hasher, state);
+        debug_assert_eq!(h, self.hash(state));
         let (data, words) = (&self.data, self.words);
-        if let Some(&id) = self.index.find(h, |&id| {
+        if let Some(&(id, _)) = self.index.find(Self::spread(h), |&(id, hid)| {
             let s = id as usize * words;
-            &data[s..s + words] == state
+            hid == h && &data[s..s + words] == state
         }) {
             return (id, false);
         }
         let id = self.len() as u32;
         self.data.extend_from_slice(state);
-        let (data, hasher) = (&self.data, &self.hasher);
-        self.index.insert_unique(h, id, |&id| {
-            let s = id as usize * words;
-            Self::hash(hasher, &data[s..s + words])
-        });
+        self.index
+            .insert_unique(Self::spread(h), (id, h), |&(_, hid)| Self::spread(hid));
         (id, true)
     }
 
     /// The id of `state` if it is stored.
     pub fn find(&self, state: &[u64]) -> Option<u32> {
-        let h = Self::hash(&self.hasher, state);
+        let h = self.hash(state);
         let words = self.words;
         self.index
-            .find(h, |&id| {
+            .find(Self::spread(h), |&(id, hid)| {
                 let s = id as usize * words;
-                &self.data[s..s + words] == state
+                hid == h && &self.data[s..s + words] == state
             })
-            .copied()
+            .map(|&(id, _)| id)
     }
 
     /// The stored words, `words()` per id in id order (the index is dropped).
@@ -94,6 +113,6 @@ impl StateStore {
 
     /// Approximate heap bytes used.
     pub fn heap_bytes(&self) -> usize {
-        self.data.capacity() * 8 + self.index.capacity() * 5
+        self.data.capacity() * 8 + self.index.capacity() * 9
     }
 }

@@ -31,12 +31,15 @@
 //! conjunct mentioning each assigned variable.
 
 mod cnf;
+mod split;
 #[cfg(test)]
 mod tests;
 
 use crate::logic::{get_bit, set_bit, FormulaArena, Node, NodeId, Partial, Program, Tri, VarId};
 use hashbrown::HashSet;
 use std::time::Instant;
+
+pub use split::SplitCache;
 
 /// Keyed clauses with more remaining fixed literals than this test them with word masks.
 const SMALL_FIXED: usize = 6;
@@ -113,6 +116,15 @@ pub struct FastEnumerator {
     /// CSR by order position: general parts mentioning that variable.
     gen_start: Vec<u32>,
     gen_watch: Vec<u32>,
+    /// Independent components of the constraints (for [`SplitCache`]).
+    split: split::Split,
+    /// Per order position: a member of an at-most-one group whose being false has no
+    /// consequence (no binary implication of its negation, no long clause or general
+    /// part with it). Once another member of its group is true such a position is
+    /// false in every solution below, so the search leaves it unassigned (its value
+    /// bit is 0) instead of deciding it: a solution of a skill game's 450 mutually
+    /// exclusive skills then costs a few steps, not a walk over every open skill.
+    silent: Vec<bool>,
 }
 
 /// Compile-time choices of [`FastEnumerator::build`].
@@ -278,6 +290,8 @@ impl FastEnumerator {
         let mut pending_keyed: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
         let mut general = Vec::new();
         let mut gen_pairs = Vec::new();
+        // Every constraint's free positions and the fixed slots it reads (components).
+        let mut constraints: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
         let free_lit = |l: u32| -> Option<u32> {
             let slot = l >> 1;
             if slot < off {
@@ -299,16 +313,17 @@ impl FastEnumerator {
                     program: Program::compile(arena, n),
                     negated: !pol,
                 });
-                let mut watched: Vec<u32> = arena
-                    .support(n)
-                    .into_iter()
-                    .filter(|&(_, primed)| primed)
-                    .filter_map(|(v, _)| position.get(v.index()).copied())
-                    .filter(|&p| p != u32::MAX)
-                    .collect();
+                let (mut watched, mut reads) = (Vec::new(), Vec::new());
+                for (v, primed) in arena.support(n) {
+                    match position.get(v.index()).copied() {
+                        Some(p) if primed && p != u32::MAX => watched.push(p),
+                        _ => reads.push(slot_of(v, primed)),
+                    }
+                }
                 watched.sort_unstable();
                 watched.dedup();
-                gen_pairs.extend(watched.into_iter().map(|p| (p, gi)));
+                gen_pairs.extend(watched.iter().map(|&p| (p, gi)));
+                constraints.push((watched, reads));
                 continue;
             };
             for c in clauses.iter() {
@@ -322,6 +337,10 @@ impl FastEnumerator {
                         None => fixed.push(l),
                     }
                 }
+                constraints.push((
+                    free.iter().map(|&l| l >> 1).collect(),
+                    fixed.iter().map(|&l| l >> 1).collect(),
+                ));
                 if fixed.is_empty() {
                     match free.len() {
                         0 => always_false = true,
@@ -434,6 +453,16 @@ impl FastEnumerator {
         let (bin_start, bin) = csr(2 * n_free, bin_pairs);
         let (occ_start, occ) = csr(2 * n_free, occ_pairs);
         let (gen_start, gen_watch) = csr(n_free, gen_pairs);
+        let silent = (0..n_free)
+            .map(|p| {
+                amo[p] != u32::MAX
+                    && span(&bin_start, 2 * p + 1).is_empty()
+                    && span(&occ_start, 2 * p).is_empty()
+                    && span(&gen_start, p).is_empty()
+            })
+            .collect();
+        let order_vars: Vec<u32> = order.iter().map(|v| v.0).collect();
+        let split = split::Split::new(words, &order_vars, &constraints);
         FastEnumerator {
             order,
             words,
@@ -455,6 +484,8 @@ impl FastEnumerator {
             general,
             gen_start,
             gen_watch,
+            split,
+            silent,
         }
     }
 
@@ -466,6 +497,11 @@ impl FastEnumerator {
             .map(|&g| g as usize + 1)
             .max()
             .unwrap_or(0)
+    }
+
+    /// Number of independent components of the free variables (see [`SplitCache`]).
+    pub fn components(&self) -> usize {
+        self.split.components()
     }
 
     /// The variables assigned, in order.
@@ -512,7 +548,9 @@ impl FastEnumerator {
         let n = ws.open.len();
         let mut i = 0usize;
         loop {
-            while i < n && ws.assign[ws.open[i] as usize] != UNASSIGNED {
+            while i < n
+                && (ws.assign[ws.open[i] as usize] != UNASSIGNED || self.skip(ws, ws.open[i]))
+            {
                 i += 1;
             }
             if i == n {
@@ -546,6 +584,16 @@ impl FastEnumerator {
                 }
             }
         }
+    }
+
+    /// Whether open position `p` is left unassigned: silent, another member of its
+    /// group is true, and no temporary clause of this call has `p` positive.
+    #[inline]
+    fn skip(&self, ws: &FastWorkspace, p: u32) -> bool {
+        let p = p as usize;
+        self.silent[p]
+            && ws.amo_true[self.amo[p] as usize] > 0
+            && ws.tocc.get(2 * p).is_none_or(|t| t.is_empty())
     }
 
     /// Resets the workspace for one call, reduces the keyed clauses and propagates the

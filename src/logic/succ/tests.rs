@@ -636,3 +636,83 @@ fn succ_conformance_skill_families() {
     check_family("pickplace_4x8.structuredslugs", 300);
     check_family("pickplace_5x10.structuredslugs", 60);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// The component cache reports exactly the enumerator's sequence (same solutions,
+    /// same order), on the call that fills it and on calls it answers; and the
+    /// enumerator's sequence is lexicographic in the order (what the cache relies on).
+    #[test]
+    fn split_cache_replays_the_exact_sequence(
+        exprs in prop::collection::vec(expr(N), 0..6),
+        inputs in prop::collection::vec((any::<u64>(), any::<u64>()), 1..6),
+        in_order in prop::collection::vec(any::<bool>(), N as usize),
+        shuffle in any::<bool>(),
+    ) {
+        let mut arena = FormulaArena::new();
+        let conj: Vec<NodeId> = exprs.iter().map(|e| build(&mut arena, e)).collect();
+        let mut order: Vec<VarId> = (0..N).filter(|&v| in_order[v as usize]).map(VarId).collect();
+        if shuffle {
+            order.reverse();
+        }
+        let e = FastEnumerator::new(&arena, &conj, order.clone(), 1, N as usize);
+        let mut ws = FastWorkspace::default();
+        let mut cache = SplitCache::new();
+        let mask = (1u64 << N) - 1;
+        // Inputs repeat (each twice, then all again), so the cache is hit.
+        for round in 0..2 {
+            for &(fixed, base) in &inputs {
+                for _ in 0..2 {
+                    let (fixed, base) = ([fixed & mask], [base & mask]);
+                    let want = fast(&e, &mut ws, &fixed, &base);
+                    if order.windows(2).all(|w| w[0] < w[1]) {
+                        prop_assert!(want.windows(2).all(|w| split::lex(&w[0], &w[1]).is_lt()),
+                            "not lexicographic: {:?}", want);
+                    }
+                    let mut got = Vec::new();
+                    let done = cache.for_each(&e, &fixed, &base, &mut ws, &mut |s| {
+                        got.push(s.to_vec());
+                        true
+                    });
+                    prop_assert!(done);
+                    prop_assert_eq!(&got, &want, "round {}", round);
+                }
+            }
+        }
+    }
+}
+
+/// On a skill game the environment safety splits into one component per object (and
+/// one for the unconstrained input), and over reachable states the cache answers
+/// at least half the calls (36 states here, many of them met once), with the
+/// enumerator's exact sequence.
+#[test]
+fn split_cache_on_a_skill_game() {
+    let text = include_str!("../../../datasets/examples/pickplace_2x3.structuredslugs");
+    let spec = crate::spec::structured::parse(text, "pickplace_2x3").expect("bundled example");
+    let (words, n) = (spec.vocab.words(), spec.vocab.len());
+    let env = FastEnumerator::new(
+        &spec.arena,
+        &spec.env_safety(),
+        spec.vocab.env_vars().collect(),
+        words,
+        n,
+    );
+    assert!(env.components() >= 2, "{} components", env.components());
+    let graph = crate::game::graph::explore(&spec, 1 << 20, 1 << 30).expect("small game");
+    let (mut ws, mut cache) = (FastWorkspace::default(), SplitCache::new());
+    let zero = vec![0u64; words];
+    for s in 0..graph.n_states() as u32 {
+        let cur = graph.states.get(s);
+        let want = fast(&env, &mut ws, cur, &zero);
+        let mut got = Vec::new();
+        cache.for_each(&env, cur, &zero, &mut ws, &mut |x| {
+            got.push(x.to_vec());
+            true
+        });
+        assert_eq!(got, want, "state {s}");
+    }
+    let (lookups, hits) = cache.hit_rate();
+    assert!(hits * 2 >= lookups, "{hits} hits in {lookups} lookups");
+}

@@ -1,0 +1,359 @@
+//! Independent components of a compiled conjunction, and a per-thread cache of their
+//! solutions ([`SplitCache`]).
+//!
+//! After CNF conversion, every clause and general part constrains some free positions
+//! and reads some fixed slots. Free positions linked (transitively) by a constraint form
+//! a *component*; constraints with no free position at all form the *global* part. The
+//! solution set of a call is then the product of the components' solution sets, and a
+//! component's solutions depend only on the fixed slots its own constraints read. In a
+//! skill game's environment safety every object's location bits are one component,
+//! reading that object's current location and the skill bits: a few thousand distinct
+//! keys for millions of states, where the key of the whole enumeration (every bit ρe
+//! reads) would repeat only for states differing in unread bits.
+//!
+//! Order. [`FastEnumerator::for_each`] reports solutions in increasing lexicographic
+//! order of the order positions' values, false before true (its DFS decides open
+//! positions in order, false first, and never revisits a position before the split).
+//! With the order in increasing variable index, that is the order of the packed words
+//! compared from word 0 and, inside a word, from the lowest bit: a product of cached
+//! components, sorted that way, is the very sequence the enumerator would produce.
+
+use super::{FastEnumerator, FastWorkspace};
+use hashbrown::HashMap;
+use std::cmp::Ordering;
+
+/// Lookups after which the hit rate is judged.
+const TRIAL_LOOKUPS: u64 = 4096;
+/// Words of cached keys and solutions beyond which the cache stops growing (32 MiB).
+const MAX_WORDS: usize = 4 << 20;
+
+/// The components of a [`FastEnumerator`]'s constraints.
+#[derive(Clone, Debug)]
+pub(super) struct Split {
+    words: usize,
+    /// Number of components with free positions; the global part has index `n_comp`.
+    n_comp: usize,
+    /// Fixed slots read per component and by the global part: `2 * words` each.
+    read: Vec<u64>,
+    /// The order variables of each component: `words` each.
+    vars: Vec<u64>,
+    /// All order variables.
+    order_mask: Vec<u64>,
+    /// The order is in increasing variable index (else the product's order could not
+    /// be the enumerator's, and the cache passes every call through).
+    increasing: bool,
+}
+
+/// Union-find root of `i`, with path halving.
+fn root(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let p = parent[parent[i as usize] as usize];
+        parent[i as usize] = p;
+        i = p;
+    }
+    i
+}
+
+impl Split {
+    /// The components of the constraints `(free positions, fixed slots read)` over the
+    /// variables `order` (position `p` is variable `order[p]`), on `words`-word states.
+    pub(super) fn new(words: usize, order: &[u32], constraints: &[(Vec<u32>, Vec<u32>)]) -> Split {
+        let n = order.len();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        for (free, _) in constraints {
+            if let Some((&first, rest)) = free.split_first() {
+                let a = root(&mut parent, first);
+                for &p in rest {
+                    let b = root(&mut parent, p);
+                    // The smaller root wins, so component numbering is by first position.
+                    let (lo, hi) = (a.min(b), a.max(b));
+                    parent[hi as usize] = lo;
+                    parent[a as usize] = lo;
+                }
+            }
+        }
+        let mut comp_of_root = vec![u32::MAX; n];
+        let mut comp_of = vec![0u32; n];
+        let mut n_comp = 0usize;
+        for p in 0..n as u32 {
+            let r = root(&mut parent, p) as usize;
+            if comp_of_root[r] == u32::MAX {
+                comp_of_root[r] = n_comp as u32;
+                n_comp += 1;
+            }
+            comp_of[p as usize] = comp_of_root[r];
+        }
+        let w2 = 2 * words;
+        let mut read = vec![0u64; (n_comp + 1) * w2];
+        let mut vars = vec![0u64; n_comp * words];
+        let mut order_mask = vec![0u64; words];
+        for (p, &v) in order.iter().enumerate() {
+            let v = v as usize;
+            vars[comp_of[p] as usize * words + v / 64] |= 1 << (v % 64);
+            order_mask[v / 64] |= 1 << (v % 64);
+        }
+        for (free, fixed) in constraints {
+            let c = free
+                .first()
+                .map_or(n_comp, |&p| comp_of[p as usize] as usize);
+            for &s in fixed {
+                read[c * w2 + s as usize / 64] |= 1 << (s % 64);
+            }
+        }
+        Split {
+            words,
+            n_comp,
+            read,
+            vars,
+            order_mask,
+            increasing: order.windows(2).all(|w| w[0] < w[1]),
+        }
+    }
+
+    /// Number of components with free positions.
+    pub(super) fn components(&self) -> usize {
+        self.n_comp
+    }
+}
+
+/// The cached solutions of one component (or of the global part).
+#[derive(Default)]
+struct Comp {
+    /// Word indices (into `fixed ++ base`) the component reads, and their masks.
+    key_at: Vec<u32>,
+    key_mask: Vec<u64>,
+    /// Key → (first solution, number of solutions) in `sols`.
+    index: HashMap<Box<[u64]>, (u32, u32)>,
+    /// Solutions restricted to the component's variables, `words` each.
+    sols: Vec<u64>,
+}
+
+/// Per-thread cache of component solutions for one [`FastEnumerator`]: calls through
+/// it report the same solutions in the same order as [`FastEnumerator::for_each`]. It
+/// switches itself off when whole calls rarely hit (then it would only cost time and
+/// memory), and stops growing beyond a fixed number of words.
+#[derive(Default)]
+pub struct SplitCache {
+    comps: Vec<Comp>,
+    ready: bool,
+    enabled: bool,
+    lookups: u64,
+    hits: u64,
+    words_used: usize,
+    key: Vec<u64>,
+    /// Per component, the (start, len) found for this call.
+    found: Vec<(u32, u32)>,
+    /// Per component, whether this call missed it.
+    missed: Vec<bool>,
+    /// Solutions of this call: the product on a hit, the enumeration on a miss.
+    out: Vec<u64>,
+    order: Vec<u32>,
+    digits: Vec<u32>,
+    proj: Vec<u64>,
+}
+
+/// Lexicographic comparison of packed solutions in the enumerator's order: from word
+/// 0, inside a word from the lowest bit, false before true.
+pub(super) fn lex(a: &[u64], b: &[u64]) -> Ordering {
+    for (x, y) in a.iter().zip(b) {
+        let d = x ^ y;
+        if d != 0 {
+            let low = d & d.wrapping_neg();
+            return if x & low == 0 {
+                Ordering::Less
+            } else {
+                Ordering::Greater
+            };
+        }
+    }
+    Ordering::Equal
+}
+
+impl SplitCache {
+    /// An empty cache; it learns the enumerator's components on its first call, and
+    /// must then be used with that enumerator only.
+    pub fn new() -> SplitCache {
+        SplitCache::default()
+    }
+
+    fn prepare(&mut self, en: &FastEnumerator) {
+        let s = &en.split;
+        let w2 = 2 * s.words;
+        self.comps = (0..=s.n_comp)
+            .map(|c| {
+                let mut comp = Comp::default();
+                for (i, &m) in s.read[c * w2..(c + 1) * w2].iter().enumerate() {
+                    if m != 0 {
+                        comp.key_at.push(i as u32);
+                        comp.key_mask.push(m);
+                    }
+                }
+                comp
+            })
+            .collect();
+        self.enabled = s.increasing && !en.always_false && s.words > 0;
+        self.ready = true;
+    }
+
+    /// Lookups and hits (whole calls answered from the cache) so far.
+    pub fn hit_rate(&self) -> (u64, u64) {
+        (self.lookups, self.hits)
+    }
+
+    /// [`FastEnumerator::for_each`] through the cache: the same solutions, in the same
+    /// order, with the same result.
+    pub fn for_each(
+        &mut self,
+        en: &FastEnumerator,
+        fixed: &[u64],
+        base: &[u64],
+        ws: &mut FastWorkspace,
+        f: &mut dyn FnMut(&[u64]) -> bool,
+    ) -> bool {
+        if !self.ready {
+            self.prepare(en);
+        }
+        if !self.enabled {
+            return en.for_each(fixed, base, ws, f);
+        }
+        self.lookups += 1;
+        if self.lookups == TRIAL_LOOKUPS && self.hits * 2 < self.lookups {
+            self.enabled = false;
+            self.comps = Vec::new();
+            return en.for_each(fixed, base, ws, f);
+        }
+        let s = &en.split;
+        let w = s.words;
+        let word = |i: usize| -> u64 {
+            if i < w {
+                fixed.get(i).copied().unwrap_or(0)
+            } else {
+                base.get(i - w).copied().unwrap_or(0)
+            }
+        };
+        let n = self.comps.len();
+        self.found.clear();
+        self.missed.clear();
+        let mut all_hit = true;
+        for comp in &self.comps {
+            self.key.clear();
+            self.key.extend(
+                comp.key_at
+                    .iter()
+                    .zip(&comp.key_mask)
+                    .map(|(&i, &m)| word(i as usize) & m),
+            );
+            match comp.index.get(self.key.as_slice()) {
+                Some(&r) => {
+                    self.found.push(r);
+                    self.missed.push(false);
+                }
+                None => {
+                    self.found.push((0, 0));
+                    self.missed.push(true);
+                    all_hit = false;
+                }
+            }
+        }
+        self.out.clear();
+        if all_hit {
+            self.hits += 1;
+            // The product of the components' solutions over the base's other bits.
+            let mut rest = std::mem::take(&mut self.proj);
+            rest.clear();
+            rest.extend((0..w).map(|i| base.get(i).copied().unwrap_or(0) & !s.order_mask[i]));
+            self.digits.clear();
+            self.digits.resize(n - 1, 0);
+            if self.found[..n - 1].iter().all(|&(_, len)| len > 0) {
+                loop {
+                    let at = self.out.len();
+                    self.out.extend_from_slice(&rest);
+                    for (c, &d) in self.digits.iter().enumerate() {
+                        let (start, _) = self.found[c];
+                        let sol = &self.comps[c].sols[(start + d) as usize * w..][..w];
+                        for (o, &v) in self.out[at..].iter_mut().zip(sol) {
+                            *o |= v;
+                        }
+                    }
+                    // Next digit vector (mixed radix); done when it wraps.
+                    let mut c = 0;
+                    loop {
+                        if c == n - 1 {
+                            break;
+                        }
+                        self.digits[c] += 1;
+                        if self.digits[c] < self.found[c].1 {
+                            break;
+                        }
+                        self.digits[c] = 0;
+                        c += 1;
+                    }
+                    if c == n - 1 {
+                        break;
+                    }
+                }
+            }
+            self.proj = rest;
+            let count = self.out.len() / w;
+            self.order.clear();
+            self.order.extend(0..count as u32);
+            let out = &self.out;
+            if count > 1 {
+                self.order.sort_unstable_by(|&a, &b| {
+                    lex(&out[a as usize * w..][..w], &out[b as usize * w..][..w])
+                });
+            }
+            for &i in &self.order {
+                if !f(&out[i as usize * w..][..w]) {
+                    return false;
+                }
+            }
+            return true;
+        }
+
+        // A miss: enumerate, report as we go, and remember the components missed.
+        let mut out = std::mem::take(&mut self.out);
+        let done = en.for_each(fixed, base, ws, &mut |sol: &[u64]| {
+            out.extend_from_slice(sol);
+            f(sol)
+        });
+        let count = out.len() / w;
+        // Only a complete, non-empty enumeration shows every component's own solutions
+        // (an empty product hides which factor was empty).
+        if done && !ws.interrupted && count > 0 && self.words_used < MAX_WORDS {
+            for c in 0..n {
+                if !self.missed[c] {
+                    continue;
+                }
+                let comp = &mut self.comps[c];
+                self.key.clear();
+                self.key.extend(
+                    comp.key_at
+                        .iter()
+                        .zip(&comp.key_mask)
+                        .map(|(&i, &m)| word(i as usize) & m),
+                );
+                let start = (comp.sols.len() / w) as u32;
+                if c < n - 1 {
+                    let vars = &s.vars[c * w..(c + 1) * w];
+                    self.proj.clear();
+                    for sol in out.chunks_exact(w) {
+                        self.proj.extend(sol.iter().zip(vars).map(|(a, m)| a & m));
+                    }
+                    let mut rows: Vec<&[u64]> = self.proj.chunks_exact(w).collect();
+                    rows.sort_unstable_by(|a, b| lex(a, b));
+                    rows.dedup();
+                    for r in rows {
+                        comp.sols.extend_from_slice(r);
+                    }
+                }
+                let len = (comp.sols.len() / w) as u32 - start;
+                self.words_used += self.key.len() + len as usize * w + 4;
+                comp.index
+                    .insert(self.key.clone().into_boxed_slice(), (start, len));
+            }
+        }
+        self.out = out;
+        done
+    }
+}
