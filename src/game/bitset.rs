@@ -132,3 +132,50 @@ impl BitSet {
         })
     }
 }
+
+/// A [`BitSet`] whose members can be removed from many threads at once (one
+/// propagation round of a parallel attractor); `&mut` access needs no atomics.
+pub struct AtomicBits {
+    words: Vec<std::sync::atomic::AtomicU64>,
+    len: usize,
+}
+
+impl AtomicBits {
+    /// The members of `s`.
+    pub fn from_set(s: BitSet) -> AtomicBits {
+        AtomicBits {
+            words: s
+                .words
+                .into_iter()
+                .map(std::sync::atomic::AtomicU64::new)
+                .collect(),
+            len: s.len,
+        }
+    }
+
+    /// Back to a plain set.
+    pub fn into_set(self) -> BitSet {
+        BitSet {
+            words: self.words.into_iter().map(|w| w.into_inner()).collect(),
+            len: self.len,
+        }
+    }
+
+    /// Removes `i`; returns whether it was present (true on exactly one thread when
+    /// several remove it at once).
+    #[inline]
+    pub fn remove(&self, i: usize) -> bool {
+        let m = 1u64 << (i & 63);
+        self.words[i >> 6].fetch_and(!m, std::sync::atomic::Ordering::Relaxed) & m != 0
+    }
+
+    /// [`AtomicBits::remove`] without atomic instructions.
+    #[inline]
+    pub fn remove_mut(&mut self, i: usize) -> bool {
+        let w = self.words[i >> 6].get_mut();
+        let m = 1u64 << (i & 63);
+        let had = *w & m != 0;
+        *w &= !m;
+        had
+    }
+}

@@ -15,7 +15,7 @@
 //! own memory takes over.
 
 use super::bitset::BitSet;
-use super::counters::SetCounters;
+use super::counters::{ClassMap, SetCounters};
 use super::fixpoint::{mu_y, Ring, Winning};
 use super::graph::{Graph, Label};
 use super::strategy::{CounterNode, CounterStrategy, Strategy, StrategyNode};
@@ -140,13 +140,16 @@ fn env_game(g: &Graph, win: &Winning, k: usize, j: usize) -> EnvGame {
     };
     let mut attract = Vec::new();
     for je in &g.assumptions {
-        let class_of = |c: u32| js.class_bit(c) as u8 | (je.class_bit(c) as u8) << 1;
+        let classes = ClassMap::new(g, |c| js.class_bit(c) as u8 | (je.class_bit(c) as u8) << 1);
         let fair = |cl: u8, e: u32| je.in_class(cl & 2 != 0, e);
         // A choice node is usable when all its replies are safe; it attracts once every
         // safe reply that does not fulfil assumption i leads into the attractor.
-        let unsafe_replies = SetCounters::new(g, class_of, |cl, e| !safe(cl, e));
-        let mut pending = SetCounters::new(g, class_of, |cl, e| safe(cl, e) && !fair(cl, e));
-        let usable = |c: u32| unsafe_replies.is_zero(g, c);
+        let mut unsafe_replies = SetCounters::new(g, &classes, |cl, e| !safe(cl, e));
+        let mut pending = SetCounters::new(g, &classes, |cl, e| safe(cl, e) && !fair(cl, e));
+        let usable: Vec<bool> = (0..g.n_choices() as u32)
+            .map(|c| unsafe_replies.is_zero(g, c))
+            .collect();
+        let usable = |c: u32| usable[c as usize];
         let mut choice_of = vec![u32::MAX; n];
         let mut queue = Vec::new();
         for c in 0..g.n_choices() as u32 {

@@ -6,11 +6,13 @@
 //! the graph: a counter per choice node holds how many of its edges are still good, and
 //! removing a state decrements the counters of the choice nodes with edges into it.
 
+use super::bitset::AtomicBits;
 use super::bitset::BitSet;
-use super::counters::SetCounters;
+use super::counters::{ClassMap, SetCounters};
 use super::graph::Graph;
 use super::{past, Deadline};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
 /// One iteration of the middle least fixpoint for one guarantee: the `Y` it started
 /// from and the `X_i` it found for every assumption.
@@ -41,59 +43,130 @@ pub struct Winning {
     pub complete: bool,
 }
 
+/// Removal rounds with at least this many states run on the thread pool; smaller
+/// ones serially (spawning tasks for a few states costs more than it saves).
+pub const PAR_FRONTIER: usize = 4096;
+
+/// The threshold in force (see [`set_parallel_frontier`]).
+static PAR_FRONTIER_NOW: AtomicUsize = AtomicUsize::new(PAR_FRONTIER);
+
+/// Sets the smallest removal round run on the thread pool (`1`: every round,
+/// `usize::MAX`: none), for tests and measurements of the parallel path. Results do not
+/// depend on it (greatest fixpoints are unique), only the time does.
+pub fn set_parallel_frontier(n: usize) {
+    PAR_FRONTIER_NOW.store(n.max(1), Relaxed);
+}
+
+fn par_frontier() -> usize {
+    PAR_FRONTIER_NOW.load(Relaxed)
+}
+
+/// The classes of choice nodes for guarantee `goal` and every assumption (class bit 0:
+/// Js_j at the choice node, bit 1: Je_i), as [`nu_x`] needs them.
+pub fn goal_classes(g: &Graph, goal: usize) -> Vec<ClassMap> {
+    let js = &g.guarantees[goal];
+    g.assumptions
+        .iter()
+        .map(|je| ClassMap::new(g, |c| js.class_bit(c) as u8 | (je.class_bit(c) as u8) << 1))
+        .collect()
+}
+
 /// The greatest fixpoint `νX. cox(good ∨ (¬Je_i ∧ X'))` where `good(e)` is
 /// `(Js_j(e) ∧ Z(t)) ∨ Y(t)`, computed by counter-based removal.
 pub fn nu_x(g: &Graph, z: &BitSet, y: &BitSet, goal: usize, assumption: usize) -> BitSet {
-    nu_x_counted(g, z, y, goal, assumption).0
+    let classes = goal_classes(g, goal);
+    nu_x_counted(
+        g,
+        &classes[assumption],
+        z,
+        y,
+        goal,
+        assumption,
+        par_frontier(),
+    )
+    .0
 }
 
-/// [`nu_x`] and the number of entries and choice nodes it looked at.
+/// [`nu_x`] over precomputed classes, with the number of entries and choice nodes it
+/// looked at.
 fn nu_x_counted(
     g: &Graph,
+    classes: &ClassMap,
     z: &BitSet,
     y: &BitSet,
     goal: usize,
     assumption: usize,
+    par_frontier: usize,
 ) -> (BitSet, u64) {
     let n = g.n_states();
     let js = &g.guarantees[goal];
     let je = &g.assumptions[assumption];
-    // Class bit 0: Js_j at the choice node, bit 1: Je_i (when stored per choice node).
-    let class_of = |c: u32| js.class_bit(c) as u8 | (je.class_bit(c) as u8) << 1;
     let good = |k: u8, e: u32| {
         let t = g.entry_target[e as usize] as usize;
         y.contains(t) || (js.in_class(k & 1 != 0, e) && z.contains(t))
     };
     let fair = |k: u8, e: u32| je.in_class(k & 2 != 0, e);
+    // Only edges that were counted because their target was in X lose support.
+    let lost = |k: u8, e: u32| !good(k, e) && !fair(k, e);
     // With X full, an edge counts when it is good or does not fulfil the assumption.
-    let mut counters = SetCounters::new(g, class_of, |k, e| good(k, e) || !fair(k, e));
-    let mut x = BitSet::full(n);
-    let mut queue: Vec<u32> = Vec::new();
+    let mut counters = SetCounters::new(g, classes, |k, e| good(k, e) || !fair(k, e));
+    let mut x = AtomicBits::from_set(BitSet::full(n));
+    let mut frontier: Vec<u32> = Vec::new();
+    // Choice nodes are numbered in state order, so this scan walks X word by word.
     for c in 0..g.n_choices() as u32 {
         if counters.is_zero(g, c) {
             let s = g.choice_state[c as usize];
-            if x.remove(s as usize) {
-                queue.push(s);
+            if x.remove_mut(s as usize) {
+                frontier.push(s);
             }
         }
     }
-    while let Some(t) = queue.pop() {
-        for &e in g.incoming(t) {
-            // Only edges that were counted because their target was in X lose support.
-            counters.lose(
-                g,
-                e,
-                |k, e| !good(k, e) && !fair(k, e),
-                |c| {
-                    let s = g.choice_state[c as usize];
-                    if x.remove(s as usize) {
-                        queue.push(s);
+    // Removal in rounds: the states removed in one round are the next round's
+    // frontier. A large round runs on the pool (atomic counters and removals), a small
+    // one serially; either way each state is removed once and each counter reaches
+    // zero once, so X is the same.
+    let mut next: Vec<u32> = Vec::new();
+    while !frontier.is_empty() {
+        if frontier.len() >= par_frontier && rayon::current_num_threads() > 1 {
+            let (shared, xs) = (&counters, &x);
+            let parts: Vec<(Vec<u32>, u64)> = frontier
+                .par_chunks(1024)
+                .map(|part| {
+                    let (mut out, mut visits) = (Vec::new(), 0u64);
+                    for &t in part {
+                        for &e in g.incoming(t) {
+                            visits += shared.lose_shared(g, e, lost, |c| {
+                                let s = g.choice_state[c as usize];
+                                if xs.remove(s as usize) {
+                                    out.push(s);
+                                }
+                            });
+                        }
                     }
-                },
-            );
+                    (out, visits)
+                })
+                .collect();
+            next.clear();
+            for (out, v) in parts {
+                counters.add_visits(v);
+                next.extend_from_slice(&out);
+            }
+        } else {
+            next.clear();
+            for &t in &frontier {
+                for &e in g.incoming(t) {
+                    counters.lose(g, e, lost, |c| {
+                        let s = g.choice_state[c as usize];
+                        if x.remove_mut(s as usize) {
+                            next.push(s);
+                        }
+                    });
+                }
+            }
         }
+        std::mem::swap(&mut frontier, &mut next);
     }
-    (x, counters.visits)
+    (x.into_set(), counters.visits())
 }
 
 /// The middle least fixpoint `μY. ∪_i νX_i` for guarantee `goal` relative to `z`;
@@ -112,7 +185,8 @@ pub fn mu_y_until(
     record: bool,
     deadline: Option<Deadline>,
 ) -> (BitSet, Vec<Ring>, Option<Deadline>) {
-    let m = mu_y_run(g, z, goal, record, deadline);
+    let classes = goal_classes(g, goal);
+    let m = mu_y_run(g, &classes, z, goal, record, deadline);
     (m.y, m.rings, m.stopped)
 }
 
@@ -124,7 +198,14 @@ struct MuY {
     visits: u64,
 }
 
-fn mu_y_run(g: &Graph, z: &BitSet, goal: usize, record: bool, deadline: Option<Deadline>) -> MuY {
+fn mu_y_run(
+    g: &Graph,
+    classes: &[ClassMap],
+    z: &BitSet,
+    goal: usize,
+    record: bool,
+    deadline: Option<Deadline>,
+) -> MuY {
     let n = g.n_states();
     let mut y = BitSet::new(n);
     let mut rings = Vec::new();
@@ -138,13 +219,13 @@ fn mu_y_run(g: &Graph, z: &BitSet, goal: usize, record: bool, deadline: Option<D
                 visits,
             };
         }
-        let xs: Vec<BitSet> = (0..g.assumptions.len())
-            .map(|i| {
-                let (x, v) = nu_x_counted(g, z, &y, goal, i);
-                visits += v;
-                x
-            })
+        // The assumptions' fixpoints only read Y and Z: in parallel.
+        let found: Vec<(BitSet, u64)> = (0..g.assumptions.len())
+            .into_par_iter()
+            .map(|i| nu_x_counted(g, &classes[i], z, &y, goal, i, par_frontier()))
             .collect();
+        visits += found.iter().map(|f| f.1).sum::<u64>();
+        let xs: Vec<BitSet> = found.into_iter().map(|f| f.0).collect();
         let mut next = y.clone();
         for x in &xs {
             next.union_with(x);
@@ -214,10 +295,16 @@ fn fixpoint(
     let mut stopped = None;
     let mut visits = 0u64;
     let mut complete = !decided.is_some_and(|d| d(&z));
+    // Classes per (guarantee, assumption), shared by every outer iteration.
+    let classes: Vec<Vec<ClassMap>> = if complete {
+        (0..goals).map(|j| goal_classes(g, j)).collect()
+    } else {
+        Vec::new()
+    };
     while complete {
         let results: Vec<MuY> = (0..goals)
             .into_par_iter()
-            .map(|j| mu_y_run(g, &z, j, false, deadline))
+            .map(|j| mu_y_run(g, &classes[j], &z, j, false, deadline))
             .collect();
         visits += results.iter().map(|r| r.visits).sum::<u64>();
         if let Some(d) = results.iter().find_map(|r| r.stopped) {

@@ -212,3 +212,85 @@ fn parallel_exploration_equals_serial() {
         assert_eq!(a, b);
     }
 }
+
+/// Everything a solve decides, as text: the answer, the winning-state count, the
+/// strategy or counter-strategy JSON, and the fixpoint's winning set and history.
+fn solve_fingerprint(s: &Spec) -> String {
+    let o = SolveOptions {
+        strategy: true,
+        counter_strategy: true,
+        ..SolveOptions::default()
+    };
+    let sol = solve(s, &o).expect("solves");
+    let g = graph::explore(s, 1 << 22, 1 << 32).expect("explores");
+    let w = fixpoint::winning(&g);
+    let sets: Vec<Vec<usize>> = w.history.iter().map(|h| h.iter().collect()).collect();
+    format!(
+        "{} {} {:?} {:?} {:?} {:?} {:?} {}",
+        sol.realizable,
+        sol.stats.winning_states,
+        sol.strategy.map(|s| s.to_json()),
+        sol.counter_strategy.map(|c| c.to_json()),
+        sets,
+        w.removed_at,
+        w.blocked_goal,
+        w.visits,
+    )
+}
+
+/// The parallel attractor (every removal round on two threads, atomic counters) gives
+/// bit for bit what the serial one gives: winning sets, the fixpoint's history and
+/// bookkeeping, strategies and counter-strategies, even the work count; on random
+/// specs and on a skill game.
+#[test]
+fn parallel_attractors_equal_serial() {
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let mut specs: Vec<(String, Spec)> = (0..40u64)
+        .map(|seed| {
+            let cfg = crate::spec::random::GenConfig {
+                max_bits: 8,
+                ..Default::default()
+            };
+            let r = crate::spec::random::generate(seed, &cfg);
+            (
+                format!("random seed {seed}"),
+                r.to_spec().expect("random specs parse"),
+            )
+        })
+        .collect();
+    let text = include_str!("../../datasets/examples/pickplace_2x3.structuredslugs");
+    specs.push((
+        "pickplace_2x3".into(),
+        crate::spec::structured::parse(text, "pickplace_2x3").expect("bundled example"),
+    ));
+    // Conformance instances (skipped when the shared folder is missing).
+    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance");
+    for file in [
+        "skill-families/pickplace_3x5.structuredslugs",
+        "skill-families/pickplace_3x4_unreal.structuredslugs",
+        "families/moving_obstacle_8x8_1glitches.structuredslugs",
+    ] {
+        let path = shared.join(file);
+        if path.is_file() {
+            specs.push((
+                file.into(),
+                Spec::read_file(&path).expect("conformance spec parses"),
+            ));
+        }
+    }
+    for (name, s) in &specs {
+        fixpoint::set_parallel_frontier(usize::MAX);
+        let serial = one.install(|| solve_fingerprint(s));
+        fixpoint::set_parallel_frontier(1);
+        let parallel = two.install(|| solve_fingerprint(s));
+        fixpoint::set_parallel_frontier(fixpoint::PAR_FRONTIER);
+        assert_eq!(serial, parallel, "{name}");
+    }
+}
