@@ -118,6 +118,9 @@ struct Moves {
     keys: Vec<u64>,
     /// Each key's hash in the reply-set store (computed here, in parallel).
     hashes: Vec<u32>,
+    /// Each key's set id if the store already had it when the chunk started (looked
+    /// up here, in parallel; `u32::MAX`: intern it in order).
+    known: Vec<u32>,
     labels: Vec<bool>,
     interrupted: bool,
 }
@@ -154,6 +157,12 @@ impl Context<'_> {
             .keys
             .chunks_exact(2 * self.words)
             .map(|k| sets.hash(k))
+            .collect();
+        m.known = m
+            .keys
+            .chunks_exact(2 * self.words)
+            .zip(&m.hashes)
+            .map(|(k, &h)| sets.find_hashed(k, h).unwrap_or(u32::MAX))
             .collect();
         m
     }
@@ -492,7 +501,10 @@ pub(crate) fn explore_chunked(
                     for (j, &k) in choice_ids.iter().enumerate() {
                         bits[k].push(m.labels[i * cl + j]);
                     }
-                    let (r, new) = sets.intern_hashed(key, m.hashes[i]);
+                    let (r, new) = match m.known[i] {
+                        u32::MAX => sets.intern_hashed(key, m.hashes[i]),
+                        r => (r, false),
+                    };
                     choice_set.push(r);
                     n_moves += 1;
                     if new {

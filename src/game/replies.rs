@@ -10,8 +10,8 @@ use hashbrown::HashMap;
 
 /// Lookups after which the hit rate is judged.
 const TRIAL_LOOKUPS: u64 = 4096;
-/// Words of cached replies beyond which the cache gives up (256 MiB).
-const MAX_WORDS: usize = 32 << 20;
+/// Words of cached replies beyond which the cache stops growing (64 MiB per thread).
+const MAX_WORDS: usize = 8 << 20;
 
 /// Reply sets keyed by the bits of (v, x') that ρs reads.
 pub struct ReplyCache {
@@ -77,7 +77,9 @@ impl ReplyCache {
             return sys.for_each(cur, xn, ws, f);
         }
         self.lookups += 1;
-        if self.lookups == TRIAL_LOOKUPS && self.hits * 2 < self.lookups {
+        // A quarter of hits already pays: a replay costs a fraction of a search (in
+        // skill games every key comes twice, once per value of an input ρs ignores).
+        if self.lookups == TRIAL_LOOKUPS && self.hits * 4 < self.lookups {
             // Keys rarely repeat: every choice node reads different bits.
             self.enabled = false;
             self.index = HashMap::new();

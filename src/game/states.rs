@@ -96,7 +96,11 @@ impl StateStore {
 
     /// The id of `state` if it is stored.
     pub fn find(&self, state: &[u64]) -> Option<u32> {
-        let h = self.hash(state);
+        self.find_hashed(state, self.hash(state))
+    }
+
+    /// [`StateStore::find`] with `h == self.hash(state)` computed beforehand.
+    pub fn find_hashed(&self, state: &[u64], h: u32) -> Option<u32> {
         let words = self.words;
         self.index
             .find(Self::spread(h), |&(id, hid)| {

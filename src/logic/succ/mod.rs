@@ -125,6 +125,8 @@ pub struct FastEnumerator {
     /// bit is 0) instead of deciding it: a solution of a skill game's 450 mutually
     /// exclusive skills then costs a few steps, not a walk over every open skill.
     silent: Vec<bool>,
+    /// Number of at-most-one groups.
+    amo_groups: usize,
 }
 
 /// Compile-time choices of [`FastEnumerator::build`].
@@ -461,6 +463,12 @@ impl FastEnumerator {
                     && span(&gen_start, p).is_empty()
             })
             .collect();
+        let amo_groups = amo
+            .iter()
+            .filter(|&&g| g != u32::MAX)
+            .map(|&g| g as usize + 1)
+            .max()
+            .unwrap_or(0);
         let order_vars: Vec<u32> = order.iter().map(|v| v.0).collect();
         let split = split::Split::new(words, &order_vars, &constraints);
         FastEnumerator {
@@ -486,17 +494,8 @@ impl FastEnumerator {
             gen_watch,
             split,
             silent,
+            amo_groups,
         }
-    }
-
-    /// Number of at-most-one groups.
-    fn n_amo(&self) -> usize {
-        self.amo
-            .iter()
-            .filter(|&&g| g != u32::MAX)
-            .map(|&g| g as usize + 1)
-            .max()
-            .unwrap_or(0)
     }
 
     /// Number of independent components of the free variables (see [`SplitCache`]).
@@ -517,7 +516,7 @@ impl FastEnumerator {
             long: self.long_start.len() - 1,
             keyed: self.keyed.len(),
             general: self.general.len(),
-            amo_groups: self.n_amo(),
+            amo_groups: self.amo_groups,
         }
     }
 
@@ -586,6 +585,14 @@ impl FastEnumerator {
         }
     }
 
+    /// Whether making position `p` false has no consequence in this call: silent, and
+    /// no temporary clause has `p` positive.
+    #[inline]
+    fn quiet_false(&self, ws: &FastWorkspace, p: u32) -> bool {
+        let p = p as usize;
+        self.silent[p] && ws.tocc.get(2 * p).is_none_or(|t| t.is_empty())
+    }
+
     /// Whether open position `p` is left unassigned: silent, another member of its
     /// group is true, and no temporary clause of this call has `p` positive.
     #[inline]
@@ -606,14 +613,12 @@ impl FastEnumerator {
             .extend(fixed.iter().copied().chain(std::iter::repeat(0)).take(w));
         ws.fv
             .extend(base.iter().copied().chain(std::iter::repeat(0)).take(w));
+        let om = self.split.order_mask();
         ws.value.clear();
-        ws.value.extend_from_slice(&ws.fv[w..]);
+        ws.value
+            .extend(ws.fv[w..].iter().zip(om).map(|(v, m)| v & !m));
         ws.known.clear();
-        ws.known.resize(w, u64::MAX);
-        for v in &self.order {
-            set_bit(&mut ws.value, v.index(), false);
-            set_bit(&mut ws.known, v.index(), false);
-        }
+        ws.known.extend(om.iter().map(|m| !m));
         ws.all_known.clear();
         ws.all_known.resize(w, u64::MAX);
         ws.assign.clear();
@@ -623,7 +628,7 @@ impl FastEnumerator {
         ws.nfalse.clear();
         ws.nfalse.resize(self.long_start.len() - 1, 0);
         ws.amo_true.clear();
-        ws.amo_true.resize(self.n_amo(), 0);
+        ws.amo_true.resize(self.amo_groups, 0);
         ws.tstart.clear();
         ws.tstart.push(0);
         ws.tlits.clear();
@@ -702,6 +707,14 @@ impl FastEnumerator {
         for i in 0..ws.root_units.len() {
             let l = ws.root_units[i];
             match self.lit_value(ws, l) {
+                UNASSIGNED if l & 1 == 1 && self.quiet_false(ws, l >> 1) => {
+                    // Nothing follows from this position being false: set it without the
+                    // trail (the root is never undone) and without propagation.
+                    let p = (l >> 1) as usize;
+                    ws.assign[p] = FALSE;
+                    let v = self.order[p].index();
+                    set_bit(&mut ws.known, v, true);
+                }
                 UNASSIGNED => self.assign(ws, l),
                 TRUE => {}
                 _ => return false,

@@ -110,6 +110,11 @@ impl Split {
         }
     }
 
+    /// The order variables as a mask over `words` words.
+    pub(super) fn order_mask(&self) -> &[u64] {
+        &self.order_mask
+    }
+
     /// Number of components with free positions.
     pub(super) fn components(&self) -> usize {
         self.n_comp
