@@ -12,7 +12,7 @@ use super::counters::{ClassMap, SetCounters};
 use super::graph::Graph;
 use super::{past, Deadline};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
 
 /// One iteration of the middle least fixpoint for one guarantee: the `Y` it started
 /// from and the `X_i` it found for every assumption.
@@ -57,6 +57,16 @@ pub fn set_parallel_frontier(n: usize) {
     PAR_FRONTIER_NOW.store(n.max(1), Relaxed);
 }
 
+/// Whether outer iterations start each νX from the previous iteration's (see
+/// [`set_recycling`]).
+static RECYCLE: AtomicBool = AtomicBool::new(true);
+
+/// Turns recycling of the previous outer iteration's X on or off, for tests and
+/// measurements: results do not depend on it, only the work does.
+pub fn set_recycling(on: bool) {
+    RECYCLE.store(on, Relaxed);
+}
+
 fn par_frontier() -> usize {
     PAR_FRONTIER_NOW.load(Relaxed)
 }
@@ -75,16 +85,7 @@ pub fn goal_classes(g: &Graph, goal: usize) -> Vec<ClassMap> {
 /// `(Js_j(e) ∧ Z(t)) ∨ Y(t)`, computed by counter-based removal.
 pub fn nu_x(g: &Graph, z: &BitSet, y: &BitSet, goal: usize, assumption: usize) -> BitSet {
     let classes = goal_classes(g, goal);
-    nu_x_counted(
-        g,
-        &classes[assumption],
-        z,
-        y,
-        goal,
-        assumption,
-        par_frontier(),
-    )
-    .0
+    nu_x_counted(g, &classes[assumption], z, y, goal, assumption, None).0
 }
 
 /// [`nu_x`] over precomputed classes, with the number of entries and choice nodes it
@@ -96,8 +97,9 @@ fn nu_x_counted(
     y: &BitSet,
     goal: usize,
     assumption: usize,
-    par_frontier: usize,
+    start: Option<&BitSet>,
 ) -> (BitSet, u64) {
+    let par_frontier = par_frontier();
     let n = g.n_states();
     let js = &g.guarantees[goal];
     let je = &g.assumptions[assumption];
@@ -108,9 +110,15 @@ fn nu_x_counted(
     let fair = |k: u8, e: u32| je.in_class(k & 2 != 0, e);
     // Only edges that were counted because their target was in X lose support.
     let lost = |k: u8, e: u32| !good(k, e) && !fair(k, e);
-    // With X full, an edge counts when it is good or does not fulfil the assumption.
-    let mut counters = SetCounters::new(g, classes, |k, e| good(k, e) || !fair(k, e));
-    let mut x = AtomicBits::from_set(BitSet::full(n));
+    // From X0 (every state, or a superset of the answer from the previous outer
+    // iteration), an edge counts when it is good or does not fulfil the assumption and
+    // leads into X0. States outside X0 are out from the start: nothing was counted for
+    // them, so they need no propagation.
+    let x0 = start.cloned().unwrap_or_else(|| BitSet::full(n));
+    let mut counters = SetCounters::new(g, classes, |k, e| {
+        good(k, e) || (!fair(k, e) && x0.contains(g.entry_target[e as usize] as usize))
+    });
+    let mut x = AtomicBits::from_set(x0.clone());
     let mut frontier: Vec<u32> = Vec::new();
     // Choice nodes are numbered in state order, so this scan walks X word by word.
     for c in 0..g.n_choices() as u32 {
@@ -186,7 +194,7 @@ pub fn mu_y_until(
     deadline: Option<Deadline>,
 ) -> (BitSet, Vec<Ring>, Option<Deadline>) {
     let classes = goal_classes(g, goal);
-    let m = mu_y_run(g, &classes, z, goal, record, deadline);
+    let m = mu_y_run(g, &classes, z, goal, record, deadline, None);
     (m.y, m.rings, m.stopped)
 }
 
@@ -194,6 +202,8 @@ pub fn mu_y_until(
 struct MuY {
     y: BitSet,
     rings: Vec<Ring>,
+    /// Every ring's `X_i` (kept when recycling, for the next outer iteration).
+    xs: Vec<Vec<BitSet>>,
     stopped: Option<Deadline>,
     visits: u64,
 }
@@ -205,27 +215,41 @@ fn mu_y_run(
     goal: usize,
     record: bool,
     deadline: Option<Deadline>,
+    recycle: Option<&[Vec<BitSet>]>,
 ) -> MuY {
     let n = g.n_states();
     let mut y = BitSet::new(n);
     let mut rings = Vec::new();
     let mut visits = 0;
+    let mut kept: Vec<Vec<BitSet>> = Vec::new();
     loop {
         if past(deadline) {
             return MuY {
                 y,
                 rings,
+                xs: kept,
                 stopped: deadline,
                 visits,
             };
         }
         // The assumptions' fixpoints only read Y and Z: in parallel.
+        // Recycling: the previous outer iteration's X of this ring (or of its last ring,
+        // where it needed fewer) is a superset of this one's, since Z and so every Y_r
+        // only shrank; the greatest fixpoint may start from it.
+        let ring = kept.len();
+        let start = recycle.and_then(|p| p.get(ring).or(p.last()));
         let found: Vec<(BitSet, u64)> = (0..g.assumptions.len())
             .into_par_iter()
-            .map(|i| nu_x_counted(g, &classes[i], z, &y, goal, i, par_frontier()))
+            .map(|i| {
+                let x0 = start.and_then(|s| s.get(i));
+                nu_x_counted(g, &classes[i], z, &y, goal, i, x0)
+            })
             .collect();
         visits += found.iter().map(|f| f.1).sum::<u64>();
         let xs: Vec<BitSet> = found.into_iter().map(|f| f.0).collect();
+        if recycle.is_some() {
+            kept.push(xs.clone());
+        }
         let mut next = y.clone();
         for x in &xs {
             next.union_with(x);
@@ -241,6 +265,7 @@ fn mu_y_run(
             return MuY {
                 y,
                 rings,
+                xs: kept,
                 stopped: None,
                 visits,
             };
@@ -301,17 +326,27 @@ fn fixpoint(
     } else {
         Vec::new()
     };
+    // Per guarantee, the previous outer iteration's rings' X (empty: none yet).
+    let recycling = RECYCLE.load(Relaxed);
+    let mut previous: Vec<Vec<Vec<BitSet>>> = vec![Vec::new(); goals];
     while complete {
         let results: Vec<MuY> = (0..goals)
             .into_par_iter()
-            .map(|j| mu_y_run(g, &classes[j], &z, j, false, deadline))
+            .map(|j| {
+                let p = recycling.then_some(previous[j].as_slice());
+                mu_y_run(g, &classes[j], &z, j, false, deadline, p)
+            })
             .collect();
         visits += results.iter().map(|r| r.visits).sum::<u64>();
         if let Some(d) = results.iter().find_map(|r| r.stopped) {
             stopped = Some(d);
             break;
         }
-        let ys: Vec<BitSet> = results.into_iter().map(|r| r.y).collect();
+        let mut ys: Vec<BitSet> = Vec::with_capacity(goals);
+        for (j, r) in results.into_iter().enumerate() {
+            ys.push(r.y);
+            previous[j] = r.xs;
+        }
         let mut next = z.clone();
         for y in &ys {
             next.intersect_with(y);

@@ -285,6 +285,14 @@ fn parallel_attractors_equal_serial() {
             ));
         }
     }
+    // Recycling the previous outer iteration's X changes the work, not the answer.
+    for (name, s) in specs.iter().filter(|(n, _)| n.contains("moving_obstacle")) {
+        let strip = |f: String| f[..f.rfind(' ').unwrap_or(f.len())].to_string();
+        fixpoint::set_recycling(false);
+        let fresh = strip(solve_fingerprint(s));
+        fixpoint::set_recycling(true);
+        assert_eq!(fresh, strip(solve_fingerprint(s)), "{name}: recycling");
+    }
     for (name, s) in &specs {
         fixpoint::set_parallel_frontier(usize::MAX);
         let serial = one.install(|| solve_fingerprint(s));
