@@ -31,12 +31,15 @@
 //! conjunct mentioning each assigned variable.
 
 mod cnf;
+mod split;
 #[cfg(test)]
 mod tests;
 
 use crate::logic::{get_bit, set_bit, FormulaArena, Node, NodeId, Partial, Program, Tri, VarId};
 use hashbrown::HashSet;
 use std::time::Instant;
+
+pub use split::SplitCache;
 
 /// Keyed clauses with more remaining fixed literals than this test them with word masks.
 const SMALL_FIXED: usize = 6;
@@ -113,6 +116,17 @@ pub struct FastEnumerator {
     /// CSR by order position: general parts mentioning that variable.
     gen_start: Vec<u32>,
     gen_watch: Vec<u32>,
+    /// Independent components of the constraints (for [`SplitCache`]).
+    split: split::Split,
+    /// Per order position: a member of an at-most-one group whose being false has no
+    /// consequence (no binary implication of its negation, no long clause or general
+    /// part with it). Once another member of its group is true such a position is
+    /// false in every solution below, so the search leaves it unassigned (its value
+    /// bit is 0) instead of deciding it: a solution of a skill game's 450 mutually
+    /// exclusive skills then costs a few steps, not a walk over every open skill.
+    silent: Vec<bool>,
+    /// Number of at-most-one groups.
+    amo_groups: usize,
 }
 
 /// Compile-time choices of [`FastEnumerator::build`].
@@ -278,6 +292,8 @@ impl FastEnumerator {
         let mut pending_keyed: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
         let mut general = Vec::new();
         let mut gen_pairs = Vec::new();
+        // Every constraint's free positions and the fixed slots it reads (components).
+        let mut constraints: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
         let free_lit = |l: u32| -> Option<u32> {
             let slot = l >> 1;
             if slot < off {
@@ -299,16 +315,17 @@ impl FastEnumerator {
                     program: Program::compile(arena, n),
                     negated: !pol,
                 });
-                let mut watched: Vec<u32> = arena
-                    .support(n)
-                    .into_iter()
-                    .filter(|&(_, primed)| primed)
-                    .filter_map(|(v, _)| position.get(v.index()).copied())
-                    .filter(|&p| p != u32::MAX)
-                    .collect();
+                let (mut watched, mut reads) = (Vec::new(), Vec::new());
+                for (v, primed) in arena.support(n) {
+                    match position.get(v.index()).copied() {
+                        Some(p) if primed && p != u32::MAX => watched.push(p),
+                        _ => reads.push(slot_of(v, primed)),
+                    }
+                }
                 watched.sort_unstable();
                 watched.dedup();
-                gen_pairs.extend(watched.into_iter().map(|p| (p, gi)));
+                gen_pairs.extend(watched.iter().map(|&p| (p, gi)));
+                constraints.push((watched, reads));
                 continue;
             };
             for c in clauses.iter() {
@@ -322,6 +339,10 @@ impl FastEnumerator {
                         None => fixed.push(l),
                     }
                 }
+                constraints.push((
+                    free.iter().map(|&l| l >> 1).collect(),
+                    fixed.iter().map(|&l| l >> 1).collect(),
+                ));
                 if fixed.is_empty() {
                     match free.len() {
                         0 => always_false = true,
@@ -434,6 +455,22 @@ impl FastEnumerator {
         let (bin_start, bin) = csr(2 * n_free, bin_pairs);
         let (occ_start, occ) = csr(2 * n_free, occ_pairs);
         let (gen_start, gen_watch) = csr(n_free, gen_pairs);
+        let silent = (0..n_free)
+            .map(|p| {
+                amo[p] != u32::MAX
+                    && span(&bin_start, 2 * p + 1).is_empty()
+                    && span(&occ_start, 2 * p).is_empty()
+                    && span(&gen_start, p).is_empty()
+            })
+            .collect();
+        let amo_groups = amo
+            .iter()
+            .filter(|&&g| g != u32::MAX)
+            .map(|&g| g as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let order_vars: Vec<u32> = order.iter().map(|v| v.0).collect();
+        let split = split::Split::new(words, &order_vars, &constraints);
         FastEnumerator {
             order,
             words,
@@ -455,17 +492,15 @@ impl FastEnumerator {
             general,
             gen_start,
             gen_watch,
+            split,
+            silent,
+            amo_groups,
         }
     }
 
-    /// Number of at-most-one groups.
-    fn n_amo(&self) -> usize {
-        self.amo
-            .iter()
-            .filter(|&&g| g != u32::MAX)
-            .map(|&g| g as usize + 1)
-            .max()
-            .unwrap_or(0)
+    /// Number of independent components of the free variables (see [`SplitCache`]).
+    pub fn components(&self) -> usize {
+        self.split.components()
     }
 
     /// The variables assigned, in order.
@@ -481,7 +516,7 @@ impl FastEnumerator {
             long: self.long_start.len() - 1,
             keyed: self.keyed.len(),
             general: self.general.len(),
-            amo_groups: self.n_amo(),
+            amo_groups: self.amo_groups,
         }
     }
 
@@ -512,7 +547,9 @@ impl FastEnumerator {
         let n = ws.open.len();
         let mut i = 0usize;
         loop {
-            while i < n && ws.assign[ws.open[i] as usize] != UNASSIGNED {
+            while i < n
+                && (ws.assign[ws.open[i] as usize] != UNASSIGNED || self.skip(ws, ws.open[i]))
+            {
                 i += 1;
             }
             if i == n {
@@ -548,6 +585,24 @@ impl FastEnumerator {
         }
     }
 
+    /// Whether making position `p` false has no consequence in this call: silent, and
+    /// no temporary clause has `p` positive.
+    #[inline]
+    fn quiet_false(&self, ws: &FastWorkspace, p: u32) -> bool {
+        let p = p as usize;
+        self.silent[p] && ws.tocc.get(2 * p).is_none_or(|t| t.is_empty())
+    }
+
+    /// Whether open position `p` is left unassigned: silent, another member of its
+    /// group is true, and no temporary clause of this call has `p` positive.
+    #[inline]
+    fn skip(&self, ws: &FastWorkspace, p: u32) -> bool {
+        let p = p as usize;
+        self.silent[p]
+            && ws.amo_true[self.amo[p] as usize] > 0
+            && ws.tocc.get(2 * p).is_none_or(|t| t.is_empty())
+    }
+
     /// Resets the workspace for one call, reduces the keyed clauses and propagates the
     /// root units. `false` when the call has no solution.
     fn setup(&self, fixed: &[u64], base: &[u64], ws: &mut FastWorkspace) -> bool {
@@ -558,14 +613,12 @@ impl FastEnumerator {
             .extend(fixed.iter().copied().chain(std::iter::repeat(0)).take(w));
         ws.fv
             .extend(base.iter().copied().chain(std::iter::repeat(0)).take(w));
+        let om = self.split.order_mask();
         ws.value.clear();
-        ws.value.extend_from_slice(&ws.fv[w..]);
+        ws.value
+            .extend(ws.fv[w..].iter().zip(om).map(|(v, m)| v & !m));
         ws.known.clear();
-        ws.known.resize(w, u64::MAX);
-        for v in &self.order {
-            set_bit(&mut ws.value, v.index(), false);
-            set_bit(&mut ws.known, v.index(), false);
-        }
+        ws.known.extend(om.iter().map(|m| !m));
         ws.all_known.clear();
         ws.all_known.resize(w, u64::MAX);
         ws.assign.clear();
@@ -575,7 +628,7 @@ impl FastEnumerator {
         ws.nfalse.clear();
         ws.nfalse.resize(self.long_start.len() - 1, 0);
         ws.amo_true.clear();
-        ws.amo_true.resize(self.n_amo(), 0);
+        ws.amo_true.resize(self.amo_groups, 0);
         ws.tstart.clear();
         ws.tstart.push(0);
         ws.tlits.clear();
@@ -654,6 +707,14 @@ impl FastEnumerator {
         for i in 0..ws.root_units.len() {
             let l = ws.root_units[i];
             match self.lit_value(ws, l) {
+                UNASSIGNED if l & 1 == 1 && self.quiet_false(ws, l >> 1) => {
+                    // Nothing follows from this position being false: set it without the
+                    // trail (the root is never undone) and without propagation.
+                    let p = (l >> 1) as usize;
+                    ws.assign[p] = FALSE;
+                    let v = self.order[p].index();
+                    set_bit(&mut ws.known, v, true);
+                }
                 UNASSIGNED => self.assign(ws, l),
                 TRUE => {}
                 _ => return false,
