@@ -102,11 +102,33 @@ pub fn encode_with_predicates(
     model.validate()?;
     let symbols: Vec<String> = model.symbols.iter().map(|s| s.name.clone()).collect();
     let skills: Vec<String> = model.skill_vars().into_iter().map(|v| v.name).collect();
+    // A given skill split into partitions may still be named in the task (e.g. a
+    // fairness `f_to_c -> green_at_C` written before learning split `f_to_c`): the name
+    // stands for "one of its partitions runs".
+    let aliases: HashMap<String, Vec<usize>> = model
+        .skills
+        .iter()
+        .filter(|s| s.partitions.len() > 1 && !skills.contains(&s.name))
+        .map(|s| {
+            let parts = model
+                .skill_vars()
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| model.skills[v.skill].name == s.name)
+                .map(|(k, _)| k)
+                .collect();
+            (s.name.clone(), parts)
+        })
+        .collect();
     let mut grounded: HashMap<String, GroundedPredicate> = HashMap::new();
     for (i, p) in predicates.iter().enumerate() {
         let path = format!("predicates[{i}]");
         super::check_name(&p.name, &format!("{path}.name"))?;
-        if symbols.contains(&p.name) || skills.contains(&p.name) || grounded.contains_key(&p.name) {
+        if symbols.contains(&p.name)
+            || skills.contains(&p.name)
+            || aliases.contains_key(&p.name)
+            || grounded.contains_key(&p.name)
+        {
             return Err(EncodeError::Duplicate(p.name.clone()));
         }
         grounded.insert(p.name.clone(), ground(model, p, &path)?);
@@ -142,7 +164,13 @@ pub fn encode_with_predicates(
         text.push('\n');
     }
     text.push_str("\n[OUTPUT]\n");
-    for n in skills.iter().filter(|n| !outs.contains(n)) {
+    let mut alias_names: Vec<&String> = aliases.keys().collect();
+    alias_names.sort();
+    for n in skills
+        .iter()
+        .chain(alias_names)
+        .filter(|n| !outs.contains(n))
+    {
         text.push_str(n);
         text.push('\n');
     }
@@ -156,7 +184,9 @@ pub fn encode_with_predicates(
             Player::Env if !symbols.contains(&v.name) && !grounded.contains_key(&v.name) => {
                 env.push(v.name.clone())
             }
-            Player::Sys if !skills.contains(&v.name) => sys.push(v.name.clone()),
+            Player::Sys if !skills.contains(&v.name) && !aliases.contains_key(&v.name) => {
+                sys.push(v.name.clone())
+            }
             _ => {}
         }
     }
@@ -303,9 +333,23 @@ pub fn encode_with_predicates(
         .iter()
         .filter_map(|(id, v)| grounded.get(&v.name).map(|g| (id, g)))
         .collect();
-    let mut map = |arena: &mut FormulaArena, v: VarId, primed: bool| match by_var.get(&v) {
-        Some(g) => g.formula(arena, &sym_var, primed),
-        None => arena.var(remap[&v], primed),
+    let by_alias: HashMap<VarId, &Vec<usize>> = t
+        .vocab
+        .iter()
+        .filter_map(|(id, v)| aliases.get(&v.name).map(|a| (id, a)))
+        .collect();
+    let mut map = |arena: &mut FormulaArena, v: VarId, primed: bool| {
+        if let Some(g) = by_var.get(&v) {
+            return g.formula(arena, &sym_var, primed);
+        }
+        if let Some(parts) = by_alias.get(&v) {
+            let lits: Vec<NodeId> = parts
+                .iter()
+                .map(|&k| arena.var(skill_var[k], primed))
+                .collect();
+            return arena.or(lits);
+        }
+        arena.var(remap[&v], primed)
     };
     for (from, to) in [
         (Section::EnvInit, Section::EnvInit),

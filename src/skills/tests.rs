@@ -790,3 +790,26 @@ fn image_predicates_ground_through_the_projection() {
     let e = predicates::ground(&model(), &only_images, "predicates[0]").expect_err("no values");
     assert_eq!(e.path, "predicates[0].examples");
 }
+
+/// A given skill split into partitions may be named in the task: the name means "one of
+/// its partitions runs", now or next.
+#[test]
+fn skills_encoding_reads_a_partitioned_skill_name_as_any_partition() {
+    let mut m = model();
+    let flip = m
+        .skills
+        .iter_mut()
+        .find(|s| s.name == "flip_y")
+        .expect("flip_y");
+    let again = flip.partitions[0].clone();
+    flip.partitions.push(again);
+    let task = "[SYS_TRANS]\nflip_y' -> x1'\n\n[SYS_LIVENESS]\n!flip_y\n";
+    let spec = encode(&m, task, "task").expect("encodes");
+    assert!(
+        spec.vocab.get("flip_y").is_none(),
+        "not a variable of its own"
+    );
+    let text = to_structuredslugs(&spec);
+    assert!(text.contains("flip_y_0' | flip_y_1'"), "{text}");
+    assert!(text.contains("!(flip_y_0 | flip_y_1)"), "{text}");
+}
