@@ -432,6 +432,25 @@ fn bdd_json_counts_the_environment_region_like_the_explicit_solver() {
     }
 }
 
+/// Encodes `tasks/TASK` (with its predicates) on `model` into `dir` and checks `synth`'s
+/// exit code.
+fn encode_and_synth(dir: &Path, model: &Path, tasks: &Path, task: &str, want: i32) {
+    let spec = dir.join(format!("{task}.structuredslugs"));
+    let file = |ext: &str| tasks.join(format!("{task}.{ext}"));
+    let o = run(&[
+        "encode",
+        model.to_str().unwrap(),
+        file("structuredslugs").to_str().unwrap(),
+        "--predicates",
+        file("predicates.json").to_str().unwrap(),
+        "-o",
+        spec.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let o = run(&["synth", spec.to_str().unwrap()]);
+    assert_eq!(code(&o), want, "{task}: {}", text(&o.stdout));
+}
+
 /// The pipeline through the binary on the bundled blocks data: learn, encode, synth. The
 /// base task is realizable on the learned model; spec 4 (learned with `--drop-skill
 /// c_to_b`) is not; an unknown skill to drop is an error naming the dataset's skills.
@@ -449,25 +468,7 @@ fn learn_encode_synth_on_the_blocks_data() {
         }
         let o = run(&args);
         assert_eq!(code(&o), 0, "{}", text(&o.stderr));
-        let spec = dir.join(format!("{task}.structuredslugs"));
-        let o = run(&[
-            "encode",
-            model.to_str().unwrap(),
-            tasks
-                .join(format!("{task}.structuredslugs"))
-                .to_str()
-                .unwrap(),
-            "--predicates",
-            tasks
-                .join(format!("{task}.predicates.json"))
-                .to_str()
-                .unwrap(),
-            "-o",
-            spec.to_str().unwrap(),
-        ]);
-        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
-        let o = run(&["synth", spec.to_str().unwrap()]);
-        assert_eq!(code(&o), want, "{task}: {}", text(&o.stdout));
+        encode_and_synth(&dir, &model, &tasks, task, want);
     }
     let o = run(&["learn", d, "--drop-skill", "c_to_x"]);
     assert_eq!(code(&o), 1);
@@ -542,25 +543,7 @@ fn learn_from_images_then_encode_synth_simulate() {
     assert_eq!(&bytes[1..4], b"PNG");
     let tasks = data.join("tasks");
     for (task, want) in [("base", 10), ("unreal5", 20)] {
-        let spec = dir.join(format!("{task}.structuredslugs"));
-        let o = run(&[
-            "encode",
-            model.to_str().unwrap(),
-            tasks
-                .join(format!("{task}.structuredslugs"))
-                .to_str()
-                .unwrap(),
-            "--predicates",
-            tasks
-                .join(format!("{task}.predicates.json"))
-                .to_str()
-                .unwrap(),
-            "-o",
-            spec.to_str().unwrap(),
-        ]);
-        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
-        let o = run(&["synth", spec.to_str().unwrap()]);
-        assert_eq!(code(&o), want, "{task}: {}", text(&o.stdout));
+        encode_and_synth(&dir, &model, &tasks, task, want);
     }
     let o = run(&[
         "simulate",

@@ -210,24 +210,29 @@ fn simulate_on_the_learned_model(d: &dyn Domain, model: &SkillModel) {
         .into_iter()
         .find(|t| t.name == "base")
         .expect("base");
-    let spec = encode(model, &t);
+    closed_loop(d, model, &encode(model, &t), 20, 100);
+}
+
+/// `runs` runs of `steps` steps of `spec`'s strategy with `model` sensing `d`: every goal
+/// reached in every run, no violation, no sensing step matching no symbol or several.
+fn closed_loop(d: &dyn Domain, model: &SkillModel, spec: &Spec, runs: usize, steps: usize) {
     let opts = SolveOptions {
         strategy: true,
         ..SolveOptions::default()
     };
-    let strategy = solve(&spec, &opts)
+    let strategy = solve(spec, &opts)
         .expect("solves")
         .strategy
         .expect("realizable");
     let sim = simulate::SimOptions {
-        runs: 20,
-        steps: 100,
+        runs,
+        steps,
         seed: 11,
         ..simulate::SimOptions::default()
     };
-    let r = simulate::simulate(d, model, &spec, &strategy, &sim).expect("runs");
+    let r = simulate::simulate(d, model, spec, &strategy, &sim).expect("runs");
     let tot = &r.total;
-    assert_eq!(r.runs_all_goals, 20, "{}: {tot:?}", d.name());
+    assert_eq!(r.runs_all_goals, runs, "{}: {tot:?}", d.name());
     assert_eq!(
         (
             tot.safety_violations,
@@ -378,31 +383,5 @@ fn learned_plates_model_answers_the_tasks_and_runs_in_closed_loop() {
         }
     }
     let base = tasks.iter().find(|t| t.name == "base").expect("base");
-    let spec = encode_plates(base);
-    let opts = SolveOptions {
-        strategy: true,
-        ..SolveOptions::default()
-    };
-    let strategy = solve(&spec, &opts)
-        .expect("solves")
-        .strategy
-        .expect("realizable");
-    let sim = simulate::SimOptions {
-        runs: 10,
-        steps: 60,
-        seed: 1,
-        ..simulate::SimOptions::default()
-    };
-    let r = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim).expect("runs");
-    let tot = &r.total;
-    assert_eq!(r.runs_all_goals, 10, "{tot:?}");
-    assert_eq!(
-        (
-            tot.safety_violations,
-            tot.no_symbol_steps,
-            tot.ambiguous_steps,
-            tot.refused_skills
-        ),
-        (0, 0, 0, 0)
-    );
+    closed_loop(d.as_ref(), &model, &encode_plates(base), 10, 60);
 }

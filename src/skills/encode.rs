@@ -283,15 +283,19 @@ pub fn encode_with_predicates(
     let keep = a.and(keep);
     env_trans.push(a.implies(idle, keep));
 
+    let factor_vars: Vec<Vec<VarId>> = (0..model.factors.len())
+        .map(|f| {
+            model
+                .symbols_of(f)
+                .into_iter()
+                .map(|i| sym_var[i])
+                .collect()
+        })
+        .collect();
     let mut env_hard = Vec::new();
-    for f in 0..model.factors.len() {
-        let vars: Vec<VarId> = model
-            .symbols_of(f)
-            .into_iter()
-            .map(|i| sym_var[i])
-            .collect();
-        env_hard.extend(at_most_one(a, &vars, false));
-        env_hard.extend(at_most_one(a, &vars, true));
+    for vars in &factor_vars {
+        env_hard.extend(at_most_one(a, vars, false));
+        env_hard.extend(at_most_one(a, vars, true));
     }
     let mut sys_hard = at_most_one(a, &skill_var, false);
     sys_hard.extend(at_most_one(a, &skill_var, true));
@@ -303,13 +307,8 @@ pub fn encode_with_predicates(
     // combination of running skills). They belong to the model, not to a task, so that
     // one task file encodes on any model of its domain, learned or written.
     let mut env_init = Vec::new();
-    for f in 0..model.factors.len() {
-        let vars: Vec<VarId> = model
-            .symbols_of(f)
-            .into_iter()
-            .map(|i| sym_var[i])
-            .collect();
-        env_init.extend(at_most_one(a, &vars, false));
+    for vars in &factor_vars {
+        env_init.extend(at_most_one(a, vars, false));
     }
     let sys_init: Vec<NodeId> = skill_var
         .iter()
