@@ -63,16 +63,7 @@ fn check_domain(name: &str) {
             "{name}: {FRESH} fresh states, lowest precision {low_p:.4}, lowest recall {low_r:.4}"
         );
         for a in &agree {
-            assert!(
-                a.precision() >= 0.99 && a.recall() >= 0.99,
-                "{name}/{}: precision {:.4} recall {:.4} ({} tp, {} fp, {} fn)",
-                a.skill,
-                a.precision(),
-                a.recall(),
-                a.true_positives,
-                a.false_positives,
-                a.false_negatives
-            );
+            assert!(a.precision() >= 0.99 && a.recall() >= 0.99, "{name}/{a}");
         }
         // Every symbol grounds one object: its factor's variables are one object's axes
         // (for blocks, red's and blue's x and y always change together, so they form one
@@ -175,31 +166,31 @@ fn tasks_on_the_learned_model(d: &dyn Domain, data: &Transitions, model: &SkillM
             assert_eq!(c.reference_only, ["green_y_B", "green_z_F_G_B"], "{c:?}");
             assert!(c.model_only.is_empty(), "{c:?}");
         }
-        let spec = encode(&m, t);
-        for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
-            let opts = SolveOptions {
-                semantics,
-                strategy: true,
-                counter_strategy: true,
-                ..SolveOptions::default()
-            };
-            let sol = solve(&spec, &opts).expect("solves");
-            assert_eq!(
-                sol.realizable,
-                t.realizable,
-                "{}/{} on the learned model ({semantics:?})",
-                d.name(),
-                t.name
-            );
-            if let Some(s) = &sol.strategy {
-                check_strategy(&spec, s, semantics).expect("strategy checks");
-            }
-            if let Some(c) = &sol.counter_strategy {
-                check_counter_strategy(&spec, c, semantics).expect("counter-strategy checks");
-            }
-        }
+        let what = format!("{}/{} on the learned model", d.name(), t.name);
+        has_answer(&encode(&m, t), t.realizable, &what);
     }
     changed
+}
+
+/// `spec` is `realizable` or not under both semantics; its strategy or counter-strategy
+/// passes the checker.
+fn has_answer(spec: &Spec, realizable: bool, what: &str) {
+    for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
+        let opts = SolveOptions {
+            semantics,
+            strategy: true,
+            counter_strategy: true,
+            ..SolveOptions::default()
+        };
+        let sol = solve(spec, &opts).expect("solves");
+        assert_eq!(sol.realizable, realizable, "{what} ({semantics:?})");
+        if let Some(s) = &sol.strategy {
+            check_strategy(spec, s, semantics).expect("strategy checks");
+        }
+        if let Some(c) = &sol.counter_strategy {
+            check_counter_strategy(spec, c, semantics).expect("counter-strategy checks");
+        }
+    }
 }
 
 /// The base task in closed loop with the learned model sensing the simulator: every goal
@@ -319,24 +310,10 @@ fn learned_plates_preconditions_match_the_oracle_on_fresh_images() {
     let low_r = agree.iter().map(|a| a.recall()).fold(1.0, f64::min);
     eprintln!("plates: {n} fresh images, lowest precision {low_p:.4}, lowest recall {low_r:.4}");
     for a in &agree {
-        eprintln!(
-            "  {}: precision {:.4} recall {:.4} ({} tp, {} fp, {} fn)",
-            a.skill,
-            a.precision(),
-            a.recall(),
-            a.true_positives,
-            a.false_positives,
-            a.false_negatives
-        );
+        eprintln!("  {a}");
     }
     for a in &agree {
-        assert!(
-            a.precision() >= 0.99 && a.recall() >= 0.99,
-            "plates/{}: precision {:.4} recall {:.4}",
-            a.skill,
-            a.precision(),
-            a.recall()
-        );
+        assert!(a.precision() >= 0.99 && a.recall() >= 0.99, "plates/{a}");
     }
 }
 
@@ -364,23 +341,11 @@ fn learned_plates_model_answers_the_tasks_and_runs_in_closed_loop() {
     let tasks = d.tasks();
     assert_eq!(tasks.len(), 2);
     for t in &tasks {
-        let spec = encode_plates(t);
-        for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
-            let opts = SolveOptions {
-                semantics,
-                strategy: true,
-                counter_strategy: true,
-                ..SolveOptions::default()
-            };
-            let sol = solve(&spec, &opts).expect("solves");
-            assert_eq!(sol.realizable, t.realizable, "{} ({semantics:?})", t.name);
-            if let Some(s) = &sol.strategy {
-                check_strategy(&spec, s, semantics).expect("strategy checks");
-            }
-            if let Some(c) = &sol.counter_strategy {
-                check_counter_strategy(&spec, c, semantics).expect("counter-strategy checks");
-            }
-        }
+        has_answer(
+            &encode_plates(t),
+            t.realizable,
+            &format!("plates/{}", t.name),
+        );
     }
     let base = tasks.iter().find(|t| t.name == "base").expect("base");
     closed_loop(d.as_ref(), &model, &encode_plates(base), 10, 60);

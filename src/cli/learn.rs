@@ -208,15 +208,7 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         };
         for a in &agree {
             if a.precision() < 1.0 || a.recall() < 1.0 {
-                eprintln!(
-                    "  {}: precision {:.4} recall {:.4} ({} tp, {} fp, {} fn)",
-                    a.skill,
-                    a.precision(),
-                    a.recall(),
-                    a.true_positives,
-                    a.false_positives,
-                    a.false_negatives
-                );
+                eprintln!("  {a}");
             }
         }
         eprintln!(

@@ -19,6 +19,22 @@ pub struct Agreement {
     pub false_negatives: usize,
 }
 
+impl std::fmt::Display for Agreement {
+    /// `skill: precision P recall R (TP tp, FP fp, FN fn)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: precision {:.4} recall {:.4} ({} tp, {} fp, {} fn)",
+            self.skill,
+            self.precision(),
+            self.recall(),
+            self.true_positives,
+            self.false_positives,
+            self.false_negatives
+        )
+    }
+}
+
 impl Agreement {
     /// TP / (TP + FP), 1 when the model never allows the skill.
     pub fn precision(&self) -> f64 {
