@@ -133,6 +133,20 @@ struct Comp {
     sols: Vec<u64>,
 }
 
+impl Comp {
+    /// This component's key for a call (`word(i)` is word `i` of `fixed ++ base`),
+    /// written into `key`.
+    fn key_into(&self, key: &mut Vec<u64>, word: &impl Fn(usize) -> u64) {
+        key.clear();
+        key.extend(
+            self.key_at
+                .iter()
+                .zip(&self.key_mask)
+                .map(|(&i, &m)| word(i as usize) & m),
+        );
+    }
+}
+
 /// Per-thread cache of component solutions for one [`FastEnumerator`]: calls through
 /// it report the same solutions in the same order as [`FastEnumerator::for_each`]. It
 /// switches itself off when whole calls rarely hit (then it would only cost time and
@@ -241,13 +255,7 @@ impl SplitCache {
         self.missed.clear();
         let mut all_hit = true;
         for comp in &self.comps {
-            self.key.clear();
-            self.key.extend(
-                comp.key_at
-                    .iter()
-                    .zip(&comp.key_mask)
-                    .map(|(&i, &m)| word(i as usize) & m),
-            );
+            comp.key_into(&mut self.key, &word);
             match comp.index.get(self.key.as_slice()) {
                 Some(&r) => {
                     self.found.push(r);
@@ -330,14 +338,8 @@ impl SplitCache {
                 if !self.missed[c] {
                     continue;
                 }
+                self.comps[c].key_into(&mut self.key, &word);
                 let comp = &mut self.comps[c];
-                self.key.clear();
-                self.key.extend(
-                    comp.key_at
-                        .iter()
-                        .zip(&comp.key_mask)
-                        .map(|(&i, &m)| word(i as usize) & m),
-                );
                 let start = (comp.sols.len() / w) as u32;
                 if c < n - 1 {
                     let vars = &s.vars[c * w..(c + 1) * w];
