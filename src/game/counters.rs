@@ -98,6 +98,35 @@ impl<'a> SetCounters<'a> {
         }
     }
 
+    /// Counters with the values `count` (`CLASSES` per set, as [`SetCounters::counts`]
+    /// gives them) and `visits` work done so far.
+    pub fn from_counts(classes: &'a ClassMap, count: &[u32], visits: u64) -> SetCounters<'a> {
+        SetCounters {
+            classes,
+            count: count.iter().map(|&c| AtomicU32::new(c)).collect(),
+            visits: AtomicU64::new(visits),
+        }
+    }
+
+    /// The counters' values, `CLASSES` per set.
+    pub fn counts(&mut self) -> Vec<u32> {
+        self.count.iter_mut().map(|c| *c.get_mut()).collect()
+    }
+
+    /// Entry `e` starts counting for every class `k` in use with `gained(k, e)` (the
+    /// caller makes sure it did not count before); returns the classes looked at.
+    #[inline]
+    pub fn gain(&mut self, g: &Graph, e: u32, gained: impl Fn(u8, u32) -> bool) -> u64 {
+        let r = g.entry_set[e as usize] as usize;
+        let u = self.classes.used[r];
+        for k in 0..CLASSES {
+            if u & (1 << k) != 0 && gained(k as u8, e) {
+                *self.count[r * CLASSES + k].get_mut() += 1;
+            }
+        }
+        1
+    }
+
     /// Entries and choice nodes looked at so far.
     pub fn visits(&mut self) -> u64 {
         *self.visits.get_mut()

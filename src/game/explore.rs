@@ -87,8 +87,57 @@ struct Context<'a> {
     /// Goals stored per choice node (they do not read y'), and per entry.
     choice_ids: &'a [usize],
     entry_ids: &'a [usize],
-    key_mask: &'a [u64],
+    key: &'a SetKey,
     deadline: Option<Deadline>,
+}
+
+/// The layout of a reply set's key: the words of x' that hold environment bits, then
+/// the words of the current state v that the replies and the entry-level labels read,
+/// masked. Only those words, so that a skill game's key is one word, not two states.
+struct SetKey {
+    /// (word index, environment-bit mask) of x'.
+    env: Vec<(usize, u64)>,
+    /// (word index, mask) of v.
+    cur: Vec<(usize, u64)>,
+    /// Zero words appended so that no key is empty.
+    pad: usize,
+    /// Words of a state.
+    words: usize,
+}
+
+impl SetKey {
+    fn new(env_mask: &[u64], cur_mask: &[u64]) -> SetKey {
+        let nonzero = |mask: &[u64]| -> Vec<(usize, u64)> {
+            mask.iter()
+                .enumerate()
+                .filter(|(_, &m)| m != 0)
+                .map(|(i, &m)| (i, m))
+                .collect()
+        };
+        let env = nonzero(env_mask);
+        let cur = nonzero(cur_mask);
+        let pad = usize::from(env.is_empty() && cur.is_empty());
+        SetKey {
+            env,
+            cur,
+            pad,
+            words: env_mask.len(),
+        }
+    }
+
+    /// Words per key.
+    fn len(&self) -> usize {
+        self.env.len() + self.cur.len() + self.pad
+    }
+
+    /// Appends the move x' of `key` to `out`, as full state words.
+    fn push_move(&self, key: &[u64], out: &mut Vec<u64>) {
+        let at = out.len();
+        out.resize(at + self.words, 0);
+        for (k, &(i, _)) in self.env.iter().enumerate() {
+            out[at + i] = key[k];
+        }
+    }
 }
 
 /// Scratch memory of one thread.
@@ -96,10 +145,13 @@ struct Worker {
     env_ws: FastWorkspace,
     /// Environment moves per component of ρe, keyed by the bits each component reads.
     env_cache: SplitCache,
-    /// Reused per state: zero words, the unprimed choice labels, the masked state.
+    /// Reused per state: zero words, the unprimed choice labels, the state's words of
+    /// the reply-set key.
     zero: Vec<u64>,
     here: Vec<Option<bool>>,
     masked: Vec<u64>,
+    /// Reused per new reply set: its move x' as full words.
+    xn: Vec<u64>,
     sys_ws: FastWorkspace,
     scratch: Vec<u8>,
     replies: ReplyCache,
@@ -148,19 +200,19 @@ impl Context<'_> {
         let mut m = Moves::default();
         for s in batch {
             self.moves(states.get(s as u32), w, &mut m);
-            m.ends.push((m.keys.len() / (2 * self.words)) as u32);
+            m.ends.push((m.keys.len() / self.key.len()) as u32);
             if m.interrupted {
                 break;
             }
         }
         m.hashes = m
             .keys
-            .chunks_exact(2 * self.words)
+            .chunks_exact(self.key.len())
             .map(|k| sets.hash(k))
             .collect();
         m.known = m
             .keys
-            .chunks_exact(2 * self.words)
+            .chunks_exact(self.key.len())
             .zip(&m.hashes)
             .map(|(k, &h)| sets.find_hashed(k, h).unwrap_or(u32::MAX))
             .collect();
@@ -187,12 +239,13 @@ impl Context<'_> {
             (!g.primed).then(|| g.program.eval(cur, zero, scratch))
         }));
         masked.clear();
-        masked.extend(cur.iter().zip(self.key_mask).map(|(a, m)| a & m));
+        masked.extend(self.key.cur.iter().map(|&(i, m)| cur[i] & m));
+        masked.extend(std::iter::repeat_n(0, self.key.pad));
         let Moves { keys, labels, .. } = out;
         let interrupted = past(self.deadline);
         if !interrupted {
             env_cache.for_each(self.env_enum, cur, zero, env_ws, &mut |xn: &[u64]| {
-                keys.extend_from_slice(xn);
+                keys.extend(self.key.env.iter().map(|&(i, m)| xn[i] & m));
                 keys.extend_from_slice(masked);
                 for (j, &k) in self.choice_ids.iter().enumerate() {
                     let v = here[j].unwrap_or_else(|| self.goals[k].program.eval(cur, xn, scratch));
@@ -381,6 +434,12 @@ pub(crate) fn explore_chunked(
             }
         }
     }
+    let mut env_mask = vec![0u64; words];
+    for v in spec.vocab.env_vars() {
+        set_bit(&mut env_mask, v.index(), true);
+    }
+    let set_key = SetKey::new(&env_mask, &key_mask);
+    let kl = set_key.len();
     let mut bits: Vec<BitSet> = vec![BitSet::new(0); goals.len()];
     let choice_goals = goals.iter().filter(|g| !g.reads_sys_next).count();
     let entry_goals = goals.len() - choice_goals;
@@ -388,7 +447,7 @@ pub(crate) fn explore_chunked(
         per_state: words * 8 + 16,
         per_choice: 12 + choice_goals.div_ceil(8),
         // The key, its CSR slot and its hash-index slot.
-        per_set: 2 * words * 8 + 4 + 8 + 9,
+        per_set: (kl + words) * 8 + 4 + 8 + 9,
         per_entry: 12 + entry_goals.div_ceil(8),
         max_states,
         max_bytes,
@@ -407,7 +466,7 @@ pub(crate) fn explore_chunked(
         goals: &goals,
         choice_ids: &choice_ids,
         entry_ids: &entry_ids,
-        key_mask: &key_mask,
+        key: &set_key,
         deadline,
     };
     // One worker per thread of the pool (and one for a caller outside it), each locked
@@ -420,6 +479,7 @@ pub(crate) fn explore_chunked(
                 zero: Vec::new(),
                 here: Vec::new(),
                 masked: Vec::new(),
+                xn: Vec::new(),
                 sys_ws: FastWorkspace::default(),
                 scratch: Vec::new(),
                 replies: ReplyCache::new(arena, &sys_safety, &spec.vocab),
@@ -438,7 +498,8 @@ pub(crate) fn explore_chunked(
             .unwrap_or_else(|p| p.into_inner())
     };
 
-    let mut sets = StateStore::new(2 * words);
+    let mut sets = StateStore::new(kl);
+    let mut set_moves: Vec<u64> = Vec::new();
     let mut state_choices = vec![0u32];
     let mut choice_state: Vec<u32> = Vec::new();
     let mut choice_set: Vec<u32> = Vec::new();
@@ -496,7 +557,7 @@ pub(crate) fn explore_chunked(
             let mut i = 0usize;
             for (s, &end) in b.clone().zip(&m.ends) {
                 for i in std::mem::replace(&mut i, end as usize)..end as usize {
-                    let key = &m.keys[i * 2 * words..(i + 1) * 2 * words];
+                    let key = &m.keys[i * kl..(i + 1) * kl];
                     choice_state.push(s as u32);
                     for (j, &k) in choice_ids.iter().enumerate() {
                         bits[k].push(m.labels[i * cl + j]);
@@ -508,6 +569,7 @@ pub(crate) fn explore_chunked(
                     choice_set.push(r);
                     n_moves += 1;
                     if new {
+                        set_key.push_move(key, &mut set_moves);
                         fresh.push((s as u32, bi as u32, i));
                     }
                 }
@@ -532,8 +594,14 @@ pub(crate) fn explore_chunked(
         let replied: Vec<Replies> = fresh
             .par_iter()
             .map(|&(s, b, i)| {
-                let key = &moved[b as usize].keys[i * 2 * words..(i + 1) * 2 * words];
-                ctx.replies(store.get(s), &key[..words], room, store, &mut worker())
+                let key = &moved[b as usize].keys[i * kl..(i + 1) * kl];
+                let mut w = worker();
+                let mut xn = std::mem::take(&mut w.xn);
+                xn.clear();
+                set_key.push_move(key, &mut xn);
+                let r = ctx.replies(store.get(s), &xn, room, store, &mut w);
+                w.xn = xn;
+                r
             })
             .collect();
         if replied.iter().any(|r| r.interrupted) || past(deadline) {
@@ -600,7 +668,7 @@ pub(crate) fn explore_chunked(
         state_choices,
         choice_state,
         choice_set,
-        set_key: sets.into_words(),
+        set_move: set_moves,
         set_entries,
         entry_target,
         entry_set,

@@ -85,11 +85,24 @@ pub fn goal_classes(g: &Graph, goal: usize) -> Vec<ClassMap> {
 /// `(Js_j(e) ∧ Z(t)) ∨ Y(t)`, computed by counter-based removal.
 pub fn nu_x(g: &Graph, z: &BitSet, y: &BitSet, goal: usize, assumption: usize) -> BitSet {
     let classes = goal_classes(g, goal);
-    nu_x_counted(g, &classes[assumption], z, y, goal, assumption, None).0
+    nu_x_counted(g, &classes[assumption], z, y, goal, assumption, None, None).0
+}
+
+/// The starting counters of one assumption's νX from every state, kept from one ring
+/// of μY to the next. From every state an edge counts when it is good or does not
+/// fulfil the assumption; between rings only Y grows, so only the entries into the
+/// states that joined Y can start counting: updating the kept counters costs those
+/// entries, where counting afresh costs every entry of every set.
+#[derive(Default)]
+struct StartCounts {
+    /// The counters (four per set) and the Y they are for.
+    kept: Option<(Vec<u32>, BitSet)>,
 }
 
 /// [`nu_x`] over precomputed classes, with the number of entries and choice nodes it
-/// looked at.
+/// looked at. From every state (`start` is `None`), `reuse` keeps the starting counters
+/// for the next call with a larger Y.
+#[allow(clippy::too_many_arguments)]
 fn nu_x_counted(
     g: &Graph,
     classes: &ClassMap,
@@ -98,6 +111,7 @@ fn nu_x_counted(
     goal: usize,
     assumption: usize,
     start: Option<&BitSet>,
+    reuse: Option<&mut StartCounts>,
 ) -> (BitSet, u64) {
     let par_frontier = par_frontier();
     let n = g.n_states();
@@ -115,9 +129,38 @@ fn nu_x_counted(
     // leads into X0. States outside X0 are out from the start: nothing was counted for
     // them, so they need no propagation.
     let x0 = start.cloned().unwrap_or_else(|| BitSet::full(n));
-    let mut counters = SetCounters::new(g, classes, |k, e| {
+    let initially = |k: u8, e: u32| {
         good(k, e) || (!fair(k, e) && x0.contains(g.entry_target[e as usize] as usize))
-    });
+    };
+    let mut counters = match (start, reuse) {
+        (None, Some(reuse)) => {
+            let mut counters = match reuse.kept.take() {
+                Some((count, old_y)) => {
+                    let mut c = SetCounters::from_counts(classes, &count, 0);
+                    // An entry into a state new in Y counts now; it counted before
+                    // exactly when it was good or unfair then.
+                    let was_good = |k: u8, e: u32| {
+                        let t = g.entry_target[e as usize] as usize;
+                        old_y.contains(t) || (js.in_class(k & 1 != 0, e) && z.contains(t))
+                    };
+                    let mut visits = 0u64;
+                    for t in y.iter() {
+                        if !old_y.contains(t) {
+                            for &e in g.incoming(t as u32) {
+                                visits += c.gain(g, e, |k, e| !was_good(k, e) && fair(k, e));
+                            }
+                        }
+                    }
+                    c.add_visits(visits);
+                    c
+                }
+                None => SetCounters::new(g, classes, initially),
+            };
+            reuse.kept = Some((counters.counts(), y.clone()));
+            counters
+        }
+        _ => SetCounters::new(g, classes, initially),
+    };
     let mut x = AtomicBits::from_set(x0.clone());
     let mut frontier: Vec<u32> = Vec::new();
     // Choice nodes are numbered in state order, so this scan walks X word by word.
@@ -222,6 +265,9 @@ fn mu_y_run(
     let mut rings = Vec::new();
     let mut visits = 0;
     let mut kept: Vec<Vec<BitSet>> = Vec::new();
+    let mut starts: Vec<StartCounts> = (0..g.assumptions.len())
+        .map(|_| StartCounts::default())
+        .collect();
     loop {
         if past(deadline) {
             return MuY {
@@ -238,11 +284,19 @@ fn mu_y_run(
         // only shrank; the greatest fixpoint may start from it.
         let ring = kept.len();
         let start = recycle.and_then(|p| p.get(ring).or(p.last()));
-        let found: Vec<(BitSet, u64)> = (0..g.assumptions.len())
-            .into_par_iter()
-            .map(|i| {
+        // Once Y holds every state, every edge is good, so every X_i is every state
+        // (no state has a choice without replies: it could never have joined Y). That
+        // ring only confirms Y is stable: it is not computed.
+        let y_full = n > 0 && y.count() == n;
+        let found: Vec<(BitSet, u64)> = starts
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, reuse)| {
+                if y_full {
+                    return (BitSet::full(n), 0);
+                }
                 let x0 = start.and_then(|s| s.get(i));
-                nu_x_counted(g, &classes[i], z, &y, goal, i, x0)
+                nu_x_counted(g, &classes[i], z, &y, goal, i, x0, Some(reuse))
             })
             .collect();
         visits += found.iter().map(|f| f.1).sum::<u64>();

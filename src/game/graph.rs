@@ -91,9 +91,8 @@ pub struct Graph {
     pub choice_state: Vec<u32>,
     /// The reply set of each choice node.
     pub choice_set: Vec<u32>,
-    /// The key of each reply set (stride `2 * words`): the environment move x' (system
-    /// bits zero), then the bits of the current state the replies depend on.
-    pub set_key: Vec<u64>,
+    /// The environment move x' of each reply set (stride `words`, system bits zero).
+    pub set_move: Vec<u64>,
     /// CSR: entries of reply set `r` are `set_entries[r]..set_entries[r+1]`.
     pub set_entries: Vec<u32>,
     /// Target state of each entry.
@@ -175,7 +174,7 @@ impl Graph {
     pub fn choice_move(&self, c: u32) -> &[u64] {
         let w = self.states.words();
         let r = self.choice_set[c as usize] as usize;
-        &self.set_key[r * 2 * w..r * 2 * w + w]
+        &self.set_move[r * w..r * w + w]
     }
 
     /// Approximate heap bytes of the graph.
@@ -185,7 +184,7 @@ impl Graph {
             + v32(&self.state_choices)
             + v32(&self.choice_state)
             + v32(&self.choice_set)
-            + self.set_key.capacity() * 8
+            + self.set_move.capacity() * 8
             + v32(&self.set_entries)
             + v32(&self.entry_target)
             + v32(&self.entry_set)

@@ -163,7 +163,7 @@ fn same_graph(a: &Graph, b: &Graph) -> bool {
         && a.state_choices == b.state_choices
         && a.choice_state == b.choice_state
         && a.choice_set == b.choice_set
-        && a.set_key == b.set_key
+        && a.set_move == b.set_move
         && a.set_entries == b.set_entries
         && a.entry_target == b.entry_target
         && a.set_users == b.set_users
@@ -301,4 +301,50 @@ fn parallel_attractors_equal_serial() {
         fixpoint::set_parallel_frontier(fixpoint::PAR_FRONTIER);
         assert_eq!(serial, parallel, "{name}");
     }
+}
+
+/// μY keeps each assumption's starting counters from one ring to the next and skips
+/// the ring after Y holds every state; every ring's X_i must still be the νX computed
+/// afresh from that ring's Y, on random specs (both outer iterates: every state and
+/// the winning region) and on a skill game.
+#[test]
+fn rings_equal_fresh_fixpoints() {
+    let mut specs: Vec<(String, Spec)> = (0..40u64)
+        .map(|seed| {
+            let cfg = crate::spec::random::GenConfig {
+                max_bits: 8,
+                ..Default::default()
+            };
+            let r = crate::spec::random::generate(seed, &cfg);
+            let s = r.to_spec().expect("random specs parse");
+            (format!("random seed {seed}"), s)
+        })
+        .collect();
+    specs.push((
+        "pickplace_2x3".into(),
+        example(
+            "pickplace_2x3",
+            include_str!("../../datasets/examples/pickplace_2x3.structuredslugs"),
+        ),
+    ));
+    let mut rings_seen = 0;
+    for (name, s) in &specs {
+        let g = graph::explore(s, 1 << 20, 1 << 30).expect("explores");
+        let winning = fixpoint::winning(&g).z;
+        for z in [bitset::BitSet::full(g.n_states()), winning] {
+            for goal in 0..g.guarantees.len() {
+                let (y, rings) = fixpoint::mu_y(&g, &z, goal, true);
+                for (r, ring) in rings.iter().enumerate() {
+                    rings_seen += 1;
+                    for (i, x) in ring.x.iter().enumerate() {
+                        let fresh = fixpoint::nu_x(&g, &z, &ring.y, goal, i);
+                        assert_eq!(*x, fresh, "{name}: goal {goal}, ring {r}, assumption {i}");
+                    }
+                }
+                let last = rings.last().expect("μY has a ring");
+                assert_eq!(last.y, y, "{name}: the last ring confirms Y");
+            }
+        }
+    }
+    assert!(rings_seen > 100, "only {rings_seen} rings checked");
 }

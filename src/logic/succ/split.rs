@@ -121,29 +121,178 @@ impl Split {
     }
 }
 
-/// The cached solutions of one component (or of the global part).
+/// Words of a key stored inline in [`KeyMap::Short`].
+const SHORT: usize = 4;
+
+/// A short key of exactly `N` words. It hashes word by word (an array of `u64` would
+/// hash as bytes, through the hasher's slow path).
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct ShortKey<const N: usize>([u64; N]);
+
+impl<const N: usize> ShortKey<N> {
+    #[inline]
+    fn of(key: &[u64]) -> ShortKey<N> {
+        let mut k = [0u64; N];
+        k.copy_from_slice(key);
+        ShortKey(k)
+    }
+}
+
+impl<const N: usize> std::hash::Hash for ShortKey<N> {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        for &w in &self.0 {
+            h.write_u64(w);
+        }
+    }
+}
+
+/// A multiply-rotate hasher for word keys: the keys here are a few machine words, in
+/// per-thread tables that no adversary fills, so a strong hash only costs time.
+#[derive(Default, Clone, Copy)]
+struct WordHasher(u64);
+
+impl std::hash::Hasher for WordHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.write_u64(u64::from(*b));
+        }
+    }
+
+    #[inline]
+    fn write_u64(&mut self, w: u64) {
+        self.0 = (self.0.rotate_left(23) ^ w).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        // hashbrown takes the bucket from the low bits and the tag from the top ones.
+        let h = self.0 ^ (self.0 >> 32);
+        h.wrapping_mul(0xD6E8_FEB8_6659_FD93) ^ (h >> 29)
+    }
+}
+
+type WordBuild = std::hash::BuildHasherDefault<WordHasher>;
+
+/// A hash map from word strings of one fixed length: the empty key is a single slot,
+/// keys of up to [`SHORT`] words are stored inline at their exact length and compared
+/// without a call, longer ones boxed.
+enum KeyMap<V> {
+    Empty(Option<V>),
+    One(HashMap<ShortKey<1>, V, WordBuild>),
+    Two(HashMap<ShortKey<2>, V, WordBuild>),
+    Four(HashMap<ShortKey<SHORT>, V, WordBuild>),
+    Long(HashMap<Box<[u64]>, V>),
+}
+
+impl<V: Copy> KeyMap<V> {
+    /// A map for keys of `len` words; `len` is then fixed.
+    fn new(len: usize) -> KeyMap<V> {
+        match len {
+            0 => KeyMap::Empty(None),
+            1 => KeyMap::One(HashMap::default()),
+            2 => KeyMap::Two(HashMap::default()),
+            3..=SHORT => KeyMap::Four(HashMap::default()),
+            _ => KeyMap::Long(HashMap::new()),
+        }
+    }
+
+    /// A three-word key padded with a zero word (all keys of a map have one length).
+    #[inline]
+    fn four(key: &[u64]) -> ShortKey<SHORT> {
+        let mut k = [0u64; SHORT];
+        k[..key.len()].copy_from_slice(key);
+        ShortKey(k)
+    }
+
+    #[inline]
+    fn get(&self, key: &[u64]) -> Option<V> {
+        match self {
+            KeyMap::Empty(v) => *v,
+            KeyMap::One(m) => m.get(&ShortKey::of(key)).copied(),
+            KeyMap::Two(m) => m.get(&ShortKey::of(key)).copied(),
+            KeyMap::Four(m) => m.get(&Self::four(key)).copied(),
+            KeyMap::Long(m) => m.get(key).copied(),
+        }
+    }
+
+    fn insert(&mut self, key: &[u64], v: V) {
+        match self {
+            KeyMap::Empty(slot) => *slot = Some(v),
+            KeyMap::One(m) => {
+                m.insert(ShortKey::of(key), v);
+            }
+            KeyMap::Two(m) => {
+                m.insert(ShortKey::of(key), v);
+            }
+            KeyMap::Four(m) => {
+                m.insert(Self::four(key), v);
+            }
+            KeyMap::Long(m) => {
+                m.insert(key.into(), v);
+            }
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            KeyMap::Empty(v) => usize::from(v.is_some()),
+            KeyMap::One(m) => m.len(),
+            KeyMap::Two(m) => m.len(),
+            KeyMap::Four(m) => m.len(),
+            KeyMap::Long(m) => m.len(),
+        }
+    }
+}
+
+/// Where a key reads its words: (word index into `fixed ++ base`, mask) pairs.
 #[derive(Default)]
+struct KeyWords {
+    at: Vec<u32>,
+    mask: Vec<u64>,
+}
+
+impl KeyWords {
+    fn push(&mut self, i: usize, m: u64) {
+        self.at.push(i as u32);
+        self.mask.push(m);
+    }
+
+    fn len(&self) -> usize {
+        self.at.len()
+    }
+
+    /// Appends the masked words of a call (`word(i)` is word `i` of `fixed ++ base`).
+    fn extend_into(&self, key: &mut Vec<u64>, word: &impl Fn(usize) -> u64) {
+        key.extend(
+            self.at
+                .iter()
+                .zip(&self.mask)
+                .map(|(&i, &m)| word(i as usize) & m),
+        );
+    }
+}
+
+/// The cached solutions of one component (or of the global part).
 struct Comp {
-    /// Word indices (into `fixed ++ base`) the component reads, and their masks.
-    key_at: Vec<u32>,
-    key_mask: Vec<u64>,
+    /// The key starts with the id of the call's shared words (see [`SplitCache`]).
+    uses_shared: bool,
+    /// The words the component reads beyond the shared ones.
+    own: KeyWords,
     /// Key → (first solution, number of solutions) in `sols`.
-    index: HashMap<Box<[u64]>, (u32, u32)>,
+    index: KeyMap<(u32, u32)>,
     /// Solutions restricted to the component's variables, `words` each.
     sols: Vec<u64>,
 }
 
 impl Comp {
-    /// This component's key for a call (`word(i)` is word `i` of `fixed ++ base`),
-    /// written into `key`.
-    fn key_into(&self, key: &mut Vec<u64>, word: &impl Fn(usize) -> u64) {
+    /// This component's key for a call whose shared words have id `shared`, written
+    /// into `key`.
+    fn key_into(&self, key: &mut Vec<u64>, shared: u32, word: &impl Fn(usize) -> u64) {
         key.clear();
-        key.extend(
-            self.key_at
-                .iter()
-                .zip(&self.key_mask)
-                .map(|(&i, &m)| word(i as usize) & m),
-        );
+        if self.uses_shared {
+            key.push(shared as u64);
+        }
+        self.own.extend_into(key, word);
     }
 }
 
@@ -151,9 +300,17 @@ impl Comp {
 /// it report the same solutions in the same order as [`FastEnumerator::for_each`]. It
 /// switches itself off when whole calls rarely hit (then it would only cost time and
 /// memory), and stops growing beyond a fixed number of words.
+///
+/// Bits that several components read (in a skill game every object's component reads
+/// every skill bit) are looked up once per call: those *shared words* get an id, and
+/// each such component's key is that id plus its own words, a couple of words instead
+/// of the whole state.
 #[derive(Default)]
 pub struct SplitCache {
     comps: Vec<Comp>,
+    /// The shared words and their ids.
+    shared: KeyWords,
+    shared_ids: Option<KeyMap<u32>>,
     ready: bool,
     enabled: bool,
     lookups: u64,
@@ -198,16 +355,46 @@ impl SplitCache {
     fn prepare(&mut self, en: &FastEnumerator) {
         let s = &en.split;
         let w2 = 2 * s.words;
+        let read = |c: usize, i: usize| s.read[c * w2 + i];
+        // A word's shared bits: those every component reading the word reads, when at
+        // least two do.
+        let common: Vec<u64> = (0..w2)
+            .map(|i| {
+                let readers: Vec<u64> = (0..=s.n_comp)
+                    .map(|c| read(c, i))
+                    .filter(|&m| m != 0)
+                    .collect();
+                if readers.len() < 2 {
+                    0
+                } else {
+                    readers.iter().fold(!0, |a, &m| a & m)
+                }
+            })
+            .collect();
+        self.shared = KeyWords::default();
+        for (i, &m) in common.iter().enumerate() {
+            if m != 0 {
+                self.shared.push(i, m);
+            }
+        }
+        self.shared_ids = Some(KeyMap::new(self.shared.len()));
         self.comps = (0..=s.n_comp)
             .map(|c| {
-                let mut comp = Comp::default();
-                for (i, &m) in s.read[c * w2..(c + 1) * w2].iter().enumerate() {
-                    if m != 0 {
-                        comp.key_at.push(i as u32);
-                        comp.key_mask.push(m);
+                let mut own = KeyWords::default();
+                let mut uses_shared = false;
+                for (i, &common) in common.iter().enumerate() {
+                    let m = read(c, i);
+                    uses_shared |= m & common != 0;
+                    if m & !common != 0 {
+                        own.push(i, m & !common);
                     }
                 }
-                comp
+                Comp {
+                    uses_shared,
+                    index: KeyMap::new(own.len() + usize::from(uses_shared)),
+                    own,
+                    sols: Vec::new(),
+                }
             })
             .collect();
         self.enabled = s.increasing && !en.always_false && s.words > 0;
@@ -239,6 +426,7 @@ impl SplitCache {
         if self.lookups == TRIAL_LOOKUPS && self.hits * 2 < self.lookups {
             self.enabled = false;
             self.comps = Vec::new();
+            self.shared_ids = None;
             return en.for_each(fixed, base, ws, f);
         }
         let s = &en.split;
@@ -253,11 +441,24 @@ impl SplitCache {
         let n = self.comps.len();
         self.found.clear();
         self.missed.clear();
+        self.key.clear();
+        self.shared.extend_into(&mut self.key, &word);
+        // u32::MAX: these shared words are new, so every component reading them misses.
+        let shared = self
+            .shared_ids
+            .as_ref()
+            .and_then(|ids| ids.get(&self.key))
+            .unwrap_or(u32::MAX);
         let mut all_hit = true;
         for comp in &self.comps {
-            comp.key_into(&mut self.key, &word);
-            match comp.index.get(self.key.as_slice()) {
-                Some(&r) => {
+            let hit = if comp.uses_shared && shared == u32::MAX {
+                None
+            } else {
+                comp.key_into(&mut self.key, shared, &word);
+                comp.index.get(&self.key)
+            };
+            match hit {
+                Some(r) => {
                     self.found.push(r);
                     self.missed.push(false);
                 }
@@ -334,11 +535,21 @@ impl SplitCache {
         // Only a complete, non-empty enumeration shows every component's own solutions
         // (an empty product hides which factor was empty).
         if done && !ws.interrupted && count > 0 && self.words_used < MAX_WORDS {
+            let mut shared = shared;
+            if shared == u32::MAX {
+                if let Some(ids) = self.shared_ids.as_mut() {
+                    self.key.clear();
+                    self.shared.extend_into(&mut self.key, &word);
+                    shared = ids.len() as u32;
+                    ids.insert(&self.key, shared);
+                    self.words_used += self.key.len() + 2;
+                }
+            }
             for c in 0..n {
                 if !self.missed[c] {
                     continue;
                 }
-                self.comps[c].key_into(&mut self.key, &word);
+                self.comps[c].key_into(&mut self.key, shared, &word);
                 let comp = &mut self.comps[c];
                 let start = (comp.sols.len() / w) as u32;
                 if c < n - 1 {
@@ -356,8 +567,7 @@ impl SplitCache {
                 }
                 let len = (comp.sols.len() / w) as u32 - start;
                 self.words_used += self.key.len() + len as usize * w + 4;
-                comp.index
-                    .insert(self.key.clone().into_boxed_slice(), (start, len));
+                comp.index.insert(&self.key, (start, len));
             }
         }
         self.out = out;
