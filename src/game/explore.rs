@@ -612,6 +612,9 @@ pub(crate) fn explore_chunked(
             ));
         }
         let el = entry_ids.len();
+        // Room for every target of this chunk's new sets (an upper bound on its new
+        // states), so the store grows once per chunk, not while interning.
+        states.reserve(replied.iter().map(|r| r.hashes.len()).sum());
         for r in &replied {
             if r.overflow {
                 // Some reply set alone has more replies than the budget has room for.

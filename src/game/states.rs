@@ -80,18 +80,30 @@ impl StateStore {
     pub fn intern_hashed(&mut self, state: &[u64], h: u32) -> (u32, bool) {
         debug_assert_eq!(state.len(), self.words);
         debug_assert_eq!(h, self.hash(state));
-        let (data, words) = (&self.data, self.words);
-        if let Some(&(id, _)) = self.index.find(Self::spread(h), |&(id, hid)| {
-            let s = id as usize * words;
-            hid == h && &data[s..s + words] == state
-        }) {
-            return (id, false);
+        let (data, words) = (&mut self.data, self.words);
+        let id = (data.len() / words.max(1)) as u32;
+        // One probe finds the state or the slot for it.
+        match self.index.entry(
+            Self::spread(h),
+            |&(id, hid)| {
+                let s = id as usize * words;
+                hid == h && &data[s..s + words] == state
+            },
+            |&(_, hid)| Self::spread(hid),
+        ) {
+            hashbrown::hash_table::Entry::Occupied(o) => (o.get().0, false),
+            hashbrown::hash_table::Entry::Vacant(v) => {
+                v.insert((id, h));
+                data.extend_from_slice(state);
+                (id, true)
+            }
         }
-        let id = self.len() as u32;
-        self.data.extend_from_slice(state);
-        self.index
-            .insert_unique(Self::spread(h), (id, h), |&(_, hid)| Self::spread(hid));
-        (id, true)
+    }
+
+    /// Makes room for `more` states without growing the index or the words again.
+    pub fn reserve(&mut self, more: usize) {
+        self.data.reserve(more * self.words);
+        self.index.reserve(more, |&(_, hid)| Self::spread(hid));
     }
 
     /// The id of `state` if it is stored.

@@ -56,11 +56,140 @@ enum Op {
 
 /// A formula compiled once into a flat list of operations over slots (one slot per
 /// reachable DAG node, children before parents), so evaluation is a single loop with no
-/// recursion and no pointer chasing through the arena.
+/// recursion and no pointer chasing through the arena. A small disjunction of cubes
+/// (most liveness lines: `!skill | goal'`, `react -> (a & b & c)`) is also kept as word
+/// masks and evaluated by those instead.
 #[derive(Clone, Debug)]
 pub struct Program {
     ops: Vec<Op>,
     args: Vec<u32>,
+    dnf: Option<Dnf>,
+}
+
+/// A disjunction of cubes as word masks: cube `c` is `masks[cubes[c]..cubes[c+1]]`, each
+/// `(word, ones, zeros)` with `word` indexing the current words, or the next ones when
+/// it has [`NEXT_WORD`] set.
+#[derive(Clone, Debug)]
+struct Dnf {
+    cubes: Vec<u32>,
+    masks: Vec<(u32, u64, u64)>,
+}
+
+/// Flag on a [`Dnf`] word index for the next-state copy.
+const NEXT_WORD: u32 = 1 << 31;
+/// Largest disjunction kept as masks (cubes, literals); bigger ones use the operations.
+const DNF_CUBES: usize = 16;
+const DNF_LITERALS: usize = 512;
+
+/// A literal: (variable, primed, positive).
+type Lit = (u32, bool, bool);
+
+/// The formula `n` as a small disjunction of cubes of literals, if it is one.
+fn dnf_of(arena: &FormulaArena, n: NodeId, positive: bool) -> Option<Vec<Vec<Lit>>> {
+    let small = |d: Vec<Vec<Lit>>| {
+        (d.len() <= DNF_CUBES && d.iter().map(Vec::len).sum::<usize>() <= DNF_LITERALS).then_some(d)
+    };
+    // Disjunction (of `children` with polarity `p`) or conjunction.
+    let any = |cs: &[NodeId], p: bool| -> Option<Vec<Vec<Lit>>> {
+        let mut out = Vec::new();
+        for &c in cs {
+            out.extend(dnf_of(arena, c, p)?);
+            if out.len() > DNF_CUBES {
+                return None;
+            }
+        }
+        small(out)
+    };
+    let all = |cs: &[NodeId], p: bool| -> Option<Vec<Vec<Lit>>> {
+        let mut out: Vec<Vec<Lit>> = vec![Vec::new()];
+        for &c in cs {
+            let d = dnf_of(arena, c, p)?;
+            if out.len() * d.len() > DNF_CUBES {
+                return None;
+            }
+            out = out
+                .iter()
+                .flat_map(|a| d.iter().map(move |b| a.iter().chain(b).copied().collect()))
+                .collect();
+        }
+        small(out)
+    };
+    match arena.node(n) {
+        Node::Const(b) => Some(if *b == positive {
+            vec![Vec::new()]
+        } else {
+            Vec::new()
+        }),
+        Node::Var { var, primed } => Some(vec![vec![(var.0, *primed, positive)]]),
+        Node::Not(a) => dnf_of(arena, *a, !positive),
+        Node::Or(cs) if positive => any(cs, true),
+        Node::And(cs) if !positive => any(cs, false),
+        Node::And(cs) => all(cs, true),
+        Node::Or(cs) => all(cs, false),
+        Node::Implies(a, b) if positive => {
+            let mut d = dnf_of(arena, *a, false)?;
+            d.extend(dnf_of(arena, *b, true)?);
+            small(d)
+        }
+        Node::Implies(a, b) => {
+            let (x, y) = (dnf_of(arena, *a, true)?, dnf_of(arena, *b, false)?);
+            (x.len() * y.len() <= DNF_CUBES)
+                .then(|| {
+                    x.iter()
+                        .flat_map(|p| y.iter().map(move |q| p.iter().chain(q).copied().collect()))
+                        .collect()
+                })
+                .and_then(small)
+        }
+        Node::Xor(..) | Node::Iff(..) => None,
+    }
+}
+
+impl Dnf {
+    fn new(cubes: &[Vec<Lit>]) -> Dnf {
+        let mut d = Dnf {
+            cubes: vec![0],
+            masks: Vec::new(),
+        };
+        for cube in cubes {
+            let mut words: Vec<(u32, u64, u64)> = Vec::new();
+            for &(v, primed, positive) in cube {
+                let w = (v >> 6) | if primed { NEXT_WORD } else { 0 };
+                let bit = 1u64 << (v & 63);
+                let at = match words.iter().position(|m| m.0 == w) {
+                    Some(i) => i,
+                    None => {
+                        words.push((w, 0, 0));
+                        words.len() - 1
+                    }
+                };
+                if positive {
+                    words[at].1 |= bit;
+                } else {
+                    words[at].2 |= bit;
+                }
+            }
+            // A cube with `x & !x` never holds: leave it out.
+            if words.iter().all(|&(_, ones, zeros)| ones & zeros == 0) {
+                d.masks.extend(words);
+                d.cubes.push(d.masks.len() as u32);
+            }
+        }
+        d
+    }
+
+    #[inline]
+    fn eval(&self, cur: &[u64], next: &[u64]) -> bool {
+        self.cubes.windows(2).any(|c| {
+            self.masks[c[0] as usize..c[1] as usize]
+                .iter()
+                .all(|&(w, ones, zeros)| {
+                    let i = (w & !NEXT_WORD) as usize;
+                    let x = if w & NEXT_WORD != 0 { next[i] } else { cur[i] };
+                    x & ones == ones && x & zeros == 0
+                })
+        })
+    }
 }
 
 impl Program {
@@ -101,7 +230,8 @@ impl Program {
             };
             ops.push(op);
         }
-        Program { ops, args }
+        let dnf = dnf_of(arena, root, true).map(|d| Dnf::new(&d));
+        Program { ops, args, dnf }
     }
 
     /// Number of operations (a measure of evaluation cost).
@@ -117,6 +247,14 @@ impl Program {
     /// Two-valued evaluation on full current and next valuations.
     /// `scratch` is reused between calls to avoid allocation.
     pub fn eval(&self, cur: &[u64], next: &[u64], scratch: &mut Vec<u8>) -> bool {
+        if let Some(d) = &self.dnf {
+            return d.eval(cur, next);
+        }
+        self.eval_ops(cur, next, scratch)
+    }
+
+    /// [`Program::eval`] by the operations, never by the masks.
+    fn eval_ops(&self, cur: &[u64], next: &[u64], scratch: &mut Vec<u8>) -> bool {
         scratch.clear();
         scratch.resize(self.ops.len(), 0);
         for (i, op) in self.ops.iter().enumerate() {
@@ -214,5 +352,88 @@ impl Program {
             T => Tri::True,
             _ => Tri::Unknown,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::logic::{FormulaArena, VarId};
+
+    /// A random formula over `vars` variables (both copies), `depth` levels deep.
+    fn random_formula(a: &mut FormulaArena, rng: &mut u64, vars: u32, depth: u32) -> NodeId {
+        let mut next = || {
+            *rng ^= *rng << 13;
+            *rng ^= *rng >> 7;
+            *rng ^= *rng << 17;
+            *rng
+        };
+        let pick = next() % if depth == 0 { 2 } else { 9 };
+        match pick {
+            0 | 1 => {
+                let v = (next() % u64::from(vars)) as u32;
+                a.var(VarId(v), next() % 2 == 0)
+            }
+            2 => {
+                let x = random_formula(a, rng, vars, depth - 1);
+                a.not(x)
+            }
+            3 | 4 => {
+                let k = 1 + next() % 4;
+                let cs: Vec<NodeId> = (0..k)
+                    .map(|_| random_formula(a, rng, vars, depth - 1))
+                    .collect();
+                if pick == 3 {
+                    a.and(cs)
+                } else {
+                    a.or(cs)
+                }
+            }
+            5 => {
+                let x = random_formula(a, rng, vars, depth - 1);
+                let y = random_formula(a, rng, vars, depth - 1);
+                a.implies(x, y)
+            }
+            6 => {
+                let x = random_formula(a, rng, vars, depth - 1);
+                let y = random_formula(a, rng, vars, depth - 1);
+                a.iff(x, y)
+            }
+            7 => a.constant(next() % 2 == 0),
+            _ => {
+                let x = random_formula(a, rng, vars, depth - 1);
+                let y = random_formula(a, rng, vars, depth - 1);
+                a.xor(x, y)
+            }
+        }
+    }
+
+    /// The mask form of small disjunctions of cubes agrees with the operations on
+    /// random formulas and valuations, over variables in two words.
+    #[test]
+    fn dnf_masks_agree_with_the_operations() {
+        let mut rng = 0x2545_F491_4F6C_DD1Du64;
+        let (mut with_dnf, mut scratch) = (0, Vec::new());
+        for _ in 0..3000 {
+            let mut a = FormulaArena::new();
+            let f = random_formula(&mut a, &mut rng, 100, 3);
+            let p = Program::compile(&a, f);
+            with_dnf += usize::from(p.dnf.is_some());
+            for _ in 0..16 {
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                let cur = [rng, rng.rotate_left(17)];
+                let next = [rng.rotate_left(31), !rng];
+                assert_eq!(
+                    p.eval(&cur, &next, &mut scratch),
+                    p.eval_ops(&cur, &next, &mut scratch)
+                );
+            }
+        }
+        assert!(
+            with_dnf > 1000,
+            "only {with_dnf} formulas had the mask form"
+        );
     }
 }
