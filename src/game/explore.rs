@@ -189,17 +189,19 @@ struct Replies {
 }
 
 impl Context<'_> {
-    /// The moves of states `batch` (ids in `states`), appended to one [`Moves`].
+    /// The moves of states `batch`, appended to one [`Moves`]; state `s` is
+    /// `cur[(s - first) * words..]`.
     fn moves_batch(
         &self,
         batch: std::ops::Range<usize>,
-        states: &StateStore,
+        (first, cur): (usize, &[u64]),
         sets: &StateStore,
         w: &mut Worker,
     ) -> Moves {
         let mut m = Moves::default();
         for s in batch {
-            self.moves(states.get(s as u32), w, &mut m);
+            let at = (s - first) * self.words;
+            self.moves(&cur[at..at + self.words], w, &mut m);
             m.ends.push((m.keys.len() / self.key.len()) as u32);
             if m.interrupted {
                 break;
@@ -528,11 +530,12 @@ pub(crate) fn explore_chunked(
     // new sets' replies enumerated in parallel, and their targets interned in set order.
     // Set and state ids are those of a one-state-at-a-time exploration, whatever the
     // number of threads.
-    let mut next = 0usize;
-    while next < states.len() {
-        let chunk = next..states.len().min(next + chunk_size);
-        next = chunk.end;
-        let store = &states;
+    //
+    // While one chunk's targets are interned (serial), the moves of the next chunk's
+    // states, already known, are computed on the other threads: they read only those
+    // states (copied) and the reply-set store, which interning does not touch.
+    type Chunk = (Vec<std::ops::Range<usize>>, Vec<Moves>);
+    let moves_of = |chunk: std::ops::Range<usize>, cur: &[u64], sets: &StateStore| -> Chunk {
         let batches: Vec<std::ops::Range<usize>> = chunk
             .clone()
             .step_by(BATCH)
@@ -540,8 +543,22 @@ pub(crate) fn explore_chunked(
             .collect();
         let moved: Vec<Moves> = batches
             .par_iter()
-            .map(|b| ctx.moves_batch(b.clone(), store, &sets, &mut worker()))
+            .map(|b| ctx.moves_batch(b.clone(), (chunk.start, cur), sets, &mut worker()))
             .collect();
+        (batches, moved)
+    };
+    let mut ahead: Option<Chunk> = None;
+    let mut next = 0usize;
+    while next < states.len() || ahead.is_some() {
+        let (batches, moved) = match ahead.take() {
+            Some(a) => a,
+            None => {
+                let chunk = next..states.len().min(next + chunk_size);
+                next = chunk.end;
+                moves_of(chunk.clone(), states.words_of(chunk), &sets)
+            }
+        };
+        let store = &states;
         if moved.iter().any(|m| m.interrupted) || past(deadline) {
             return Err(time_limit(
                 deadline,
@@ -615,30 +632,39 @@ pub(crate) fn explore_chunked(
         // Room for every target of this chunk's new sets (an upper bound on its new
         // states), so the store grows once per chunk, not while interning.
         states.reserve(replied.iter().map(|r| r.hashes.len()).sum());
-        for r in &replied {
-            if r.overflow {
-                // Some reply set alone has more replies than the budget has room for.
-                return Err(limit_error(states_bound, states.len(), n_edges));
-            }
-            for (i, next) in r.targets.chunks_exact(words).enumerate() {
-                let (t, _) = states.intern_hashed(next, r.hashes[i]);
-                entry_target.push(t);
-                for (j, &k) in entry_ids.iter().enumerate() {
-                    bits[k].push(r.labels[i * el + j]);
+        let upcoming = next..states.len().min(next + chunk_size);
+        let copied = states.words_of(upcoming.clone()).to_vec();
+        let (n_sets, n_choices) = (sets.len(), choice_state.len());
+        let mut intern = || -> Result<(), GameError> {
+            for r in &replied {
+                if r.overflow {
+                    // Some reply set alone has more replies than the budget has room for.
+                    return Err(limit_error(states_bound, states.len(), n_edges));
+                }
+                for (i, next) in r.targets.chunks_exact(words).enumerate() {
+                    let (t, _) = states.intern_hashed(next, r.hashes[i]);
+                    entry_target.push(t);
+                    for (j, &k) in entry_ids.iter().enumerate() {
+                        bits[k].push(r.labels[i * el + j]);
+                    }
+                }
+                set_entries.push(entry_target.len() as u32);
+                if budget.over(states.len(), n_choices, n_sets, entry_target.len()) {
+                    return Err(limit_error(false, states.len(), n_edges));
                 }
             }
-            set_entries.push(entry_target.len() as u32);
-            if budget.over(
-                states.len(),
-                choice_state.len(),
-                sets.len(),
-                entry_target.len(),
-            ) {
-                return Err(limit_error(false, states.len(), n_edges));
+            for &r in &choice_set[choice_set.len() - n_moves..] {
+                n_edges += (set_entries[r as usize + 1] - set_entries[r as usize]) as usize;
             }
-        }
-        for &r in &choice_set[choice_set.len() - n_moves..] {
-            n_edges += (set_entries[r as usize + 1] - set_entries[r as usize]) as usize;
+            Ok(())
+        };
+        if upcoming.is_empty() {
+            intern()?;
+        } else {
+            let (done, pre) = rayon::join(intern, || moves_of(upcoming.clone(), &copied, &sets));
+            done?;
+            next = upcoming.end;
+            ahead = Some(pre);
         }
     }
 

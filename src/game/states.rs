@@ -70,6 +70,11 @@ impl StateStore {
         &self.data[s..s + self.words]
     }
 
+    /// The words of the states `ids`, one after the other.
+    pub fn words_of(&self, ids: std::ops::Range<usize>) -> &[u64] {
+        &self.data[ids.start * self.words..ids.end * self.words]
+    }
+
     /// The id of `state`, interning it if new; the flag says whether it was new.
     pub fn intern(&mut self, state: &[u64]) -> (u32, bool) {
         let h = self.hash(state);

@@ -84,8 +84,21 @@ const DNF_LITERALS: usize = 512;
 /// A literal: (variable, primed, positive).
 type Lit = (u32, bool, bool);
 
+/// Deepest formula tried for the mask form: the search recurses, and deep formulas
+/// (which must not overflow the stack) are not small disjunctions anyway.
+const DNF_DEPTH: u32 = 32;
+
 /// The formula `n` as a small disjunction of cubes of literals, if it is one.
 fn dnf_of(arena: &FormulaArena, n: NodeId, positive: bool) -> Option<Vec<Vec<Lit>>> {
+    dnf_at(arena, n, positive, 0)
+}
+
+fn dnf_at(arena: &FormulaArena, n: NodeId, positive: bool, depth: u32) -> Option<Vec<Vec<Lit>>> {
+    if depth > DNF_DEPTH {
+        return None;
+    }
+    let dnf_of =
+        |arena: &FormulaArena, n: NodeId, positive: bool| dnf_at(arena, n, positive, depth + 1);
     let small = |d: Vec<Vec<Lit>>| {
         (d.len() <= DNF_CUBES && d.iter().map(Vec::len).sum::<usize>() <= DNF_LITERALS).then_some(d)
     };
