@@ -670,14 +670,24 @@ pub(crate) fn explore_chunked(
 
     let n_states = states.len();
     let n_sets = set_entries.len() - 1;
-    let mut entry_set = vec![0u32; entry_target.len()];
-    for r in 0..n_sets {
-        for e in set_entries[r]..set_entries[r + 1] {
-            entry_set[e as usize] = r as u32;
-        }
-    }
-    let (set_user_start, set_users) = group_by(&choice_set, n_sets);
-    let (rev_start, rev_entries) = group_by(&entry_target, n_states);
+    // Three independent passes over the finished arrays, side by side.
+    let ((entry_set, (set_user_start, set_users)), (rev_start, rev_entries)) = rayon::join(
+        || {
+            rayon::join(
+                || {
+                    let mut entry_set = vec![0u32; entry_target.len()];
+                    for r in 0..n_sets {
+                        for e in set_entries[r]..set_entries[r + 1] {
+                            entry_set[e as usize] = r as u32;
+                        }
+                    }
+                    entry_set
+                },
+                || group_by(&choice_set, n_sets),
+            )
+        },
+        || group_by(&entry_target, n_states),
+    );
     let mut labels = goals
         .iter()
         .zip(bits)

@@ -76,7 +76,7 @@ fn par_frontier() -> usize {
 pub fn goal_classes(g: &Graph, goal: usize) -> Vec<ClassMap> {
     let js = &g.guarantees[goal];
     g.assumptions
-        .iter()
+        .par_iter()
         .map(|je| ClassMap::new(g, |c| js.class_bit(c) as u8 | (je.class_bit(c) as u8) << 1))
         .collect()
 }
@@ -376,7 +376,10 @@ fn fixpoint(
     let mut complete = !decided.is_some_and(|d| d(&z));
     // Classes per (guarantee, assumption), shared by every outer iteration.
     let classes: Vec<Vec<ClassMap>> = if complete {
-        (0..goals).map(|j| goal_classes(g, j)).collect()
+        (0..goals)
+            .into_par_iter()
+            .map(|j| goal_classes(g, j))
+            .collect()
     } else {
         Vec::new()
     };
