@@ -473,6 +473,7 @@ pub(crate) fn explore_chunked(
     };
     // One worker per thread of the pool (and one for a caller outside it), each locked
     // only by its own thread.
+    let replies = ReplyCache::new(arena, &sys_safety, &spec.vocab);
     let workers: Vec<Mutex<Worker>> = (0..rayon::current_num_threads() + 1)
         .map(|_| {
             let mut w = Worker {
@@ -484,7 +485,7 @@ pub(crate) fn explore_chunked(
                 xn: Vec::new(),
                 sys_ws: FastWorkspace::default(),
                 scratch: Vec::new(),
-                replies: ReplyCache::new(arena, &sys_safety, &spec.vocab),
+                replies: replies.clone(),
             };
             w.env_ws.stop_at = deadline.map(|d| d.at);
             w.sys_ws.stop_at = deadline.map(|d| d.at);

@@ -13,7 +13,9 @@ const TRIAL_LOOKUPS: u64 = 4096;
 /// Words of cached replies beyond which the cache stops growing (64 MiB per thread).
 const MAX_WORDS: usize = 8 << 20;
 
-/// Reply sets keyed by the bits of (v, x') that ρs reads.
+/// Reply sets keyed by the bits of (v, x') that ρs reads. Cloning an empty cache is the
+/// cheap way to give every thread one (the masks are computed once).
+#[derive(Clone)]
 pub struct ReplyCache {
     words: usize,
     cur_mask: Vec<u64>,
