@@ -127,11 +127,14 @@ fn both_candidate_orders_and_the_joined_cox_agree_on_a_larger_spec() {
         layout.pos,
     ] {
         for joint in [false, true] {
+            // The counter-strategy under the worst of these orders needs between 2^18
+            // and 2^20 nodes when the machine is idle; 2^20 ran out once in four full
+            // runs under load (garbage is collected late), so the store has 2^22.
             let m = Oxidd::new(
                 s.vocab.len(),
                 s.vocab.n_env(),
                 Some(pos.clone()),
-                1 << 20,
+                1 << 22,
                 1,
             )
             .expect("manager");

@@ -213,6 +213,21 @@ fn parallel_exploration_equals_serial() {
     }
 }
 
+/// `n` random specs of up to 8 bits (seeds 0..n), named by their seed.
+fn random_specs(n: u64) -> Vec<(String, Spec)> {
+    (0..n)
+        .map(|seed| {
+            let cfg = crate::spec::random::GenConfig {
+                max_bits: 8,
+                ..Default::default()
+            };
+            let r = crate::spec::random::generate(seed, &cfg);
+            let s = r.to_spec().expect("random specs parse");
+            (format!("random seed {seed}"), s)
+        })
+        .collect()
+}
+
 /// Everything a solve decides, as text: the answer, the winning-state count, the
 /// strategy or counter-strategy JSON, and the fixpoint's winning set and history.
 fn solve_fingerprint(s: &Spec) -> String {
@@ -252,19 +267,7 @@ fn parallel_attractors_equal_serial() {
         .num_threads(2)
         .build()
         .expect("pool");
-    let mut specs: Vec<(String, Spec)> = (0..40u64)
-        .map(|seed| {
-            let cfg = crate::spec::random::GenConfig {
-                max_bits: 8,
-                ..Default::default()
-            };
-            let r = crate::spec::random::generate(seed, &cfg);
-            (
-                format!("random seed {seed}"),
-                r.to_spec().expect("random specs parse"),
-            )
-        })
-        .collect();
+    let mut specs = random_specs(40);
     let text = include_str!("../../datasets/examples/pickplace_2x3.structuredslugs");
     specs.push((
         "pickplace_2x3".into(),
@@ -309,17 +312,7 @@ fn parallel_attractors_equal_serial() {
 /// the winning region) and on a skill game.
 #[test]
 fn rings_equal_fresh_fixpoints() {
-    let mut specs: Vec<(String, Spec)> = (0..40u64)
-        .map(|seed| {
-            let cfg = crate::spec::random::GenConfig {
-                max_bits: 8,
-                ..Default::default()
-            };
-            let r = crate::spec::random::generate(seed, &cfg);
-            let s = r.to_spec().expect("random specs parse");
-            (format!("random seed {seed}"), s)
-        })
-        .collect();
+    let mut specs = random_specs(40);
     specs.push((
         "pickplace_2x3".into(),
         example(
