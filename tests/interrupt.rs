@@ -4,7 +4,7 @@
 //! finished rows kept; the state, memory and time limits of `synth` exit with 3.
 
 use std::io::{BufRead, BufReader};
-use std::os::unix::process::ExitStatusExt;
+use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -12,7 +12,12 @@ use std::time::{Duration, Instant};
 extern "C" {
     /// POSIX `kill(2)`, from the C library std already links.
     fn kill(pid: i32, sig: i32) -> i32;
+    /// POSIX `signal(2)`: sets a signal's disposition (here only back to the default).
+    fn signal(sig: i32, handler: usize) -> usize;
 }
+
+/// `SIG_DFL`, the default disposition.
+const SIG_DFL: usize = 0;
 
 const SIGINT: i32 = 2;
 const SIGKILL: i32 = 9;
@@ -20,6 +25,17 @@ const SIGKILL: i32 = 9;
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_taskrepair"));
     c.env_remove("SLUGS");
+    // A test run started in the background of a shell without job control inherits
+    // SIGINT ignored, and so would the child: give it the default back, so that the
+    // SIGINT tests test the program, not how the suite was launched.
+    // SAFETY: signal(2) is async-signal-safe, the only kind of call allowed between
+    // fork and exec.
+    unsafe {
+        c.pre_exec(|| {
+            signal(SIGINT, SIG_DFL);
+            Ok(())
+        });
+    }
     c
 }
 
