@@ -1,6 +1,6 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
-//! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`],
+//! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`](mod@bench),
 //! [`compare`], [`fuzz`], [`encode`], [`datasets`], [`simulate`], [`learn`]); shared pieces are the backend choice
 //! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
 //! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).

@@ -33,7 +33,7 @@ pub struct Variable {
     pub player: Player,
 }
 
-/// The variables of a spec, environment variables first. Built once by [`VocabularyBuilder`];
+/// The variables of a spec, environment variables first. Built once by [`Vocabulary::new`];
 /// ids are stable afterwards.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Vocabulary {

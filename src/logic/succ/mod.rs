@@ -4,7 +4,7 @@
 //! relations with hundreds of variables (skill games).
 //!
 //! Design. Every conjunct is split at its top-level conjunctions and each part is
-//! converted to CNF by distribution when that stays small ([`cnf`]); the rest stay
+//! converted to CNF by distribution when that stays small (`cnf`); the rest stay
 //! *general* and are evaluated three-valued as in the reference. A literal is on a
 //! *slot*: current variable `i` is slot `i`, next variable `i` is slot `words * 64 + i`,
 //! so that the known values of one call are simply `fixed ++ base` as packed words.

@@ -121,7 +121,7 @@ impl Split {
     }
 }
 
-/// Words of a key stored inline in [`KeyMap::Short`].
+/// Words of the longest key stored inline ([`KeyMap::Four`]).
 const SHORT: usize = 4;
 
 /// A short key of exactly `N` words. It hashes word by word (an array of `u64` would
