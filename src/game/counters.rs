@@ -114,9 +114,9 @@ impl<'a> SetCounters<'a> {
     }
 
     /// Entry `e` starts counting for every class `k` in use with `gained(k, e)` (the
-    /// caller makes sure it did not count before); returns the classes looked at.
+    /// caller makes sure it did not count before).
     #[inline]
-    pub fn gain(&mut self, g: &Graph, e: u32, gained: impl Fn(u8, u32) -> bool) -> u64 {
+    pub fn gain(&mut self, g: &Graph, e: u32, gained: impl Fn(u8, u32) -> bool) {
         let r = g.entry_set[e as usize] as usize;
         let u = self.classes.used[r];
         for k in 0..CLASSES {
@@ -124,7 +124,19 @@ impl<'a> SetCounters<'a> {
                 *self.count[r * CLASSES + k].get_mut() += 1;
             }
         }
-        1
+    }
+
+    /// Calls `zero(c)` for every user `c` of set `r` with class `k` (their shared
+    /// counter just reached zero); returns the users looked at.
+    #[inline]
+    fn zero_users(&self, g: &Graph, r: u32, k: u8, zero: &mut impl FnMut(u32)) -> u64 {
+        let users = g.users(r);
+        for &c in users {
+            if self.classes.class[c as usize] == k {
+                zero(c);
+            }
+        }
+        users.len() as u64
     }
 
     /// Entries and choice nodes looked at so far.
@@ -160,13 +172,7 @@ impl<'a> SetCounters<'a> {
             let slot = self.count[r as usize * CLASSES + k as usize].get_mut();
             *slot -= 1;
             if *slot == 0 {
-                let users = g.users(r);
-                visits += users.len() as u64;
-                for &c in users {
-                    if self.classes.class[c as usize] == k {
-                        zero(c);
-                    }
-                }
+                visits += self.zero_users(g, r, k, &mut zero);
             }
         }
         *self.visits.get_mut() += visits;
@@ -192,13 +198,7 @@ impl<'a> SetCounters<'a> {
                 continue;
             }
             if self.count[r as usize * CLASSES + k as usize].fetch_sub(1, Relaxed) == 1 {
-                let users = g.users(r);
-                visits += users.len() as u64;
-                for &c in users {
-                    if self.classes.class[c as usize] == k {
-                        zero(c);
-                    }
-                }
+                visits += self.zero_users(g, r, k, &mut zero);
             }
         }
         visits

@@ -117,10 +117,12 @@ fn nu_x_counted(
     let n = g.n_states();
     let js = &g.guarantees[goal];
     let je = &g.assumptions[assumption];
-    let good = |k: u8, e: u32| {
+    // Good relative to a Y: into Y, or fulfilling the guarantee into Z.
+    let good_for = |y: &BitSet, k: u8, e: u32| {
         let t = g.entry_target[e as usize] as usize;
         y.contains(t) || (js.in_class(k & 1 != 0, e) && z.contains(t))
     };
+    let good = |k: u8, e: u32| good_for(y, k, e);
     let fair = |k: u8, e: u32| je.in_class(k & 2 != 0, e);
     // Only edges that were counted because their target was in X lose support.
     let lost = |k: u8, e: u32| !good(k, e) && !fair(k, e);
@@ -139,15 +141,12 @@ fn nu_x_counted(
                     let mut c = SetCounters::from_counts(classes, &count, 0);
                     // An entry into a state new in Y counts now; it counted before
                     // exactly when it was good or unfair then.
-                    let was_good = |k: u8, e: u32| {
-                        let t = g.entry_target[e as usize] as usize;
-                        old_y.contains(t) || (js.in_class(k & 1 != 0, e) && z.contains(t))
-                    };
                     let mut visits = 0u64;
                     for t in y.iter() {
                         if !old_y.contains(t) {
                             for &e in g.incoming(t as u32) {
-                                visits += c.gain(g, e, |k, e| !was_good(k, e) && fair(k, e));
+                                c.gain(g, e, |k, e| !good_for(&old_y, k, e) && fair(k, e));
+                                visits += 1;
                             }
                         }
                     }

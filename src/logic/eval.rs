@@ -102,10 +102,10 @@ fn dnf_at(arena: &FormulaArena, n: NodeId, positive: bool, depth: u32) -> Option
     let small = |d: Vec<Vec<Lit>>| {
         (d.len() <= DNF_CUBES && d.iter().map(Vec::len).sum::<usize>() <= DNF_LITERALS).then_some(d)
     };
-    // Disjunction (of `children` with polarity `p`) or conjunction.
-    let any = |cs: &[NodeId], p: bool| -> Option<Vec<Vec<Lit>>> {
+    // Disjunction or conjunction of (child, polarity) items.
+    let any = |items: &[(NodeId, bool)]| -> Option<Vec<Vec<Lit>>> {
         let mut out = Vec::new();
-        for &c in cs {
+        for &(c, p) in items {
             out.extend(dnf_of(arena, c, p)?);
             if out.len() > DNF_CUBES {
                 return None;
@@ -113,9 +113,9 @@ fn dnf_at(arena: &FormulaArena, n: NodeId, positive: bool, depth: u32) -> Option
         }
         small(out)
     };
-    let all = |cs: &[NodeId], p: bool| -> Option<Vec<Vec<Lit>>> {
+    let all = |items: &[(NodeId, bool)]| -> Option<Vec<Vec<Lit>>> {
         let mut out: Vec<Vec<Lit>> = vec![Vec::new()];
-        for &c in cs {
+        for &(c, p) in items {
             let d = dnf_of(arena, c, p)?;
             if out.len() * d.len() > DNF_CUBES {
                 return None;
@@ -127,6 +127,8 @@ fn dnf_at(arena: &FormulaArena, n: NodeId, positive: bool, depth: u32) -> Option
         }
         small(out)
     };
+    let with =
+        |cs: &[NodeId], p: bool| -> Vec<(NodeId, bool)> { cs.iter().map(|&c| (c, p)).collect() };
     match arena.node(n) {
         Node::Const(b) => Some(if *b == positive {
             vec![Vec::new()]
@@ -135,25 +137,13 @@ fn dnf_at(arena: &FormulaArena, n: NodeId, positive: bool, depth: u32) -> Option
         }),
         Node::Var { var, primed } => Some(vec![vec![(var.0, *primed, positive)]]),
         Node::Not(a) => dnf_of(arena, *a, !positive),
-        Node::Or(cs) if positive => any(cs, true),
-        Node::And(cs) if !positive => any(cs, false),
-        Node::And(cs) => all(cs, true),
-        Node::Or(cs) => all(cs, false),
-        Node::Implies(a, b) if positive => {
-            let mut d = dnf_of(arena, *a, false)?;
-            d.extend(dnf_of(arena, *b, true)?);
-            small(d)
-        }
-        Node::Implies(a, b) => {
-            let (x, y) = (dnf_of(arena, *a, true)?, dnf_of(arena, *b, false)?);
-            (x.len() * y.len() <= DNF_CUBES)
-                .then(|| {
-                    x.iter()
-                        .flat_map(|p| y.iter().map(move |q| p.iter().chain(q).copied().collect()))
-                        .collect()
-                })
-                .and_then(small)
-        }
+        Node::Or(cs) if positive => any(&with(cs, true)),
+        Node::And(cs) if !positive => any(&with(cs, false)),
+        Node::And(cs) => all(&with(cs, true)),
+        Node::Or(cs) => all(&with(cs, false)),
+        // a -> b is !a | b; its negation a & !b.
+        Node::Implies(a, b) if positive => any(&[(*a, false), (*b, true)]),
+        Node::Implies(a, b) => all(&[(*a, true), (*b, false)]),
         Node::Xor(..) | Node::Iff(..) => None,
     }
 }
