@@ -12,5 +12,6 @@ pub mod domains;
 pub mod game;
 pub mod learn;
 pub mod logic;
+pub mod repair;
 pub mod skills;
 pub mod spec;

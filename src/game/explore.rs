@@ -88,25 +88,28 @@ struct Context<'a> {
     choice_ids: &'a [usize],
     entry_ids: &'a [usize],
     key: &'a SetKey,
+    /// The system safety lines decided per choice node (see `explore_chunked`).
+    guard: Option<&'a FastEnumerator>,
     deadline: Option<Deadline>,
 }
 
 /// The layout of a reply set's key: the words of x' that hold environment bits, then
 /// the words of the current state v that the replies and the entry-level labels read,
-/// masked. Only those words, so that a skill game's key is one word, not two states.
+/// masked, then (when the spec has guard lines) one word saying whether the guard
+/// fails. Only those words, so that a skill game's key is one word, not two states.
 struct SetKey {
     /// (word index, environment-bit mask) of x'.
     env: Vec<(usize, u64)>,
     /// (word index, mask) of v.
     cur: Vec<(usize, u64)>,
-    /// Zero words appended so that no key is empty.
+    /// Words appended: the guard word, or a zero word so that no key is empty.
     pad: usize,
     /// Words of a state.
     words: usize,
 }
 
 impl SetKey {
-    fn new(env_mask: &[u64], cur_mask: &[u64]) -> SetKey {
+    fn new(env_mask: &[u64], cur_mask: &[u64], guarded: bool) -> SetKey {
         let nonzero = |mask: &[u64]| -> Vec<(usize, u64)> {
             mask.iter()
                 .enumerate()
@@ -116,7 +119,7 @@ impl SetKey {
         };
         let env = nonzero(env_mask);
         let cur = nonzero(cur_mask);
-        let pad = usize::from(env.is_empty() && cur.is_empty());
+        let pad = usize::from(guarded || (env.is_empty() && cur.is_empty()));
         SetKey {
             env,
             cur,
@@ -153,6 +156,8 @@ struct Worker {
     /// Reused per new reply set: its move x' as full words.
     xn: Vec<u64>,
     sys_ws: FastWorkspace,
+    /// For the guard lines (see `explore_chunked`).
+    guard_ws: FastWorkspace,
     scratch: Vec<u8>,
     replies: ReplyCache,
 }
@@ -230,6 +235,7 @@ impl Context<'_> {
             here,
             masked,
             scratch,
+            guard_ws,
             ..
         } = w;
         zero.clear();
@@ -242,13 +248,19 @@ impl Context<'_> {
         }));
         masked.clear();
         masked.extend(self.key.cur.iter().map(|&(i, m)| cur[i] & m));
-        masked.extend(std::iter::repeat_n(0, self.key.pad));
+        let guarded = self.guard.is_some();
+        if !guarded {
+            masked.extend(std::iter::repeat_n(0, self.key.pad));
+        }
         let Moves { keys, labels, .. } = out;
         let interrupted = past(self.deadline);
         if !interrupted {
             env_cache.for_each(self.env_enum, cur, zero, env_ws, &mut |xn: &[u64]| {
                 keys.extend(self.key.env.iter().map(|&(i, m)| xn[i] & m));
                 keys.extend_from_slice(masked);
+                if guarded {
+                    keys.push(u64::from(!self.guard_holds(cur, xn, guard_ws)));
+                }
                 for (j, &k) in self.choice_ids.iter().enumerate() {
                     let v = here[j].unwrap_or_else(|| self.goals[k].program.eval(cur, xn, scratch));
                     labels.push(v);
@@ -257,6 +269,19 @@ impl Context<'_> {
             });
         }
         out.interrupted |= interrupted || env_ws.interrupted;
+    }
+
+    /// Whether every guard line holds on the choice node (cur, xn).
+    fn guard_holds(&self, cur: &[u64], xn: &[u64], ws: &mut FastWorkspace) -> bool {
+        let Some(guard) = self.guard else {
+            return true;
+        };
+        let mut holds = false;
+        guard.for_each(cur, xn, ws, &mut |_| {
+            holds = true;
+            false
+        });
+        holds
     }
 
     fn replies(
@@ -269,6 +294,7 @@ impl Context<'_> {
     ) -> Replies {
         let Worker {
             sys_ws,
+            guard_ws,
             scratch,
             replies,
             ..
@@ -277,6 +303,15 @@ impl Context<'_> {
         let mut labels = Vec::new();
         let mut n = 0usize;
         let mut overflow = false;
+        if !self.guard_holds(cur, xn, guard_ws) {
+            return Replies {
+                targets,
+                hashes: Vec::new(),
+                labels,
+                interrupted: false,
+                overflow,
+            };
+        }
         replies.for_each(self.sys_enum, sys_ws, cur, xn, &mut |next: &[u64]| {
             n += 1;
             if n > room {
@@ -398,7 +433,22 @@ pub(crate) fn explore_chunked(
     }
     let n_vars = spec.vocab.len();
     let env_enum = FastEnumerator::new(arena, &env_safety, env_vars, words, n_vars);
-    let sys_safety = spec.sys_safety();
+    // System safety lines that read the current state but no next system value decide
+    // per choice node whether the system has any reply at all; they are evaluated there
+    // (the guard) and kept out of the reply enumeration and of the reply-set key, so
+    // that choice nodes which differ only in bits those lines read share their replies
+    // (in skill games: the mutual exclusion of the running skills, and a task's lines
+    // over x and x').
+    let (guard_lines, sys_safety): (Vec<NodeId>, Vec<NodeId>) =
+        spec.sys_safety().into_iter().partition(|&f| {
+            !mentions(arena, spec, f, Player::Sys, true)
+                && arena.support(f).iter().any(|(_, primed)| !primed)
+        });
+    // Checked with an enumerator over no variables: it handles the at-most-one groups
+    // of mutual exclusions in time linear in the running skills, where evaluating the
+    // pairwise lines one by one is quadratic in the skills.
+    let guard = (!guard_lines.is_empty())
+        .then(|| FastEnumerator::new(arena, &guard_lines, Vec::new(), words, n_vars));
     let sys_enum = FastEnumerator::new(arena, &sys_safety, sys_vars, words, n_vars);
 
     let mut states = StateStore::new(words);
@@ -440,7 +490,7 @@ pub(crate) fn explore_chunked(
     for v in spec.vocab.env_vars() {
         set_bit(&mut env_mask, v.index(), true);
     }
-    let set_key = SetKey::new(&env_mask, &key_mask);
+    let set_key = SetKey::new(&env_mask, &key_mask, guard.is_some());
     let kl = set_key.len();
     let mut bits: Vec<BitSet> = vec![BitSet::new(0); goals.len()];
     let choice_goals = goals.iter().filter(|g| !g.reads_sys_next).count();
@@ -469,6 +519,7 @@ pub(crate) fn explore_chunked(
         choice_ids: &choice_ids,
         entry_ids: &entry_ids,
         key: &set_key,
+        guard: guard.as_ref(),
         deadline,
     };
     // One worker per thread of the pool (and one for a caller outside it), each locked
@@ -484,6 +535,7 @@ pub(crate) fn explore_chunked(
                 masked: Vec::new(),
                 xn: Vec::new(),
                 sys_ws: FastWorkspace::default(),
+                guard_ws: FastWorkspace::default(),
                 scratch: Vec::new(),
                 replies: replies.clone(),
             };
@@ -725,7 +777,7 @@ pub(crate) fn explore_chunked(
 
 /// Groups the indices `0..of.len()` by their value in `0..n` (a counting sort): the
 /// indices with value `v` are `items[start[v]..start[v+1]]`, in increasing order.
-fn group_by(of: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
+pub(super) fn group_by(of: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
     let mut start = vec![0u32; n + 1];
     for &v in of {
         start[v as usize + 1] += 1;

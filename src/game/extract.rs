@@ -204,6 +204,30 @@ pub fn counter_strategy(
     start: &[u32],
     dead_group: Option<usize>,
 ) -> CounterStrategy {
+    counter_play(g, win, names, start, dead_group).strategy
+}
+
+/// A counter-strategy with the graph's nodes it was built from.
+#[derive(Clone, Debug)]
+pub struct CounterPlay {
+    /// The counter-strategy.
+    pub strategy: CounterStrategy,
+    /// Per node: the state of the graph (`u32::MAX` in dead ends).
+    pub states: Vec<u32>,
+    /// Per node: the choice node of the graph its environment move is (`u32::MAX` in
+    /// dead ends and where no move exists).
+    pub moves: Vec<u32>,
+}
+
+/// [`counter_strategy`], also saying which states and choice nodes of the graph each
+/// node stands for.
+pub fn counter_play(
+    g: &Graph,
+    win: &Winning,
+    names: &[String],
+    start: &[u32],
+    dead_group: Option<usize>,
+) -> CounterPlay {
     let assumptions = g.assumptions.len() as u32;
     let mut games: HashMap<(u32, u32), EnvGame> = HashMap::new();
     let mut ids: HashMap<CKey, u32> = HashMap::new();
@@ -237,6 +261,8 @@ pub fn counter_strategy(
         i: 0,
     };
     let mut initial = Vec::new();
+    let mut states: Vec<u32> = Vec::new();
+    let mut moves: Vec<u32> = Vec::new();
     if let Some(grp) = dead_group {
         initial.push(node_of(
             CKey::DeadInit { group: grp as u32 },
@@ -251,9 +277,13 @@ pub fn counter_strategy(
     while head < todo.len() {
         let (key, me) = todo[head];
         head += 1;
+        // Nodes are numbered in the order they were queued, so node `me` is row `me`.
+        states.push(u32::MAX);
+        moves.push(u32::MAX);
         let CKey::Live { s, k, j, i } = key else {
             continue;
         };
+        states[me as usize] = s;
         let game = games
             .entry((k, j))
             .or_insert_with(|| env_game(g, win, k as usize, j as usize));
@@ -286,11 +316,16 @@ pub fn counter_strategy(
         let node = &mut nodes[me as usize];
         node.env_move = Some(bits(g.choice_move(c), n_env));
         node.trans = trans;
+        moves[me as usize] = c;
     }
-    CounterStrategy {
-        variables: names.to_vec(),
-        n_env,
-        nodes,
-        initial,
+    CounterPlay {
+        strategy: CounterStrategy {
+            variables: names.to_vec(),
+            n_env,
+            nodes,
+            initial,
+        },
+        states,
+        moves,
     }
 }

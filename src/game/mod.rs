@@ -9,6 +9,7 @@ pub mod extract;
 pub mod fixpoint;
 pub mod graph;
 mod replies;
+pub mod restrict;
 mod states;
 pub mod strategy;
 
@@ -206,7 +207,7 @@ pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, GameError> {
 
 /// Initial states that fail the semantics' condition on `z`, if any: (the states the
 /// environment starts from, an initial group without states).
-fn losing_start(
+pub fn losing_start(
     g: &Graph,
     z: &BitSet,
     semantics: InitSemantics,
@@ -228,6 +229,17 @@ fn losing_start(
 /// [`solve`] that also returns the [`Profile`] of the run.
 pub fn solve_profiled(spec: &Spec, opts: &SolveOptions) -> Result<(Solution, Profile), GameError> {
     let g = graph::explore_until(spec, opts.max_states, opts.max_graph_bytes, opts.deadline)?;
+    let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
+    solve_graph(&g, &names, opts)
+}
+
+/// Solves an explored game (`names`: the variables, environment first, for the
+/// strategy files); the limits on exploration in `opts` do not apply.
+pub fn solve_graph(
+    g: &Graph,
+    names: &[String],
+    opts: &SolveOptions,
+) -> Result<(Solution, Profile), GameError> {
     let t = Instant::now();
     let timeout = |d: Deadline| GameError::TimeLimit {
         phase: "solving the game",
@@ -235,20 +247,19 @@ pub fn solve_profiled(spec: &Spec, opts: &SolveOptions) -> Result<(Solution, Pro
         edges: g.n_choices() + g.n_edges(),
         limit: d.limit,
     };
-    let lost = |z: &BitSet| losing_start(&g, z, opts.semantics).is_some();
+    let lost = |z: &BitSet| losing_start(g, z, opts.semantics).is_some();
     // A counter-strategy needs the exact winning region; otherwise an iterate that
     // already fails the initial condition decides.
     let decided: Option<fixpoint::Decided<'_>> = (!opts.counter_strategy).then_some(&lost);
-    let win = fixpoint::winning_or_lost(&g, opts.deadline, decided).map_err(timeout)?;
+    let win = fixpoint::winning_or_lost(g, opts.deadline, decided).map_err(timeout)?;
     let fixpoint_seconds = t.elapsed().as_secs_f64();
-    let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
 
-    let losing = losing_start(&g, &win.z, opts.semantics);
+    let losing = losing_start(g, &win.z, opts.semantics);
     let realizable = losing.is_none();
-    let strategy = (realizable && opts.strategy).then(|| extract::strategy(&g, &win, &names));
+    let strategy = (realizable && opts.strategy).then(|| extract::strategy(g, &win, names));
     let counter_strategy = match (&losing, opts.counter_strategy) {
         (Some((start, dead)), true) => {
-            Some(extract::counter_strategy(&g, &win, &names, start, *dead))
+            Some(extract::counter_strategy(g, &win, names, start, *dead))
         }
         _ => None,
     };

@@ -1,0 +1,402 @@
+//! Repair of unrealizable tasks by new skills (paper section 6.1): the candidate skills
+//! of Algorithm 1, the paper's enumeration over their combinations as a baseline, and
+//! the SAT-guided search that replaces it.
+//!
+//! [`repair`] runs the whole pipeline: the task's own game (is it unrealizable? which
+//! skills lead into dead ends, A_n.o.t.?), the candidates ([`candidates`]), one game
+//! with every candidate in it ([`game`]), the search ([`sat`] or [`enumerate`]) and,
+//! for every repair found, an independent verification ([`suggestion`]) before it is
+//! reported.
+
+pub mod candidates;
+pub mod count;
+pub mod describe;
+pub mod enumerate;
+pub mod game;
+pub mod sat;
+pub mod suggestion;
+
+pub use suggestion::{Suggestion, Verification};
+
+use crate::game::{GameError, SolveOptions};
+use crate::skills::predicates::ground;
+use crate::skills::{EncodeError, Predicate, Skill, SkillModel};
+use candidates::CandidateSpace;
+use count::Shape;
+use describe::Describer;
+use game::{candidate_names, RepairGame};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Why a repair could not be done.
+#[derive(Debug, thiserror::Error)]
+pub enum RepairError {
+    /// The model, the predicates or the task could not be encoded.
+    #[error("{0}")]
+    Encode(#[from] EncodeError),
+    /// A solve could not finish before the search began (a resource limit).
+    #[error("{0}")]
+    Game(#[from] GameError),
+    /// The SAT solver failed.
+    #[error("SAT solver: {0}")]
+    Sat(String),
+    /// A repair the search found did not pass the independent verification (a bug:
+    /// it is reported instead of the suggestion).
+    #[error("a repair failed verification: {0}")]
+    Unverified(String),
+    /// The caller stopped the run (e.g. its output could not be written).
+    #[error("{0}")]
+    Stopped(String),
+}
+
+/// How to search.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The SAT-guided search: every minimal repair up to the size limit.
+    #[default]
+    Sat,
+    /// Algorithm 1: every combination solved.
+    Enumerate,
+}
+
+impl Method {
+    /// Its name on the command line and in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Sat => "sat",
+            Method::Enumerate => "enumerate",
+        }
+    }
+}
+
+/// What to repair: a skill model and a task over it.
+#[derive(Clone, Copy, Debug)]
+pub struct Problem<'a> {
+    /// The skill model.
+    pub model: &'a SkillModel,
+    /// The task's predicates (possibly none).
+    pub predicates: &'a [Predicate],
+    /// The task, `.structuredslugs` text.
+    pub task: &'a str,
+    /// The task's file name, for errors.
+    pub file: &'a str,
+}
+
+/// Options of a repair run.
+#[derive(Clone, Debug)]
+pub struct RepairOptions {
+    /// The search.
+    pub method: Method,
+    /// At most this many new skills per suggestion (Algorithm 1's n_new-skills).
+    pub max_new: usize,
+    /// Demand a candidate built from A_n.o.t. in every suggestion (Algorithm 1's
+    /// restriction; the SAT search does not need it).
+    pub not_first: bool,
+    /// Semantics and limits of every solve (the deadline bounds the whole run).
+    pub solve: SolveOptions,
+}
+
+/// The sizes of the search space, known before the search starts.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Space {
+    /// |Σ⁺|.
+    pub effects: usize,
+    /// Distinct precondition sets.
+    pub precondition_sets: usize,
+    /// Candidate skills.
+    pub candidates: usize,
+    /// A_n.o.t.: skills running where the environment's move leaves no reply.
+    pub dead_end_skills: Vec<String>,
+    /// Candidates built from A_n.o.t.'s preconditions (all candidates when A_n.o.t. is
+    /// empty, as the paper searched then).
+    pub not_candidates: usize,
+    /// Factors whose "no symbol" is a value of Σ⁺ (gaps).
+    pub gap_factors: Vec<String>,
+    /// The combinations Algorithm 1 tries (saturated at u64::MAX).
+    pub combinations: u64,
+    /// States, choice nodes and reply-set entries of the game with every candidate.
+    pub game_states: usize,
+    /// Choice nodes of that game.
+    pub game_choices: usize,
+    /// Seconds to build that game.
+    pub game_seconds: f64,
+}
+
+/// Work done so far.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Progress {
+    /// Games solved in the search (the base solve and verifications not counted).
+    pub game_solves: u64,
+    /// SAT solver calls.
+    pub sat_calls: u64,
+    /// Cuts learned.
+    pub cuts: u64,
+    /// Candidates in all cuts together.
+    pub cut_candidates: u64,
+    /// Combinations tried (enumeration).
+    pub tried: u64,
+    /// Suggestions reported.
+    pub suggestions: u64,
+}
+
+/// What a run tells its caller as it goes.
+pub enum Event<'a> {
+    /// The search space, before the search.
+    Space(&'a Space),
+    /// Work done (after every try).
+    Progress(&'a Progress),
+    /// A verified suggestion.
+    Suggestion(&'a Suggestion),
+}
+
+/// The end of a run that searched.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The method.
+    pub method: Method,
+    /// The size limit n.
+    pub max_new: usize,
+    /// Whether Algorithm 1's restriction was on.
+    pub not_first: bool,
+    /// The search space.
+    pub space: Space,
+    /// The work done.
+    pub progress: Progress,
+    /// Suggestions reported (minimal repairs for `sat`, working combinations for
+    /// `enumerate`).
+    pub suggestions: usize,
+    /// Minimal repairs among the suggestions (`sat`: all of them).
+    pub minimal_repairs: usize,
+    /// The combinations Algorithm 1 tries that work (the paper's Table 2 count), when
+    /// known: counted from the minimal repairs for `sat`, solved for `enumerate`.
+    pub working_combinations: Option<u64>,
+    /// Sets of 1 to n candidates that work, when known (`sat` only).
+    pub working_up_to_n: Option<u64>,
+    /// Whether the search finished: then the suggestions are all there are.
+    pub complete: bool,
+    /// When it did not finish: why.
+    pub stopped: Option<String>,
+    /// Seconds of the whole run.
+    pub seconds: f64,
+}
+
+/// The answer of a run.
+#[derive(Clone, Debug)]
+pub enum Outcome {
+    /// The task is realizable without new skills: nothing to repair.
+    Realizable,
+    /// The search ran.
+    Searched(Box<Summary>),
+}
+
+fn saturate(v: u128) -> u64 {
+    u64::try_from(v).unwrap_or(u64::MAX)
+}
+
+/// What the run knows once the repair game is built.
+struct Setup {
+    space: CandidateSpace,
+    skills: Vec<Skill>,
+    first: Vec<usize>,
+    info: Space,
+    game: RepairGame,
+    base: game::Attempt,
+}
+
+/// The task's own game, the candidates and the repair game; `None` when the task is
+/// realizable as it is.
+fn set_up(problem: &Problem<'_>, opts: &RepairOptions) -> Result<Option<Setup>, RepairError> {
+    let Problem {
+        model,
+        predicates,
+        task,
+        file,
+    } = *problem;
+    let own = RepairGame::build(model, &[], predicates, task, file, &opts.solve)?;
+    let own_try = own.solve(&[])?;
+    if own_try.realizable {
+        return Ok(None);
+    }
+    let gaps = own.gaps(model);
+    let space = CandidateSpace::new(model, &gaps);
+    let names = candidate_names(model, task, space.len());
+    let skills: Vec<Skill> = (0..space.len())
+        .map(|c| space.skill(model, c, &names[c]))
+        .collect();
+    let dead = &own_try.dead_end_skills;
+    let mut first = space.with_preconditions_of(dead);
+    if first.is_empty() {
+        first = (0..space.len()).collect();
+    }
+    let t = Instant::now();
+    let game = RepairGame::build(model, &skills, predicates, task, file, &opts.solve)?;
+    let game_seconds = t.elapsed().as_secs_f64();
+    let base = game.solve(&[])?;
+    let info = Space {
+        effects: space.effects.len(),
+        precondition_sets: space.preconditions.len(),
+        candidates: space.len(),
+        dead_end_skills: dead
+            .iter()
+            .map(|&k| own.skill_name(k).to_string())
+            .collect(),
+        not_candidates: first.len(),
+        gap_factors: (0..gaps.len())
+            .filter(|&f| gaps[f])
+            .map(|f| model.factors[f].name.clone())
+            .collect(),
+        combinations: saturate(enumerate::combinations(
+            space.len(),
+            opts.max_new,
+            first.len(),
+        )),
+        game_states: game.graph.n_states(),
+        game_choices: game.graph.n_choices(),
+        game_seconds,
+    };
+    Ok(Some(Setup {
+        space,
+        skills,
+        first,
+        info,
+        game,
+        base,
+    }))
+}
+
+/// Repairs `problem`: finds sets of at most `opts.max_new` candidate skills that make
+/// the task realizable, verifies each and reports it through `on` as soon as it is
+/// verified (an error returned by `on` stops the run).
+pub fn repair(
+    problem: &Problem<'_>,
+    opts: &RepairOptions,
+    on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
+) -> Result<Outcome, RepairError> {
+    let start = Instant::now();
+    let Some(setup) = set_up(problem, opts)? else {
+        return Ok(Outcome::Realizable);
+    };
+    on(Event::Space(&setup.info))?;
+    let grounded = problem
+        .predicates
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ground(problem.model, p, &format!("predicates[{i}]")))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| RepairError::Encode(e.into()))?;
+    let describer = Describer::new(problem.model, &grounded);
+    let mut progress = Progress::default();
+    let mut found: Vec<Vec<usize>> = Vec::new();
+    let m = setup.space.len();
+    let n = opts.max_new;
+    // Verifies a set of candidates: the next suggestion.
+    let suggest = |set: &[usize], progress: &mut Progress| -> Result<Suggestion, RepairError> {
+        let skills: Vec<Skill> = set.iter().map(|&c| setup.skills[c].clone()).collect();
+        let verified = suggestion::verify(
+            problem.model,
+            &skills,
+            problem.predicates,
+            problem.task,
+            problem.file,
+            &opts.solve,
+        )?;
+        progress.suggestions += 1;
+        Ok(Suggestion {
+            index: progress.suggestions as usize,
+            method: opts.method.name().to_string(),
+            skills,
+            candidates: set.to_vec(),
+            words: set
+                .iter()
+                .map(|&c| describer.candidate(&setup.space, c))
+                .collect(),
+            verified,
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    };
+
+    let (end, working) = match opts.method {
+        Method::Sat => {
+            let first = opts.not_first.then_some(setup.first.as_slice());
+            let mut search = sat::SatSearch::new(&setup.game, m, n, first, &setup.base);
+            let end = search.run(&mut |event| match event {
+                sat::SatEvent::Found(set) => {
+                    let s = suggest(set, &mut progress)?;
+                    found.push(set.to_vec());
+                    on(Event::Suggestion(&s))
+                }
+                sat::SatEvent::Tried(c) => {
+                    progress.game_solves = c.solves;
+                    progress.sat_calls = c.sat_calls;
+                    progress.cuts = c.cuts;
+                    progress.cut_candidates = c.cut_candidates;
+                    on(Event::Progress(&progress))
+                }
+            })?;
+            progress.game_solves = search.counts.solves;
+            progress.sat_calls = search.counts.sat_calls;
+            progress.cuts = search.counts.cuts;
+            progress.cut_candidates = search.counts.cut_candidates;
+            let stopped = match end {
+                sat::SatEnd::Stopped(e) => Some(e),
+                sat::SatEnd::Complete => None,
+            };
+            (stopped, None)
+        }
+        Method::Enumerate => {
+            let (end, counts) =
+                enumerate::run(&setup.game, m, n, &setup.first, &mut |event| match event {
+                    enumerate::EnumEvent::Found(set) => {
+                        let s = suggest(set, &mut progress)?;
+                        found.push(set.to_vec());
+                        on(Event::Suggestion(&s))
+                    }
+                    enumerate::EnumEvent::Tried(c) => {
+                        progress.tried = saturate(c.tried);
+                        progress.game_solves = saturate(c.tried);
+                        on(Event::Progress(&progress))
+                    }
+                })?;
+            progress.tried = saturate(counts.tried);
+            progress.game_solves = saturate(counts.tried);
+            let stopped = match end {
+                enumerate::EnumEnd::Stopped(e) => Some(e),
+                enumerate::EnumEnd::Complete => None,
+            };
+            (stopped, Some(saturate(counts.working)))
+        }
+    };
+    let complete = end.is_none();
+    // From every minimal repair up to n, the working sets follow without solving.
+    let (working, up_to) = match (opts.method, complete) {
+        (Method::Sat, true) => (
+            count::working(&found, m, Shape::AsEnumerated(n, &setup.first)).map(saturate),
+            count::working(&found, m, Shape::UpTo(n)).map(saturate),
+        ),
+        (Method::Enumerate, true) => (working, None),
+        (_, false) => (None, None),
+    };
+    let minimal_repairs = found
+        .iter()
+        .filter(|s| {
+            !found
+                .iter()
+                .any(|o| o.len() < s.len() && o.iter().all(|c| s.contains(c)))
+        })
+        .count();
+    Ok(Outcome::Searched(Box::new(Summary {
+        method: opts.method,
+        max_new: n,
+        not_first: opts.not_first,
+        space: setup.info,
+        progress,
+        suggestions: found.len(),
+        minimal_repairs,
+        working_combinations: working,
+        working_up_to_n: up_to,
+        complete,
+        stopped: end.map(|e| e.to_string()),
+        seconds: start.elapsed().as_secs_f64(),
+    })))
+}
