@@ -5,7 +5,7 @@ use super::output::write_or_stdout;
 use super::CliError;
 use crate::skills::{encode::encode_with_predicates, EncodeError, Predicates, SkillModel};
 use crate::spec::write::to_structuredslugs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `taskrepair encode`.
 #[derive(clap::Args, Debug)]
@@ -29,29 +29,62 @@ pub struct EncodeArgs {
     pub keep_hard: bool,
 }
 
+/// What `encode` and `repair` read: the skill model, the task text and the predicates
+/// (with their example images loaded when the model senses images).
+pub struct TaskInputs {
+    /// The skill model.
+    pub model: SkillModel,
+    /// The task's text.
+    pub task: String,
+    /// The predicates (none without `--predicates`).
+    pub predicates: Predicates,
+}
+
+impl TaskInputs {
+    /// Reads the three files; errors name the file and the place in it.
+    pub fn read(
+        skills: &Path,
+        task: &Path,
+        predicates: Option<&Path>,
+    ) -> Result<TaskInputs, CliError> {
+        let model = SkillModel::read_file(skills).map_err(|e| CliError::Other(e.to_string()))?;
+        let text = std::fs::read_to_string(task).map_err(|e| CliError::io(task, e))?;
+        let mut predicates = match predicates {
+            Some(p) => Predicates::read_file(p).map_err(|e| CliError::Other(e.to_string()))?,
+            None => Predicates::default(),
+        };
+        // A model that senses images grounds predicates by their example images.
+        if model.projection.is_some() {
+            crate::domains::image::load_predicate_images(&mut predicates)
+                .map_err(|e| CliError::Other(e.to_string()))?;
+        }
+        Ok(TaskInputs {
+            model,
+            task: text,
+            predicates,
+        })
+    }
+
+    /// An encoding error worded for the user: a model error inside a predicate names
+    /// the predicates file and its place there.
+    pub fn encode_error(&self, e: EncodeError) -> CliError {
+        match e {
+            EncodeError::Model(m) => CliError::Other(self.predicates.place(m).to_string()),
+            e => CliError::Other(e.to_string()),
+        }
+    }
+}
+
 /// Runs `encode`; returns 0.
 pub fn run(args: &EncodeArgs) -> Result<i32, CliError> {
-    let model = SkillModel::read_file(&args.skills).map_err(|e| CliError::Other(e.to_string()))?;
-    let task = std::fs::read_to_string(&args.task).map_err(|e| CliError::io(&args.task, e))?;
-    let mut predicates = match &args.predicates {
-        Some(p) => Predicates::read_file(p).map_err(|e| CliError::Other(e.to_string()))?,
-        None => Predicates::default(),
-    };
-    // A model that senses images grounds predicates by their example images.
-    if model.projection.is_some() {
-        crate::domains::image::load_predicate_images(&mut predicates)
-            .map_err(|e| CliError::Other(e.to_string()))?;
-    }
+    let inputs = TaskInputs::read(&args.skills, &args.task, args.predicates.as_deref())?;
     let spec = encode_with_predicates(
-        &model,
-        &predicates.predicates,
-        &task,
+        &inputs.model,
+        &inputs.predicates.predicates,
+        &inputs.task,
         &args.task.display().to_string(),
     )
-    .map_err(|e| match e {
-        EncodeError::Model(m) => CliError::Other(predicates.place(m).to_string()),
-        e => CliError::Other(e.to_string()),
-    })?;
+    .map_err(|e| inputs.encode_error(e))?;
     let spec = if args.keep_hard {
         spec
     } else {

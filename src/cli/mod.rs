@@ -1,7 +1,8 @@
 //! The command line: argument parsing (clap), human and JSON output, exit codes.
 //!
 //! Each subcommand lives in its own file ([`synth`], [`export`], [`bench`](mod@bench),
-//! [`compare`], [`fuzz`], [`encode`], [`datasets`], [`simulate`], [`learn`]); shared pieces are the backend choice
+//! [`compare`], [`fuzz`], [`encode`], [`datasets`], [`simulate`], [`learn`], [`repair`](mod@repair));
+//! shared pieces are the backend choice
 //! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
 //! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
 
@@ -16,6 +17,7 @@ pub mod jsonl;
 pub mod learn;
 pub mod limits;
 pub mod output;
+pub mod repair;
 pub mod simulate;
 pub mod slugs;
 pub mod synth;
@@ -61,6 +63,9 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Learn a skill model (skills.json) from a dataset folder's transitions.csv.
     Learn(learn::LearnArgs),
+    /// Suggest new skills that make an unrealizable task realizable (exit code 0:
+    /// suggestions found, 2: none exist up to --max-new, 10: already realizable).
+    Repair(repair::RepairArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
     /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
@@ -152,6 +157,7 @@ where
         Command::Datasets(a) => datasets::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Learn(a) => learn::run(&a),
+        Command::Repair(a) => repair::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Fuzz(a) => fuzz::run(&a),

@@ -28,44 +28,82 @@ fn bits(words: &[u64], n: usize) -> Vec<u8> {
 
 /// Builds the system strategy from the initial states in `win.z`.
 pub fn strategy(g: &Graph, win: &Winning, names: &[String]) -> Strategy {
+    strategy_avoiding(g, win, names, None)
+}
+
+/// [`strategy`] that, among the replies of the same rank, prefers one whose target is
+/// not in `avoid` (for repair: replies that start no new skill, so that the strategy
+/// starts new skills only where it has to do so at that rank). Any reply of the rank
+/// wins, so the strategy is as winning as [`strategy`]'s.
+pub fn strategy_avoiding(
+    g: &Graph,
+    win: &Winning,
+    names: &[String],
+    avoid: Option<&BitSet>,
+) -> Strategy {
+    let m = machine(g, win, avoid);
+    let nodes = m
+        .nodes
+        .iter()
+        .zip(m.trans)
+        .map(|(&(s, j), trans)| StrategyNode {
+            rank: j,
+            state: bits(g.states.get(s), g.n_vars),
+            trans,
+        })
+        .collect();
+    Strategy {
+        variables: names.to_vec(),
+        nodes,
+        initial: m.initial,
+    }
+}
+
+/// A strategy over the graph's own ids: per node its state and goal (memory), and its
+/// successors, one per environment move.
+#[derive(Clone, Debug, Default)]
+pub struct Machine {
+    /// (state, goal) per node.
+    pub nodes: Vec<(u32, u32)>,
+    /// Successor nodes per node.
+    pub trans: Vec<Vec<u32>>,
+    /// The initial nodes.
+    pub initial: Vec<u32>,
+}
+
+/// The strategy of [`strategy_avoiding`] as a [`Machine`].
+pub fn machine(g: &Graph, win: &Winning, avoid: Option<&BitSet>) -> Machine {
     let goals = g.guarantees.len();
     let rings: Vec<Vec<Ring>> = (0..goals).map(|j| mu_y(g, &win.z, j, true).1).collect();
     let z = &win.z;
     let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut nodes: Vec<StrategyNode> = Vec::new();
-    let mut todo: Vec<(u32, u32, u32)> = Vec::new();
-    let mut node_of =
-        |s: u32, j: u32, nodes: &mut Vec<StrategyNode>, todo: &mut Vec<(u32, u32, u32)>| {
-            *ids.entry((s, j)).or_insert_with(|| {
-                let id = nodes.len() as u32;
-                nodes.push(StrategyNode {
-                    rank: j,
-                    state: bits(g.states.get(s), g.n_vars),
-                    trans: Vec::new(),
-                });
-                todo.push((s, j, id));
-                id
-            })
-        };
-    let mut initial = Vec::new();
+    let mut m = Machine::default();
+    let mut node_of = |s: u32, j: u32, m: &mut Machine| {
+        *ids.entry((s, j)).or_insert_with(|| {
+            m.nodes.push((s, j));
+            m.trans.push(Vec::new());
+            (m.nodes.len() - 1) as u32
+        })
+    };
     for grp in &g.init {
         for &s in &grp.states {
             if z.contains(s as usize) {
-                let id = node_of(s, 0, &mut nodes, &mut todo);
-                if !initial.contains(&id) {
-                    initial.push(id);
+                let id = node_of(s, 0, &mut m);
+                if !m.initial.contains(&id) {
+                    m.initial.push(id);
                 }
             }
         }
     }
     let mut head = 0;
-    while head < todo.len() {
-        let (s, j, me) = todo[head];
+    while head < m.nodes.len() {
+        let (s, j) = m.nodes[head];
+        let me = head;
         head += 1;
         let js = &g.guarantees[j as usize];
         let mut trans = Vec::new();
         for c in g.choices(s) {
-            let Some(e) = pick_reply(g, z, js, &rings[j as usize], c) else {
+            let Some(e) = pick_reply(g, z, js, &rings[j as usize], c, avoid) else {
                 // Unreachable when s is winning for goal j; leave the move out so that
                 // the checker reports it rather than hiding it.
                 continue;
@@ -81,38 +119,41 @@ pub fn strategy(g: &Graph, win: &Winning, names: &[String]) -> Strategy {
                 k = (k + 1) % goals as u32;
                 turns += 1;
             }
-            let id = node_of(t, k, &mut nodes, &mut todo);
+            let id = node_of(t, k, &mut m);
             trans.push(id);
         }
-        nodes[me as usize].trans = trans;
+        m.trans[me] = trans;
     }
-    Strategy {
-        variables: names.to_vec(),
-        nodes,
-        initial,
-    }
+    m
 }
 
 /// The reply (an entry of `c`'s reply set) the strategy takes in choice node `c` for
-/// the current goal, or `None` when `c`'s state is not winning for it.
-fn pick_reply(g: &Graph, z: &BitSet, js: &Label, rings: &[Ring], c: u32) -> Option<u32> {
+/// the current goal, or `None` when `c`'s state is not winning for it; of the replies
+/// of the first rank that has one, the first whose target is outside `avoid`, else
+/// the first.
+fn pick_reply(
+    g: &Graph,
+    z: &BitSet,
+    js: &Label,
+    rings: &[Ring],
+    c: u32,
+    avoid: Option<&BitSet>,
+) -> Option<u32> {
     let target = |e: u32| g.entry_target[e as usize] as usize;
+    let first = |ok: &dyn Fn(u32) -> bool| -> Option<u32> {
+        let preferred = avoid.and_then(|a| g.edges(c).find(|&e| ok(e) && !a.contains(target(e))));
+        preferred.or_else(|| g.edges(c).find(|&e| ok(e)))
+    };
     // A reply fulfilling the goal into Z is in every T(j, r, i): take it first.
-    if let Some(e) = g
-        .edges(c)
-        .find(|&e| js.holds(c, e) && z.contains(target(e)))
-    {
+    if let Some(e) = first(&|e| js.holds(c, e) && z.contains(target(e))) {
         return Some(e);
     }
     for ring in rings {
-        if let Some(e) = g.edges(c).find(|&e| ring.y.contains(target(e))) {
+        if let Some(e) = first(&|e| ring.y.contains(target(e))) {
             return Some(e);
         }
         for (je, x) in g.assumptions.iter().zip(&ring.x) {
-            if let Some(e) = g
-                .edges(c)
-                .find(|&e| !je.holds(c, e) && x.contains(target(e)))
-            {
+            if let Some(e) = first(&|e| !je.holds(c, e) && x.contains(target(e))) {
                 return Some(e);
             }
         }

@@ -238,6 +238,49 @@ impl CandidateSpace {
             .collect()
     }
 
+    /// The class of effect `e`: the candidates with that effect.
+    pub fn class(&self, e: usize) -> Vec<usize> {
+        (0..self.candidates.len())
+            .filter(|&c| self.candidates[c].effect == e)
+            .collect()
+    }
+
+    /// The skill that covers the class of effect `e`: that effect, with every
+    /// precondition combination of the class's candidates. It offers the system every
+    /// choice any candidate of the class offers, so if a set of candidates works, the
+    /// set with some of them replaced by their classes' covers works too.
+    pub fn class_skill(&self, model: &SkillModel, e: usize, name: &str) -> Option<Skill> {
+        let members = self.class(e);
+        let first = *members.first()?;
+        let mut skill = self.skill(model, first, name);
+        let mut combos: Vec<Vec<usize>> = members
+            .iter()
+            .flat_map(|&c| {
+                self.preconditions[self.candidates[c].precondition]
+                    .combos
+                    .clone()
+            })
+            .collect();
+        combos.sort();
+        combos.dedup();
+        let name_of = |s: usize| model.symbols[s].name.clone();
+        skill.partitions[0].precondition = combos
+            .iter()
+            .map(|combo| combo.iter().map(|&s| name_of(s)).collect())
+            .collect();
+        Some(skill)
+    }
+
+    /// Whether candidate `c`'s precondition holds in the packed valuation `words`, where
+    /// symbol `i` is bit `i` (as in the encoded spec).
+    pub fn applicable(&self, c: usize, words: &[u64]) -> bool {
+        let bit = |i: usize| words.get(i / 64).is_some_and(|w| w >> (i % 64) & 1 == 1);
+        self.preconditions[self.candidates[c].precondition]
+            .combos
+            .iter()
+            .any(|combo| combo.iter().all(|&s| bit(s)))
+    }
+
     /// Candidate `c` as a skill of `model` named `name`: one partition with the
     /// precondition set and one outcome (frequency 1) setting the effect's symbols,
     /// clearing the other symbols of its factors and keeping every other symbol.

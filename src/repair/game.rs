@@ -13,7 +13,7 @@
 //! sub-game has the states, choice nodes and edges of the encoded spec and its answer.
 
 use super::RepairError;
-use crate::game::extract::counter_play;
+use crate::game::extract::{self, counter_play};
 use crate::game::fixpoint::winning_until;
 use crate::game::graph::explore_until;
 use crate::game::restrict::SubGame;
@@ -25,6 +25,18 @@ use crate::spec::Spec;
 
 /// No skill runs in a state.
 const IDLE: u32 = u32::MAX;
+
+/// The environment bits (the first `n_env`) of word `w` of a packed state.
+fn env_mask(w: usize, n_env: usize) -> u64 {
+    let lo = w * 64;
+    if n_env >= lo + 64 {
+        u64::MAX
+    } else if n_env <= lo {
+        0
+    } else {
+        (1u64 << (n_env - lo)) - 1
+    }
+}
 
 /// The whole repair game and what a solve needs to switch candidates.
 pub struct RepairGame {
@@ -42,6 +54,9 @@ pub struct RepairGame {
     /// winning region of every sub-game, since a sub-game's winning strategy is one of
     /// the whole game's.
     upper: BitSet,
+    /// Per candidate: a candidate that covers it (offers every choice it offers, with
+    /// the same effect), or itself.
+    cover: Vec<usize>,
     semantics: InitSemantics,
     deadline: Option<Deadline>,
 }
@@ -92,10 +107,12 @@ impl RepairGame {
     /// Encodes `model` with the candidate skills `candidates` (one partition each; a
     /// candidate's index is its position here) and the task, and explores the game
     /// once, within the limits of `opts` (its `deadline` also bounds every later
-    /// solve).
+    /// solve). `cover[c]` is a candidate with the same effect whose precondition
+    /// contains candidate c's (or c itself): while it is on, c adds nothing.
     pub fn build(
         model: &SkillModel,
         candidates: &[Skill],
+        cover: &[usize],
         predicates: &[Predicate],
         task: &str,
         file: &str,
@@ -126,6 +143,9 @@ impl RepairGame {
         let upper = winning_until(&graph, opts.deadline).map_err(timeout)?.z;
         Ok(RepairGame {
             upper,
+            cover: (0..candidates.len())
+                .map(|c| cover.get(c).copied().unwrap_or(c))
+                .collect(),
             spec,
             graph,
             names: vars,
@@ -168,16 +188,42 @@ impl RepairGame {
 
     /// The sub-game with candidates `on` (indices into the candidate space) switched on.
     pub fn sub_game(&self, on: &[usize]) -> SubGame {
+        self.sub_game_limited(on, &[])
+    }
+
+    /// The environment part of state `s` of the whole game (packed words, system bits
+    /// zero).
+    fn env_part(&self, s: u32) -> Vec<u64> {
+        let n_env = self.spec.vocab.n_env();
+        self.graph
+            .states
+            .get(s)
+            .iter()
+            .enumerate()
+            .map(|(w, &v)| v & env_mask(w, n_env))
+            .collect()
+    }
+
+    /// [`RepairGame::sub_game`] where candidate `on[i]` may only start at the
+    /// environment valuations `limits[i]` when that is given: the game of a candidate
+    /// whose precondition is exactly those valuations.
+    fn sub_game_limited(&self, on: &[usize], limits: &[Option<Vec<Vec<u64>>>]) -> SubGame {
         let n = self.graph.n_states();
         let mut keep = BitSet::new(n);
-        let mut is_on = vec![false; on.iter().max().map_or(0, |&m| m + 1)];
-        for &c in on {
-            is_on[c] = true;
+        let mut slot = vec![usize::MAX; on.iter().max().map_or(0, |&m| m + 1)];
+        for (i, &c) in on.iter().enumerate() {
+            slot[c] = i;
         }
         for s in 0..n as u32 {
             let ok = match self.candidate_at(s) {
                 None => true,
-                Some(c) => is_on.get(c).copied().unwrap_or(false),
+                Some(c) => match slot.get(c) {
+                    Some(&i) if i != usize::MAX => match limits.get(i) {
+                        Some(Some(allowed)) => allowed.contains(&self.env_part(s)),
+                        _ => true,
+                    },
+                    _ => false,
+                },
             };
             if ok {
                 keep.insert(s as usize);
@@ -186,18 +232,74 @@ impl RepairGame {
         self.graph.restrict(&keep)
     }
 
+    /// Whether the task is realizable with candidates `on`, each `on[i]` started only
+    /// at `limits[i]` where given (see [`RepairGame::sub_game_limited`]). If so, any
+    /// candidates with the same effects whose preconditions hold at those valuations
+    /// work too (they offer at least these choices).
+    pub fn realizable_limited(
+        &self,
+        on: &[usize],
+        limits: &[Option<Vec<Vec<u64>>>],
+    ) -> Result<bool, GameError> {
+        let sub = self.sub_game_limited(on, limits);
+        let g = &sub.graph;
+        let win = winning_until(g, self.deadline).map_err(|d| self.timeout(g, d))?;
+        Ok(losing_start(g, &win.z, self.semantics).is_none())
+    }
+
+    /// When the task is realizable with candidates `on`: for each of them (in the order
+    /// of `on`), the environment valuations (packed words, system bits zero) at which a
+    /// winning strategy starts it. A candidate with the same effect whose precondition
+    /// holds at all of these can take its place: the strategy with one renamed for the
+    /// other wins too (no formula of the task names a candidate).
+    pub fn uses(&self, on: &[usize]) -> Result<Option<Vec<Vec<Vec<u64>>>>, GameError> {
+        let sub = self.sub_game(on);
+        let g = &sub.graph;
+        let win = winning_until(g, self.deadline).map_err(|d| self.timeout(g, d))?;
+        if losing_start(g, &win.z, self.semantics).is_some() {
+            return Ok(None);
+        }
+        // Starting a candidate only where the strategy must leaves more candidates
+        // whose preconditions hold wherever it does.
+        let mut avoid = BitSet::new(g.n_states());
+        for (i, &s) in sub.state_of.iter().enumerate() {
+            if self.candidate_at(s).is_some() {
+                avoid.insert(i);
+            }
+        }
+        let machine = extract::machine(g, &win, Some(&avoid));
+        let mut uses: Vec<Vec<Vec<u64>>> = vec![Vec::new(); on.len()];
+        for &(s, _) in &machine.nodes {
+            let whole = sub.state_of[s as usize];
+            let Some(i) = self
+                .candidate_at(whole)
+                .and_then(|cand| on.iter().position(|&c| c == cand))
+            else {
+                continue;
+            };
+            let words = self.env_part(whole);
+            if !uses[i].contains(&words) {
+                uses[i].push(words);
+            }
+        }
+        Ok(Some(uses))
+    }
+
+    fn timeout(&self, g: &Graph, d: Deadline) -> GameError {
+        GameError::TimeLimit {
+            phase: "solving the repair game",
+            states: g.n_states(),
+            edges: g.n_choices() + g.n_entries(),
+            limit: d.limit,
+        }
+    }
+
     /// Solves the task with candidates `on` switched on; when unrealizable, also the
     /// cut and the dead-end skills of the environment's counter-strategy.
     pub fn solve(&self, on: &[usize]) -> Result<Attempt, GameError> {
         let sub = self.sub_game(on);
         let g = &sub.graph;
-        let timeout = |d: Deadline| GameError::TimeLimit {
-            phase: "solving the repair game",
-            states: g.n_states(),
-            edges: g.n_choices() + g.n_entries(),
-            limit: d.limit,
-        };
-        let win = winning_until(g, self.deadline).map_err(timeout)?;
+        let win = winning_until(g, self.deadline).map_err(|d| self.timeout(g, d))?;
         let Some((start, dead)) = losing_start(g, &win.z, self.semantics) else {
             return Ok(Attempt {
                 realizable: true,
@@ -220,8 +322,12 @@ impl RepairGame {
                 if !self.upper.contains(t as usize) {
                     continue;
                 }
+                // A candidate whose cover is on offers nothing new: the environment
+                // answers it as it answers the cover.
                 if let Some(cand) = self.candidate_at(t) {
-                    cut.push(cand);
+                    if !on.contains(&self.cover[cand]) {
+                        cut.push(cand);
+                    }
                 }
             }
             if g.edges(c).is_empty() {

@@ -95,6 +95,9 @@ pub struct RepairOptions {
     pub not_first: bool,
     /// Semantics and limits of every solve (the deadline bounds the whole run).
     pub solve: SolveOptions,
+    /// Verify every suggestion before reporting it. The command line always does;
+    /// benchmarks of the search alone turn it off (then `verified` is all zeros).
+    pub verify: bool,
 }
 
 /// The sizes of the search space, known before the search starts.
@@ -134,6 +137,8 @@ pub struct Progress {
     pub cuts: u64,
     /// Candidates in all cuts together.
     pub cut_candidates: u64,
+    /// Minimal repairs found as siblings of another (`sat`), without a search.
+    pub siblings: u64,
     /// Combinations tried (enumeration).
     pub tried: u64,
     /// Suggestions reported.
@@ -198,6 +203,8 @@ fn saturate(v: u128) -> u64 {
 struct Setup {
     space: CandidateSpace,
     skills: Vec<Skill>,
+    /// Per candidate, the index of its class's cover in the repair game.
+    cover: Vec<usize>,
     first: Vec<usize>,
     info: Space,
     game: RepairGame,
@@ -213,24 +220,40 @@ fn set_up(problem: &Problem<'_>, opts: &RepairOptions) -> Result<Option<Setup>, 
         task,
         file,
     } = *problem;
-    let own = RepairGame::build(model, &[], predicates, task, file, &opts.solve)?;
+    let own = RepairGame::build(model, &[], &[], predicates, task, file, &opts.solve)?;
     let own_try = own.solve(&[])?;
     if own_try.realizable {
         return Ok(None);
     }
     let gaps = own.gaps(model);
     let space = CandidateSpace::new(model, &gaps);
-    let names = candidate_names(model, task, space.len());
-    let skills: Vec<Skill> = (0..space.len())
-        .map(|c| space.skill(model, c, &names[c]))
-        .collect();
+    let m = space.len();
+    let names = candidate_names(model, task, m + space.effects.len());
+    let skills: Vec<Skill> = (0..m).map(|c| space.skill(model, c, &names[c])).collect();
+    // Each class's cover follows the candidates, as candidate m + e (an effect no
+    // candidate has gets none, and no index is skipped: covers are numbered densely).
+    let mut all = skills.clone();
+    let mut cover: Vec<usize> = Vec::with_capacity(m);
+    let mut class_index: Vec<Option<usize>> = vec![None; space.effects.len()];
+    for e in 0..space.effects.len() {
+        if let Some(skill) = space.class_skill(model, e, &names[m + e]) {
+            class_index[e] = Some(all.len());
+            all.push(skill);
+        }
+    }
+    for c in 0..m {
+        cover.push(class_index[space.candidates[c].effect].unwrap_or(c));
+    }
+    for i in m..all.len() {
+        cover.push(i);
+    }
     let dead = &own_try.dead_end_skills;
     let mut first = space.with_preconditions_of(dead);
     if first.is_empty() {
         first = (0..space.len()).collect();
     }
     let t = Instant::now();
-    let game = RepairGame::build(model, &skills, predicates, task, file, &opts.solve)?;
+    let game = RepairGame::build(model, &all, &cover, predicates, task, file, &opts.solve)?;
     let game_seconds = t.elapsed().as_secs_f64();
     let base = game.solve(&[])?;
     let info = Space {
@@ -258,6 +281,7 @@ fn set_up(problem: &Problem<'_>, opts: &RepairOptions) -> Result<Option<Setup>, 
     Ok(Some(Setup {
         space,
         skills,
+        cover,
         first,
         info,
         game,
@@ -293,14 +317,18 @@ pub fn repair(
     // Verifies a set of candidates: the next suggestion.
     let suggest = |set: &[usize], progress: &mut Progress| -> Result<Suggestion, RepairError> {
         let skills: Vec<Skill> = set.iter().map(|&c| setup.skills[c].clone()).collect();
-        let verified = suggestion::verify(
-            problem.model,
-            &skills,
-            problem.predicates,
-            problem.task,
-            problem.file,
-            &opts.solve,
-        )?;
+        let verified = if opts.verify {
+            suggestion::verify(
+                problem.model,
+                &skills,
+                problem.predicates,
+                problem.task,
+                problem.file,
+                &opts.solve,
+            )?
+        } else {
+            Verification::default()
+        };
         progress.suggestions += 1;
         Ok(Suggestion {
             index: progress.suggestions as usize,
@@ -319,7 +347,14 @@ pub fn repair(
     let (end, working) = match opts.method {
         Method::Sat => {
             let first = opts.not_first.then_some(setup.first.as_slice());
-            let mut search = sat::SatSearch::new(&setup.game, m, n, first, &setup.base);
+            let mut search = sat::SatSearch::new(
+                &setup.game,
+                &setup.space,
+                &setup.cover[..m],
+                n,
+                first,
+                &setup.base,
+            );
             let end = search.run(&mut |event| match event {
                 sat::SatEvent::Found(set) => {
                     let s = suggest(set, &mut progress)?;
@@ -331,6 +366,7 @@ pub fn repair(
                     progress.sat_calls = c.sat_calls;
                     progress.cuts = c.cuts;
                     progress.cut_candidates = c.cut_candidates;
+                    progress.siblings = c.siblings;
                     on(Event::Progress(&progress))
                 }
             })?;
@@ -338,6 +374,7 @@ pub fn repair(
             progress.sat_calls = search.counts.sat_calls;
             progress.cuts = search.counts.cuts;
             progress.cut_candidates = search.counts.cut_candidates;
+            progress.siblings = search.counts.siblings;
             let stopped = match end {
                 sat::SatEnd::Stopped(e) => Some(e),
                 sat::SatEnd::Complete => None,
