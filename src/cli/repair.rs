@@ -68,6 +68,10 @@ pub struct RepairArgs {
     /// Print one JSON object (answer, summary, suggestions) instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Stop after this many verified suggestions (the search is then not complete;
+    /// exit code 0).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_suggestions: Option<u64>,
     /// Resource limits (`--time-limit` bounds the whole search).
     #[command(flatten)]
     pub limits: Limits,
@@ -160,10 +164,11 @@ fn plural(n: usize, one: &str) -> String {
 
 fn summary_text(s: &Summary) -> String {
     let n = s.max_new;
+    let minimal = s.minimal_repairs.unwrap_or(s.suggestions);
     let what = if s.method == Method::Sat {
         format!(
             "{} with at most {}",
-            plural(s.minimal_repairs, "minimal repair"),
+            plural(minimal, "minimal repair"),
             plural(n, "new skill")
         )
     } else {
@@ -175,7 +180,7 @@ fn summary_text(s: &Summary) -> String {
     let mut out = format!("done: {what}");
     if s.complete {
         if s.method == Method::Sat {
-            if s.minimal_repairs == 0 {
+            if minimal == 0 {
                 out.push_str(&format!(
                     "; no repair with at most {} exists among the {} candidates",
                     plural(n, "new skill"),
@@ -252,6 +257,7 @@ pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
             ..args.limits.solve_options(start)
         },
         verify: true,
+        max_suggestions: args.max_suggestions.map(|k| k as usize),
     };
     let mut stream: Option<JsonlWriter> = jsonl::open(args.jsonl.as_deref(), false)?;
     let bar = progress_bar(method);
@@ -300,9 +306,13 @@ pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
     if let (Some(w), Some(s)) = (stream.as_mut(), summary) {
         w.write(&Line::Summary(s))?;
     }
+    let enough = |s: &Summary| {
+        args.max_suggestions
+            .is_some_and(|k| s.suggestions as u64 >= k)
+    };
     let (answer, code) = match summary {
         None => ("realizable", EXIT_REALIZABLE),
-        Some(s) if !s.complete => ("stopped", EXIT_LIMIT),
+        Some(s) if !s.complete && !enough(s) => ("stopped", EXIT_LIMIT),
         Some(s) if s.suggestions == 0 => ("no repair", EXIT_NO_REPAIR),
         Some(_) => ("repaired", 0),
     };

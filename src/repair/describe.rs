@@ -6,9 +6,10 @@
 //! * TO: the predicates that say exactly what the effect leaves on its factors (they
 //!   touch the same factors and one of their examples has the effect's values), else
 //!   the effect's symbols;
-//! * FROM: the predicates over the effect's factors that every precondition
-//!   combination allows, when that excludes some of them (else the symbols on those
-//!   factors that every combination requires; nothing when there are none);
+//! * FROM: the predicates over the effect's factors that some precondition
+//!   combination allows, when that excludes some of them (written as the ones it
+//!   excludes when those are fewer); else the symbols on those factors that every
+//!   combination requires; nothing when there are none;
 //! * CONDITION: the predicates over other factors that every combination implies.
 
 use super::candidates::{CandidateSpace, Effect};
@@ -22,6 +23,11 @@ type Alternative = Vec<(usize, Term)>;
 struct Named {
     name: String,
     alts: Vec<Alternative>,
+}
+
+/// The names of some predicates.
+fn names<'p>(v: &[&'p Named]) -> Vec<&'p str> {
+    v.iter().map(|p| p.name.as_str()).collect()
 }
 
 /// Words for the candidates of one model.
@@ -144,13 +150,15 @@ impl<'a> Describer<'a> {
             .iter()
             .filter(|p| Self::touched(&p.alts) == mask)
             .collect();
-        let allowed: Vec<&str> = objects
+        let (allowed, excluded): (Vec<&Named>, Vec<&Named>) = objects
             .iter()
-            .filter(|p| combos.iter().all(|c| Self::allows(&p.alts, self.model, c)))
-            .map(|p| p.name.as_str())
-            .collect();
-        if !allowed.is_empty() && allowed.len() < objects.len() {
-            return Some(allowed.join(" or "));
+            .partition(|p| combos.iter().any(|c| Self::allows(&p.alts, self.model, c)));
+        if !allowed.is_empty() && !excluded.is_empty() {
+            return Some(if allowed.len() <= excluded.len() {
+                names(&allowed).join(" or ")
+            } else {
+                format!("not {}", names(&excluded).join(", not "))
+            });
         }
         let common: Vec<&str> = combos
             .first()

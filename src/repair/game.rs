@@ -204,6 +204,18 @@ impl RepairGame {
             .collect()
     }
 
+    /// Whether the environment part of state `s` is one of `allowed`.
+    fn env_part_in(&self, s: u32, allowed: &[Vec<u64>]) -> bool {
+        let n_env = self.spec.vocab.n_env();
+        let words = self.graph.states.get(s);
+        allowed.iter().any(|a| {
+            a.iter()
+                .zip(words)
+                .enumerate()
+                .all(|(w, (&x, &v))| x == v & env_mask(w, n_env))
+        })
+    }
+
     /// [`RepairGame::sub_game`] where candidate `on[i]` may only start at the
     /// environment valuations `limits[i]` when that is given: the game of a candidate
     /// whose precondition is exactly those valuations.
@@ -219,7 +231,7 @@ impl RepairGame {
                 None => true,
                 Some(c) => match slot.get(c) {
                     Some(&i) if i != usize::MAX => match limits.get(i) {
-                        Some(Some(allowed)) => allowed.contains(&self.env_part(s)),
+                        Some(Some(allowed)) => self.env_part_in(s, allowed),
                         _ => true,
                     },
                     _ => false,

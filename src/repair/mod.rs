@@ -25,6 +25,7 @@ use candidates::CandidateSpace;
 use count::Shape;
 use describe::Describer;
 use game::{candidate_names, RepairGame};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -47,6 +48,10 @@ pub enum RepairError {
     /// The caller stopped the run (e.g. its output could not be written).
     #[error("{0}")]
     Stopped(String),
+    /// As many suggestions as asked for were reported (not an error to the caller:
+    /// the run ends with what it found).
+    #[error("the number of suggestions asked for was reached")]
+    Enough,
 }
 
 /// How to search.
@@ -98,6 +103,8 @@ pub struct RepairOptions {
     /// Verify every suggestion before reporting it. The command line always does;
     /// benchmarks of the search alone turn it off (then `verified` is all zeros).
     pub verify: bool,
+    /// Stop once this many suggestions are reported (the search is then not complete).
+    pub max_suggestions: Option<usize>,
 }
 
 /// The sizes of the search space, known before the search starts.
@@ -171,8 +178,9 @@ pub struct Summary {
     /// Suggestions reported (minimal repairs for `sat`, working combinations for
     /// `enumerate`).
     pub suggestions: usize,
-    /// Minimal repairs among the suggestions (`sat`: all of them).
-    pub minimal_repairs: usize,
+    /// Minimal repairs found (`sat`: every suggestion is one; `enumerate` does not
+    /// know which of its combinations are minimal).
+    pub minimal_repairs: Option<usize>,
     /// The combinations Algorithm 1 tries that work (the paper's Table 2 count), when
     /// known: counted from the minimal repairs for `sat`, solved for `enumerate`.
     pub working_combinations: Option<u64>,
@@ -289,6 +297,190 @@ fn set_up(problem: &Problem<'_>, opts: &RepairOptions) -> Result<Option<Setup>, 
     }))
 }
 
+/// Suggestions verified at a time, per thread of the pool: verification solves each
+/// repaired task from scratch, and a batch shares the threads.
+const VERIFY_BATCH_PER_THREAD: usize = 4;
+
+/// Turns the sets the search finds into verified suggestions: a batch at a time,
+/// verified in parallel, reported in the order found.
+struct Reporter<'a, 'e> {
+    problem: &'a Problem<'a>,
+    opts: &'a RepairOptions,
+    setup: &'a Setup,
+    describer: Describer<'a>,
+    start: Instant,
+    /// Found, not yet verified.
+    pending: Vec<Vec<usize>>,
+    /// Found and reported.
+    found: Vec<Vec<usize>>,
+    progress: Progress,
+    on: &'e mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
+}
+
+impl Reporter<'_, '_> {
+    /// Takes a set the search found; verifies and reports a full batch.
+    fn found(&mut self, set: &[usize]) -> Result<(), RepairError> {
+        self.pending.push(set.to_vec());
+        if self.pending.len() >= VERIFY_BATCH_PER_THREAD * rayon::current_num_threads() {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Verifies the pending sets (in parallel) and reports them in order; `Enough`
+    /// once as many as asked for are reported.
+    fn flush(&mut self) -> Result<(), RepairError> {
+        let (problem, opts, setup) = (self.problem, self.opts, self.setup);
+        let sets = std::mem::take(&mut self.pending);
+        let skills_of = |set: &[usize]| -> Vec<Skill> {
+            set.iter().map(|&c| setup.skills[c].clone()).collect()
+        };
+        let verified: Vec<Result<Verification, RepairError>> = sets
+            .par_iter()
+            .map(|set| {
+                if !opts.verify {
+                    return Ok(Verification::default());
+                }
+                suggestion::verify(
+                    problem.model,
+                    &skills_of(set),
+                    problem.predicates,
+                    problem.task,
+                    problem.file,
+                    &opts.solve,
+                )
+            })
+            .collect();
+        for (set, verified) in sets.into_iter().zip(verified) {
+            self.progress.suggestions += 1;
+            let s = Suggestion {
+                index: self.progress.suggestions as usize,
+                method: opts.method.name().to_string(),
+                skills: skills_of(&set),
+                candidates: set.clone(),
+                words: set
+                    .iter()
+                    .map(|&c| self.describer.candidate(&setup.space, c))
+                    .collect(),
+                verified: verified?,
+                seconds: self.start.elapsed().as_secs_f64(),
+            };
+            (self.on)(Event::Suggestion(&s))?;
+            self.found.push(set);
+            if self
+                .opts
+                .max_suggestions
+                .is_some_and(|k| self.found.len() >= k)
+            {
+                return Err(RepairError::Enough);
+            }
+        }
+        Ok(())
+    }
+
+    /// Reports the work done so far.
+    fn progress(&mut self) -> Result<(), RepairError> {
+        (self.on)(Event::Progress(&self.progress))
+    }
+}
+
+/// How a search ended: what stopped it (none: it finished), and the working
+/// combinations it solved (enumeration).
+type SearchEnd = (Option<String>, Option<u64>);
+
+/// A search's result with `Enough` (the suggestions asked for are in) as a stop.
+fn enough<T>(
+    r: Result<T, RepairError>,
+    opts: &RepairOptions,
+) -> Result<Result<T, String>, RepairError> {
+    match r {
+        Ok(v) => Ok(Ok(v)),
+        Err(RepairError::Enough) => Ok(Err(format!(
+            "--max-suggestions {} reached",
+            opts.max_suggestions.unwrap_or(0)
+        ))),
+        Err(e) => Err(e),
+    }
+}
+
+/// The SAT-guided search, reporting through `rep`.
+fn run_sat(rep: &mut Reporter<'_, '_>) -> Result<SearchEnd, RepairError> {
+    let (setup, opts) = (rep.setup, rep.opts);
+    let m = setup.space.len();
+    let first = opts.not_first.then_some(setup.first.as_slice());
+    let mut search = sat::SatSearch::new(
+        &setup.game,
+        &setup.space,
+        &setup.cover[..m],
+        opts.max_new,
+        first,
+        &setup.base,
+    );
+    let end = search.run(&mut |event| match event {
+        sat::SatEvent::Found(set) => rep.found(set),
+        sat::SatEvent::Tried(c) => {
+            rep.progress.game_solves = c.solves;
+            rep.progress.sat_calls = c.sat_calls;
+            rep.progress.cuts = c.cuts;
+            rep.progress.cut_candidates = c.cut_candidates;
+            rep.progress.siblings = c.siblings;
+            rep.progress()
+        }
+    });
+    let c = &search.counts;
+    rep.progress.game_solves = c.solves;
+    rep.progress.sat_calls = c.sat_calls;
+    rep.progress.cuts = c.cuts;
+    rep.progress.cut_candidates = c.cut_candidates;
+    rep.progress.siblings = c.siblings;
+    let end = match enough(end, opts)? {
+        Ok(end) => end,
+        Err(stop) => return Ok((Some(stop), None)),
+    };
+    if let Err(stop) = enough(rep.flush(), opts)? {
+        return Ok((Some(stop), None));
+    }
+    let stopped = match end {
+        sat::SatEnd::Stopped(e) => Some(e.to_string()),
+        sat::SatEnd::Complete => None,
+    };
+    Ok((stopped, None))
+}
+
+/// Algorithm 1's enumeration, reporting through `rep`.
+fn run_enumerate(rep: &mut Reporter<'_, '_>) -> Result<SearchEnd, RepairError> {
+    let (setup, opts) = (rep.setup, rep.opts);
+    let m = setup.space.len();
+    let run = enumerate::run(
+        &setup.game,
+        m,
+        opts.max_new,
+        &setup.first,
+        &mut |event| match event {
+            enumerate::EnumEvent::Found(set) => rep.found(set),
+            enumerate::EnumEvent::Tried(c) => {
+                rep.progress.tried = saturate(c.tried);
+                rep.progress.game_solves = saturate(c.tried);
+                rep.progress()
+            }
+        },
+    );
+    let (end, counts) = match enough(run, opts)? {
+        Ok(r) => r,
+        Err(stop) => return Ok((Some(stop), None)),
+    };
+    rep.progress.tried = saturate(counts.tried);
+    rep.progress.game_solves = saturate(counts.tried);
+    if let Err(stop) = enough(rep.flush(), opts)? {
+        return Ok((Some(stop), None));
+    }
+    let stopped = match end {
+        enumerate::EnumEnd::Stopped(e) => Some(e.to_string()),
+        enumerate::EnumEnd::Complete => None,
+    };
+    Ok((stopped, Some(saturate(counts.working))))
+}
+
 /// Repairs `problem`: finds sets of at most `opts.max_new` candidate skills that make
 /// the task realizable, verifies each and reports it through `on` as soon as it is
 /// verified (an error returned by `on` stops the run).
@@ -309,131 +501,45 @@ pub fn repair(
         .map(|(i, p)| ground(problem.model, p, &format!("predicates[{i}]")))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| RepairError::Encode(e.into()))?;
-    let describer = Describer::new(problem.model, &grounded);
-    let mut progress = Progress::default();
-    let mut found: Vec<Vec<usize>> = Vec::new();
-    let m = setup.space.len();
-    let n = opts.max_new;
-    // Verifies a set of candidates: the next suggestion.
-    let suggest = |set: &[usize], progress: &mut Progress| -> Result<Suggestion, RepairError> {
-        let skills: Vec<Skill> = set.iter().map(|&c| setup.skills[c].clone()).collect();
-        let verified = if opts.verify {
-            suggestion::verify(
-                problem.model,
-                &skills,
-                problem.predicates,
-                problem.task,
-                problem.file,
-                &opts.solve,
-            )?
-        } else {
-            Verification::default()
-        };
-        progress.suggestions += 1;
-        Ok(Suggestion {
-            index: progress.suggestions as usize,
-            method: opts.method.name().to_string(),
-            skills,
-            candidates: set.to_vec(),
-            words: set
-                .iter()
-                .map(|&c| describer.candidate(&setup.space, c))
-                .collect(),
-            verified,
-            seconds: start.elapsed().as_secs_f64(),
-        })
+    let mut rep = Reporter {
+        problem,
+        opts,
+        setup: &setup,
+        describer: Describer::new(problem.model, &grounded),
+        start,
+        pending: Vec::new(),
+        found: Vec::new(),
+        progress: Progress::default(),
+        on,
     };
-
-    let (end, working) = match opts.method {
-        Method::Sat => {
-            let first = opts.not_first.then_some(setup.first.as_slice());
-            let mut search = sat::SatSearch::new(
-                &setup.game,
-                &setup.space,
-                &setup.cover[..m],
-                n,
-                first,
-                &setup.base,
-            );
-            let end = search.run(&mut |event| match event {
-                sat::SatEvent::Found(set) => {
-                    let s = suggest(set, &mut progress)?;
-                    found.push(set.to_vec());
-                    on(Event::Suggestion(&s))
-                }
-                sat::SatEvent::Tried(c) => {
-                    progress.game_solves = c.solves;
-                    progress.sat_calls = c.sat_calls;
-                    progress.cuts = c.cuts;
-                    progress.cut_candidates = c.cut_candidates;
-                    progress.siblings = c.siblings;
-                    on(Event::Progress(&progress))
-                }
-            })?;
-            progress.game_solves = search.counts.solves;
-            progress.sat_calls = search.counts.sat_calls;
-            progress.cuts = search.counts.cuts;
-            progress.cut_candidates = search.counts.cut_candidates;
-            progress.siblings = search.counts.siblings;
-            let stopped = match end {
-                sat::SatEnd::Stopped(e) => Some(e),
-                sat::SatEnd::Complete => None,
-            };
-            (stopped, None)
-        }
-        Method::Enumerate => {
-            let (end, counts) =
-                enumerate::run(&setup.game, m, n, &setup.first, &mut |event| match event {
-                    enumerate::EnumEvent::Found(set) => {
-                        let s = suggest(set, &mut progress)?;
-                        found.push(set.to_vec());
-                        on(Event::Suggestion(&s))
-                    }
-                    enumerate::EnumEvent::Tried(c) => {
-                        progress.tried = saturate(c.tried);
-                        progress.game_solves = saturate(c.tried);
-                        on(Event::Progress(&progress))
-                    }
-                })?;
-            progress.tried = saturate(counts.tried);
-            progress.game_solves = saturate(counts.tried);
-            let stopped = match end {
-                enumerate::EnumEnd::Stopped(e) => Some(e),
-                enumerate::EnumEnd::Complete => None,
-            };
-            (stopped, Some(saturate(counts.working)))
-        }
+    let (end, solved_working) = match opts.method {
+        Method::Sat => run_sat(&mut rep)?,
+        Method::Enumerate => run_enumerate(&mut rep)?,
     };
+    let (m, n) = (setup.space.len(), opts.max_new);
+    let found = &rep.found;
     let complete = end.is_none();
     // From every minimal repair up to n, the working sets follow without solving.
     let (working, up_to) = match (opts.method, complete) {
         (Method::Sat, true) => (
-            count::working(&found, m, Shape::AsEnumerated(n, &setup.first)).map(saturate),
-            count::working(&found, m, Shape::UpTo(n)).map(saturate),
+            count::working(found, m, Shape::AsEnumerated(n, &setup.first)).map(saturate),
+            count::working(found, m, Shape::UpTo(n)).map(saturate),
         ),
-        (Method::Enumerate, true) => (working, None),
+        (Method::Enumerate, true) => (solved_working, None),
         (_, false) => (None, None),
     };
-    let minimal_repairs = found
-        .iter()
-        .filter(|s| {
-            !found
-                .iter()
-                .any(|o| o.len() < s.len() && o.iter().all(|c| s.contains(c)))
-        })
-        .count();
     Ok(Outcome::Searched(Box::new(Summary {
         method: opts.method,
         max_new: n,
         not_first: opts.not_first,
-        space: setup.info,
-        progress,
+        space: setup.info.clone(),
+        progress: rep.progress.clone(),
         suggestions: found.len(),
-        minimal_repairs,
+        minimal_repairs: (opts.method == Method::Sat).then_some(found.len()),
         working_combinations: working,
         working_up_to_n: up_to,
         complete,
-        stopped: end.map(|e| e.to_string()),
+        stopped: end,
         seconds: start.elapsed().as_secs_f64(),
     })))
 }

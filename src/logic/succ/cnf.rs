@@ -7,6 +7,7 @@
 use crate::logic::{FormulaArena, Node, NodeId, VarId};
 use hashbrown::HashMap;
 use std::rc::Rc;
+use std::sync::{Mutex, OnceLock};
 
 /// A clause: sorted, duplicate-free and tautology-free literals `slot * 2 + negated`.
 pub(super) type Clause = Vec<u32>;
@@ -22,6 +23,31 @@ const MAX_LITS: usize = 400_000;
 const MAX_WORK: usize = 4_000_000;
 /// Recursion depth limit (deeper formulas stay general rather than risking the stack).
 const MAX_DEPTH: usize = 800;
+
+/// Formulas whose written-out form is longer than this many words are not looked up
+/// in the [`Shared`] cache (writing out a formula with much sharing, such as an adder,
+/// could cost more than converting it).
+const MAX_KEY: usize = 4096;
+/// The [`Shared`] cache holds at most this many words of keys and clauses.
+const MAX_SHARED_WORDS: usize = 8 << 20;
+
+/// Conversions kept across converters (and so across the enumerators of many specs
+/// built by one process, as repair's verification builds one spec per suggestion):
+/// keyed by the formula written out over slots with its polarity, holding its CNF or
+/// `None` when it did not fit the budget. A hit is the exact CNF of the formula (or
+/// leaves it general), whichever converter made it; the solutions of an enumerator,
+/// and their order (that of its search over the variables), do not depend on which
+/// parts are clauses, so the cache changes speed only.
+#[derive(Default)]
+struct Shared {
+    map: HashMap<Vec<u32>, Option<Vec<Clause>>>,
+    words: usize,
+}
+
+fn shared() -> &'static Mutex<Shared> {
+    static SHARED: OnceLock<Mutex<Shared>> = OnceLock::new();
+    SHARED.get_or_init(|| Mutex::new(Shared::default()))
+}
 
 /// Converts formulas of one arena, memoising per (node, polarity) so that subformulas
 /// shared between conjuncts are converted once.
@@ -80,9 +106,65 @@ impl<'a, F: Fn(VarId, bool) -> u32> Converter<'a, F> {
     /// The CNF of `root` (of its negation when `positive` is false), or `None` when it
     /// exceeds the budget.
     pub(super) fn convert(&mut self, root: NodeId, positive: bool) -> Option<Cnf> {
+        let key = self.key(root, positive);
+        if let Some(k) = &key {
+            let cache = shared().lock().unwrap_or_else(|p| p.into_inner());
+            if let Some(hit) = cache.map.get(k) {
+                return hit.clone().map(Rc::new);
+            }
+        }
         self.work = 0;
         self.depth = 0;
-        self.cnf(root, positive)
+        let r = self.cnf(root, positive);
+        if let Some(k) = key {
+            let mut cache = shared().lock().unwrap_or_else(|p| p.into_inner());
+            let words = k.len() + r.as_ref().map_or(0, |c| lits(c) + c.len());
+            if cache.words + words <= MAX_SHARED_WORDS {
+                cache.words += words;
+                cache.map.insert(k, r.as_ref().map(|c| c.as_ref().clone()));
+            }
+        }
+        r
+    }
+
+    /// `root` written out over slots (tags, arities, slots) after its polarity, or
+    /// `None` when that is longer than [`MAX_KEY`].
+    fn key(&self, root: NodeId, positive: bool) -> Option<Vec<u32>> {
+        let mut out = vec![positive as u32];
+        let mut stack = vec![root];
+        while let Some(n) = stack.pop() {
+            if out.len() > MAX_KEY {
+                return None;
+            }
+            match self.arena.node(n) {
+                Node::Const(b) => out.extend([0, *b as u32]),
+                Node::Var { var, primed } => out.extend([1, (self.slot)(*var, *primed)]),
+                Node::Not(a) => {
+                    out.push(2);
+                    stack.push(*a);
+                }
+                Node::And(cs) | Node::Or(cs) => {
+                    let tag = if matches!(self.arena.node(n), Node::And(_)) {
+                        3
+                    } else {
+                        4
+                    };
+                    out.extend([tag, cs.len() as u32]);
+                    stack.extend(cs.iter().rev());
+                }
+                Node::Implies(a, b) | Node::Iff(a, b) | Node::Xor(a, b) => {
+                    let tag = match self.arena.node(n) {
+                        Node::Implies(..) => 5,
+                        Node::Iff(..) => 6,
+                        _ => 7,
+                    };
+                    out.push(tag);
+                    stack.push(*b);
+                    stack.push(*a);
+                }
+            }
+        }
+        Some(out)
     }
 
     fn cnf(&mut self, n: NodeId, pol: bool) -> Option<Cnf> {
