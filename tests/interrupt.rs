@@ -1,7 +1,8 @@
 //! Long commands stopped midway keep what they reported: `bench --jsonl FILE`
 //! interrupted by SIGINT or killed by SIGKILL leaves a file of complete JSON lines
 //! holding every row it had printed; `--time-limit` ends a run with exit code 3 and the
-//! finished rows kept; the state, memory and time limits of `synth` exit with 3.
+//! finished rows kept; the state, memory and time limits of `synth` exit with 3;
+//! `repair --jsonl FILE` interrupted keeps every verified suggestion it wrote.
 
 use std::io::{BufRead, BufReader};
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -425,4 +426,57 @@ fn bdd_limits_exit_3_with_a_message() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.starts_with("error: time limit reached while "), "{err}");
+}
+
+/// `repair --jsonl FILE` on the vials task (thousands of suggestions, minutes to verify
+/// them all), interrupted by `signal` once some suggestions are in: every line in the
+/// file is a complete, verified suggestion, numbered from 1 without a gap.
+fn interrupt_repair(signal: i32) {
+    let dir = std::env::temp_dir().join(format!(
+        "taskrepair-int-{}-repair-{signal}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("suggestions.jsonl");
+    let tasks = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/vials");
+    let mut child = bin()
+        .arg("repair")
+        .arg(tasks.join("ground_truth.skills.json"))
+        .arg(tasks.join("tasks/unreal6.structuredslugs"))
+        .arg("--predicates")
+        .arg(tasks.join("tasks/unreal6.predicates.json"))
+        .args(["--max-new", "2", "--jsonl"])
+        .arg(&file)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start repair");
+    wait_for_lines(&file, 2);
+    // SAFETY: kill(2) on the child's pid, which we own and have not reaped yet.
+    let r = unsafe { kill(child.id() as i32, signal) };
+    assert_eq!(r, 0, "kill failed");
+    let status = child.wait().expect("wait");
+    assert_eq!(status.signal(), Some(signal), "{status:?}");
+    let rows = read_jsonl(&file);
+    assert!(rows.len() >= 2, "{} lines", rows.len());
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(
+            r["kind"], "suggestion",
+            "no summary of an interrupted run: {r}"
+        );
+        assert_eq!(r["index"], i + 1, "{r}");
+        assert!(r["verified"]["checked_edges"].as_u64() > Some(0), "{r}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn repair_jsonl_survives_sigint() {
+    interrupt_repair(SIGINT);
+}
+
+#[test]
+fn repair_jsonl_survives_sigkill() {
+    interrupt_repair(SIGKILL);
 }

@@ -18,6 +18,7 @@ pub mod learn;
 pub mod limits;
 pub mod output;
 pub mod repair;
+pub mod repair_bench;
 pub mod simulate;
 pub mod slugs;
 pub mod synth;
@@ -66,6 +67,10 @@ pub enum Command {
     /// Suggest new skills that make an unrealizable task realizable (exit code 0:
     /// suggestions found, 2: none exist up to --max-new, 10: already realizable).
     Repair(repair::RepairArgs),
+    /// Run the repair search on every task of the datasets with an expected repair, by
+    /// each method asked for: one row per task and method (exit code 3: a run did not
+    /// finish).
+    RepairBench(repair_bench::RepairBenchArgs),
     /// Solve every spec in some folders and compare with expected.tsv and with Slugs.
     Bench(bench::BenchArgs),
     /// Solve specs with every backend (explicit, BDD, and Slugs when configured) and
@@ -158,6 +163,7 @@ where
         Command::Simulate(a) => simulate::run(&a),
         Command::Learn(a) => learn::run(&a),
         Command::Repair(a) => repair::run(&a),
+        Command::RepairBench(a) => repair_bench::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Fuzz(a) => fuzz::run(&a),

@@ -105,8 +105,8 @@ fn progress_bar(method: Method) -> ProgressBar {
 
 fn progress_message(p: &Progress) -> String {
     format!(
-        "{} solves, {} SAT calls, {} cuts, {} suggestions",
-        p.game_solves, p.sat_calls, p.cuts, p.suggestions
+        "{} solves, {} SAT calls + {} bitset proposals, {} cuts, {} suggestions",
+        p.game_solves, p.sat_calls, p.proposals, p.cuts, p.suggestions
     )
 }
 
@@ -216,8 +216,12 @@ fn summary_text(s: &Summary) -> String {
         }
     }
     out.push_str(&format!(
-        "\n{} game solves, {} SAT calls, {} cuts; {:.2} s",
-        s.progress.game_solves, s.progress.sat_calls, s.progress.cuts, s.seconds
+        "\n{} game solves, {} SAT calls + {} bitset proposals, {} cuts; {:.2} s",
+        s.progress.game_solves,
+        s.progress.sat_calls,
+        s.progress.proposals,
+        s.progress.cuts,
+        s.seconds
     ));
     out
 }

@@ -44,13 +44,33 @@ fn term_factor(model: &SkillModel, t: &Term) -> Option<usize> {
     syms.first().and_then(|&s| model.factor_of(s))
 }
 
+/// An image predicate's examples each show the whole scene: what the predicate names
+/// is the same in all of them, the rest varies from image to image. Keeps the factors
+/// on which every example agrees (one alternative then says it all), or everything when
+/// the examples agree on none.
+fn scene_independent(alts: Vec<Alternative>) -> Vec<Alternative> {
+    let Some((first, rest)) = alts.split_first() else {
+        return alts;
+    };
+    let common: Alternative = first
+        .iter()
+        .filter(|ft| rest.iter().all(|alt| alt.contains(ft)))
+        .cloned()
+        .collect();
+    if common.is_empty() {
+        alts
+    } else {
+        vec![common]
+    }
+}
+
 impl<'a> Describer<'a> {
     /// A describer over the grounded predicates of the task (possibly none).
     pub fn new(model: &'a SkillModel, grounded: &[GroundedPredicate]) -> Describer<'a> {
         let predicates = grounded
             .iter()
             .map(|g| {
-                let alts = g
+                let alts: Vec<Alternative> = g
                     .alternatives
                     .iter()
                     .map(|alt| {
@@ -59,6 +79,11 @@ impl<'a> Describer<'a> {
                             .collect()
                     })
                     .collect();
+                let alts = if model.projection.is_some() {
+                    scene_independent(alts)
+                } else {
+                    alts
+                };
                 Named {
                     name: g.name.clone(),
                     alts,

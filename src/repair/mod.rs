@@ -140,6 +140,9 @@ pub struct Progress {
     pub game_solves: u64,
     /// SAT solver calls.
     pub sat_calls: u64,
+    /// Tries proposed by the exact bitset search over the SAT clauses (for at most two
+    /// candidates per try) instead of a SAT call.
+    pub proposals: u64,
     /// Cuts learned.
     pub cuts: u64,
     /// Candidates in all cuts together.
@@ -388,7 +391,8 @@ impl Reporter<'_, '_> {
 /// combinations it solved (enumeration).
 type SearchEnd = (Option<String>, Option<u64>);
 
-/// A search's result with `Enough` (the suggestions asked for are in) as a stop.
+/// A search's result with `Enough` (the suggestions asked for are in) and the limits as
+/// stops.
 fn enough<T>(
     r: Result<T, RepairError>,
     opts: &RepairOptions,
@@ -399,6 +403,11 @@ fn enough<T>(
             "--max-suggestions {} reached",
             opts.max_suggestions.unwrap_or(0)
         ))),
+        // A limit met while verifying a suggestion ends the search as a limit met in
+        // a search solve does: with what was reported so far.
+        Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
+            Ok(Err(e.to_string()))
+        }
         Err(e) => Err(e),
     }
 }
@@ -421,6 +430,7 @@ fn run_sat(rep: &mut Reporter<'_, '_>) -> Result<SearchEnd, RepairError> {
         sat::SatEvent::Tried(c) => {
             rep.progress.game_solves = c.solves;
             rep.progress.sat_calls = c.sat_calls;
+            rep.progress.proposals = c.proposals;
             rep.progress.cuts = c.cuts;
             rep.progress.cut_candidates = c.cut_candidates;
             rep.progress.siblings = c.siblings;
@@ -430,6 +440,7 @@ fn run_sat(rep: &mut Reporter<'_, '_>) -> Result<SearchEnd, RepairError> {
     let c = &search.counts;
     rep.progress.game_solves = c.solves;
     rep.progress.sat_calls = c.sat_calls;
+    rep.progress.proposals = c.proposals;
     rep.progress.cuts = c.cuts;
     rep.progress.cut_candidates = c.cut_candidates;
     rep.progress.siblings = c.siblings;

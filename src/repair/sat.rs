@@ -48,6 +48,9 @@ pub struct SatCounts {
     pub solves: u64,
     /// Calls of the SAT solver.
     pub sat_calls: u64,
+    /// Tries proposed by the bitset search over the same clauses (n ≤ 2), without a
+    /// SAT call.
+    pub proposals: u64,
     /// Cuts learned from failed tries.
     pub cuts: u64,
     /// Candidates in all cuts together (their average length is this over `cuts`).
@@ -380,6 +383,7 @@ impl<'g> SatSearch<'g> {
         }
         if self.n <= 2 {
             if let Some(s) = self.propose() {
+                self.counts.proposals += 1;
                 return Ok(Some(s));
             }
             self.add_pair_lemmas();
