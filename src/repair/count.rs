@@ -65,10 +65,11 @@ pub fn working(minimal: &[Vec<usize>], m: usize, shape: Shape<'_>) -> Option<u12
         }
         Shape::UpTo(_) => 0,
     } as u128;
+    let holds = Holds::new(minimal);
     let mut total: u128 = 0;
     let mut q: Vec<usize> = Vec::new();
     subsets(&e, n, 0, &mut q, &mut |q| {
-        if q.is_empty() || !minimal.iter().any(|mr| mr.iter().all(|c| q.contains(c))) {
+        if q.is_empty() || !holds.test(q) {
             return;
         }
         let k = q.len() as u128;
@@ -91,6 +92,49 @@ pub fn working(minimal: &[Vec<usize>], m: usize, shape: Shape<'_>) -> Option<u12
         total = total.saturating_add(add);
     });
     Some(total)
+}
+
+/// Whether a sorted set holds one of the minimal repairs: by looking its subsets up
+/// when it is small (2^|q| lookups), else by testing each repair.
+struct Holds<'m> {
+    minimal: &'m [Vec<usize>],
+    /// The repairs, each sorted.
+    sets: hashbrown::HashSet<Vec<usize>>,
+}
+
+/// Sets up to this size are tested by their subsets.
+const LOOKUP_UP_TO: usize = 12;
+
+impl<'m> Holds<'m> {
+    fn new(minimal: &'m [Vec<usize>]) -> Holds<'m> {
+        Holds {
+            minimal,
+            sets: minimal
+                .iter()
+                .map(|mr| {
+                    let mut v = mr.clone();
+                    v.sort_unstable();
+                    v
+                })
+                .collect(),
+        }
+    }
+
+    /// Whether sorted `q` contains one of the minimal repairs.
+    fn test(&self, q: &[usize]) -> bool {
+        if q.len() > LOOKUP_UP_TO || (1usize << q.len()) > self.minimal.len() {
+            return self
+                .minimal
+                .iter()
+                .any(|mr| mr.iter().all(|c| q.contains(c)));
+        }
+        let mut sub = Vec::with_capacity(q.len());
+        (1u32..1 << q.len()).any(|mask| {
+            sub.clear();
+            sub.extend((0..q.len()).filter(|i| mask >> i & 1 == 1).map(|i| q[i]));
+            self.sets.contains(sub.as_slice())
+        })
+    }
 }
 
 /// Calls `f` with every subset of `items[from..]` of at most `left` more elements,
@@ -122,13 +166,14 @@ pub fn list_working(minimal: &[Vec<usize>], m: usize, shape: Shape<'_>) -> Vec<V
         Shape::AsEnumerated(n, first) => (vec![n], Some(first)),
     };
     let all: Vec<usize> = (0..m).collect();
+    let holds = Holds::new(minimal);
     let mut out = Vec::new();
     let mut q = Vec::new();
     let max = sizes.iter().copied().max().unwrap_or(0);
     subsets(&all, max, 0, &mut q, &mut |r| {
         let sized = sizes.contains(&r.len());
         let meets = first.is_none_or(|f| r.iter().any(|c| f.binary_search(c).is_ok()));
-        if sized && meets && minimal.iter().any(|mr| mr.iter().all(|c| r.contains(c))) {
+        if sized && meets && holds.test(r) {
             out.push(r.to_vec());
         }
     });

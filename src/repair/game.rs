@@ -14,7 +14,7 @@
 
 use super::RepairError;
 use crate::game::extract::{self, counter_play};
-use crate::game::fixpoint::winning_until;
+use crate::game::fixpoint::{winning_until, Winning};
 use crate::game::graph::explore_until;
 use crate::game::restrict::SubGame;
 use crate::game::{losing_start, BitSet, Deadline, GameError, Graph, InitSemantics, SolveOptions};
@@ -75,7 +75,13 @@ pub struct Attempt {
     pub dead_end_skills: Vec<usize>,
     /// States of the sub-game solved.
     pub states: usize,
+    /// When realizable and asked for: the candidates' uses ([`RepairGame::uses`]).
+    pub uses: Option<Uses>,
 }
+
+/// Per candidate of a set: the environment valuations (packed words, system bits zero)
+/// at which a strategy starts it.
+pub type Uses = Vec<Vec<Vec<u64>>>;
 
 /// Names for `m` candidate skills: `new_<c>`, or `newK_<c>` for the first K such that
 /// no name of the model and no word of the task starts with the prefix.
@@ -264,13 +270,20 @@ impl RepairGame {
     /// winning strategy starts it. A candidate with the same effect whose precondition
     /// holds at all of these can take its place: the strategy with one renamed for the
     /// other wins too (no formula of the task names a candidate).
-    pub fn uses(&self, on: &[usize]) -> Result<Option<Vec<Vec<Vec<u64>>>>, GameError> {
+    pub fn uses(&self, on: &[usize]) -> Result<Option<Uses>, GameError> {
         let sub = self.sub_game(on);
         let g = &sub.graph;
         let win = winning_until(g, self.deadline).map_err(|d| self.timeout(g, d))?;
         if losing_start(g, &win.z, self.semantics).is_some() {
             return Ok(None);
         }
+        Ok(Some(self.uses_in(&sub, &win, on)))
+    }
+
+    /// The uses of candidates `on` by a strategy of the realizable sub-game `sub` with
+    /// winning region `win`.
+    fn uses_in(&self, sub: &SubGame, win: &Winning, on: &[usize]) -> Uses {
+        let g = &sub.graph;
         // Starting a candidate only where the strategy must leaves more candidates
         // whose preconditions hold wherever it does.
         let mut avoid = BitSet::new(g.n_states());
@@ -279,8 +292,8 @@ impl RepairGame {
                 avoid.insert(i);
             }
         }
-        let machine = extract::machine(g, &win, Some(&avoid));
-        let mut uses: Vec<Vec<Vec<u64>>> = vec![Vec::new(); on.len()];
+        let machine = extract::machine(g, win, Some(&avoid));
+        let mut uses: Uses = vec![Vec::new(); on.len()];
         for &(s, _) in &machine.nodes {
             let whole = sub.state_of[s as usize];
             let Some(i) = self
@@ -294,7 +307,7 @@ impl RepairGame {
                 uses[i].push(words);
             }
         }
-        Ok(Some(uses))
+        uses
     }
 
     fn timeout(&self, g: &Graph, d: Deadline) -> GameError {
@@ -309,6 +322,12 @@ impl RepairGame {
     /// Solves the task with candidates `on` switched on; when unrealizable, also the
     /// cut and the dead-end skills of the environment's counter-strategy.
     pub fn solve(&self, on: &[usize]) -> Result<Attempt, GameError> {
+        self.solve_with(on, false)
+    }
+
+    /// [`RepairGame::solve`], and when realizable and `want_uses`, the candidates' uses
+    /// (as [`RepairGame::uses`]) from the same fixpoint.
+    pub fn solve_with(&self, on: &[usize], want_uses: bool) -> Result<Attempt, GameError> {
         let sub = self.sub_game(on);
         let g = &sub.graph;
         let win = winning_until(g, self.deadline).map_err(|d| self.timeout(g, d))?;
@@ -316,6 +335,7 @@ impl RepairGame {
             return Ok(Attempt {
                 realizable: true,
                 states: g.n_states(),
+                uses: want_uses.then(|| self.uses_in(&sub, &win, on)),
                 ..Attempt::default()
             });
         };
@@ -359,6 +379,7 @@ impl RepairGame {
             cut,
             dead_end_skills,
             states: g.n_states(),
+            uses: None,
         })
     }
 }

@@ -35,7 +35,7 @@
 //! contains a reported M or fails: the minimal repairs found are all there are.
 
 use super::candidates::CandidateSpace;
-use super::game::{Attempt, RepairGame};
+use super::game::{Attempt, RepairGame, Uses};
 use super::RepairError;
 use crate::game::GameError;
 use hashbrown::{HashMap, HashSet};
@@ -506,10 +506,20 @@ impl<'g> SatSearch<'g> {
 
     /// The sets that replace candidates of the minimal repair `minimal` by siblings
     /// (itself included), sorted.
-    fn sibling_sets(&mut self, minimal: &[usize]) -> Result<Vec<Vec<usize>>, GameError> {
-        self.counts.solves += 1;
-        let Some(uses) = self.game.uses(minimal)? else {
-            return Ok(vec![minimal.to_vec()]);
+    fn sibling_sets(
+        &mut self,
+        minimal: &[usize],
+        known: Option<Uses>,
+    ) -> Result<Vec<Vec<usize>>, GameError> {
+        let uses = match known {
+            Some(u) => u,
+            None => {
+                self.counts.solves += 1;
+                match self.game.uses(minimal)? {
+                    Some(u) => u,
+                    None => return Ok(vec![minimal.to_vec()]),
+                }
+            }
         };
         let uses = self.fewest_uses(minimal, uses)?;
         let mut options: Vec<Vec<usize>> = Vec::new();
@@ -546,13 +556,28 @@ impl<'g> SatSearch<'g> {
         Ok(out)
     }
 
+    /// Whether dropping valuation `k` from `uses` (the uses of candidate `c`) would make
+    /// a candidate of c's class a sibling that is not one now: one whose precondition
+    /// misses valuation k and holds at every other.
+    fn drop_gains(&self, c: usize, uses: &[Vec<u64>], k: usize) -> bool {
+        let space = self.space;
+        space
+            .class(space.candidates[c].effect)
+            .into_iter()
+            .filter(|&d| d != c && !space.applicable(d, &uses[k]))
+            .any(|d| {
+                uses.iter()
+                    .enumerate()
+                    .all(|(j, w)| j == k || space.applicable(d, w))
+            })
+    }
+
     /// Drops valuations from each candidate's uses while the task stays realizable
-    /// with every candidate limited to its uses: fewer uses, more siblings.
-    fn fewest_uses(
-        &mut self,
-        set: &[usize],
-        uses: Vec<Vec<Vec<u64>>>,
-    ) -> Result<Vec<Vec<Vec<u64>>>, GameError> {
+    /// with every candidate limited to its uses: fewer uses, more siblings. A drop
+    /// that would add no sibling is not tried (a sibling it would have enabled only
+    /// together with another drop is left to the search, which finds it as a repair
+    /// of its own).
+    fn fewest_uses(&mut self, set: &[usize], uses: Uses) -> Result<Uses, GameError> {
         let mut limits: Vec<Option<Vec<Vec<u64>>>> = uses.into_iter().map(Some).collect();
         for i in 0..limits.len() {
             let mut k = 0;
@@ -560,6 +585,13 @@ impl<'g> SatSearch<'g> {
                 .as_ref()
                 .is_some_and(|u| k < u.len() && u.len() > 1)
             {
+                if !limits[i]
+                    .as_ref()
+                    .is_some_and(|u| self.drop_gains(set[i], u, k))
+                {
+                    k += 1;
+                    continue;
+                }
                 let mut fewer = limits.clone();
                 if let Some(u) = fewer[i].as_mut() {
                     u.remove(k);
@@ -580,10 +612,11 @@ impl<'g> SatSearch<'g> {
     fn report(
         &mut self,
         minimal: Vec<usize>,
+        uses: Option<Uses>,
         on: &mut dyn FnMut(SatEvent<'_>) -> Result<(), RepairError>,
     ) -> Result<(), Halt> {
         self.found_one(&minimal, on)?;
-        for sib in self.sibling_sets(&minimal)? {
+        for sib in self.sibling_sets(&minimal, uses)? {
             if self.found.contains(&sib) || !self.is_minimal(&sib)? {
                 continue;
             }
@@ -629,10 +662,13 @@ impl<'g> SatSearch<'g> {
         if !self.abstraction_works(&s)? {
             return Ok(());
         }
-        let a = self.solve(&s)?;
+        self.counts.solves += 1;
+        let a = self.game.solve_with(&s, true)?;
         if a.realizable {
-            let minimal = self.shrink(s)?;
-            self.report(minimal, on)?;
+            let minimal = self.shrink(s.clone())?;
+            // The try's own strategy gives the uses when nothing was dropped.
+            let uses = if minimal == s { a.uses } else { None };
+            self.report(minimal, uses, on)?;
         } else {
             self.learn_cut(&a);
             self.refute_by_classes(&s)?;
