@@ -269,6 +269,30 @@ pub fn counter_play(
     start: &[u32],
     dead_group: Option<usize>,
 ) -> CounterPlay {
+    play(g, win, names, start, dead_group, true)
+}
+
+/// The nodes and moves of [`counter_play`] without the valuations of its nodes (their
+/// `state` is empty and `env_move` none): for callers that read the graph's states and
+/// choice nodes the play visits, not the strategy itself.
+pub fn counter_walk(
+    g: &Graph,
+    win: &Winning,
+    start: &[u32],
+    dead_group: Option<usize>,
+) -> CounterPlay {
+    play(g, win, &[], start, dead_group, false)
+}
+
+/// The environment's counter-play; `detail`: with the nodes' valuations.
+fn play(
+    g: &Graph,
+    win: &Winning,
+    names: &[String],
+    start: &[u32],
+    dead_group: Option<usize>,
+    detail: bool,
+) -> CounterPlay {
     let assumptions = g.assumptions.len() as u32;
     let mut games: HashMap<(u32, u32), EnvGame> = HashMap::new();
     let mut ids: HashMap<CKey, u32> = HashMap::new();
@@ -277,10 +301,15 @@ pub fn counter_play(
     let n_env = g.n_env;
     let mut node_of = |key: CKey, nodes: &mut Vec<CounterNode>, todo: &mut Vec<(CKey, u32)>| {
         *ids.entry(key).or_insert_with(|| {
-            let (state, dead, a, gl) = match key {
-                CKey::Live { s, j, i, .. } => (bits(g.states.get(s), g.n_vars), false, i, j),
-                CKey::Dead { c } => (bits(g.choice_move(c), n_env), true, 0, 0),
-                CKey::DeadInit { group } => (bits(&g.init[group as usize].env, n_env), true, 0, 0),
+            let (words, width, dead, a, gl) = match key {
+                CKey::Live { s, j, i, .. } => (g.states.get(s), g.n_vars, false, i, j),
+                CKey::Dead { c } => (g.choice_move(c), n_env, true, 0, 0),
+                CKey::DeadInit { group } => (&g.init[group as usize].env[..], n_env, true, 0, 0),
+            };
+            let state = if detail {
+                bits(words, width)
+            } else {
+                Vec::new()
             };
             nodes.push(CounterNode {
                 state,
@@ -355,7 +384,7 @@ pub fn counter_play(
             trans.push(node_of(next, &mut nodes, &mut todo));
         }
         let node = &mut nodes[me as usize];
-        node.env_move = Some(bits(g.choice_move(c), n_env));
+        node.env_move = detail.then(|| bits(g.choice_move(c), n_env));
         node.trans = trans;
         moves[me as usize] = c;
     }

@@ -30,6 +30,14 @@ impl Graph {
     /// contains (initial states outside `keep` are dropped from their groups). State
     /// ids follow breadth-first order from the initial states.
     pub fn restrict(&self, keep: &BitSet) -> SubGame {
+        self.restrict_by(keep, &|r, out| out.extend(self.entries(r)))
+    }
+
+    /// [`Graph::restrict`] where `entries(r, out)` appends, in increasing order, the
+    /// entries of reply set `r` that may lead into `keep` (at least every entry that
+    /// does; the others are skipped by the caller's knowledge instead of being looked
+    /// at one by one). With every entry listed, it is [`Graph::restrict`].
+    pub fn restrict_by(&self, keep: &BitSet, entries: &dyn Fn(u32, &mut Vec<u32>)) -> SubGame {
         let start = Instant::now();
         let kept = |s: u32| keep.contains(s as usize);
         // Reachable states, numbered in breadth-first order.
@@ -47,23 +55,31 @@ impl Graph {
             }
         }
         let mut head = 0;
+        let mut listed = Vec::new();
         while head < state_of.len() {
             let s = state_of[head];
             head += 1;
             for c in self.choices(s) {
-                for e in self.edges(c) {
+                listed.clear();
+                entries(self.choice_set[c as usize], &mut listed);
+                for &e in &listed {
                     visit(self.entry_target[e as usize], &mut state_of);
                 }
             }
         }
-        let mut sub = self.copy_part(&state_of, &new_id);
+        let mut sub = self.copy_part(&state_of, &new_id, entries);
         sub.graph.build_seconds = start.elapsed().as_secs_f64();
         sub
     }
 
     /// The arrays of the sub-game on `state_of` (its states in order; `new_id` maps a
     /// state of the whole game to its id there or `u32::MAX`).
-    fn copy_part(&self, state_of: &[u32], new_id: &[u32]) -> SubGame {
+    fn copy_part(
+        &self,
+        state_of: &[u32],
+        new_id: &[u32],
+        entries: &dyn Fn(u32, &mut Vec<u32>),
+    ) -> SubGame {
         let words = self.states.words();
         let mut states = StateStore::new(words);
         states.reserve(state_of.len());
@@ -79,6 +95,7 @@ impl Graph {
             (Vec::new(), vec![0u32], Vec::new());
         let mut entry_of: Vec<u32> = Vec::new();
         let mut set_of: Vec<u32> = Vec::new();
+        let mut listed = Vec::new();
         for (i, &s) in state_of.iter().enumerate() {
             for c in self.choices(s) {
                 let r = self.choice_set[c as usize];
@@ -86,7 +103,9 @@ impl Graph {
                     set_id[r as usize] = set_of.len() as u32;
                     set_of.push(r);
                     set_move.extend_from_slice(&self.set_move[r as usize * words..][..words]);
-                    for e in self.entries(r) {
+                    listed.clear();
+                    entries(r, &mut listed);
+                    for &e in &listed {
                         let t = new_id[self.entry_target[e as usize] as usize];
                         if t != u32::MAX {
                             entry_target.push(t);

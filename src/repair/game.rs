@@ -12,8 +12,9 @@
 //! false, which the encoding of S alone demands too). `tests/repair.rs` checks that the
 //! sub-game has the states, choice nodes and edges of the encoded spec and its answer.
 
+use super::index::EntryIndex;
 use super::RepairError;
-use crate::game::extract::{self, counter_play};
+use crate::game::extract::{self, counter_walk};
 use crate::game::fixpoint::{winning_until, Winning};
 use crate::game::graph::explore_until;
 use crate::game::restrict::SubGame;
@@ -50,6 +51,8 @@ pub struct RepairGame {
     existing: usize,
     /// Per state: the skill variable running (`IDLE`: none).
     running: Vec<u32>,
+    /// The reply sets' entries by the candidate they lead to.
+    index: EntryIndex,
     /// The winning region of the whole game (every candidate on): a superset of the
     /// winning region of every sub-game, since a sub-game's winning strategy is one of
     /// the whole game's.
@@ -131,7 +134,7 @@ impl RepairGame {
         let existing = model.skill_vars().len();
         let n_env = spec.vocab.n_env();
         let skills = existing + candidates.len();
-        let running = (0..graph.n_states() as u32)
+        let running: Vec<u32> = (0..graph.n_states() as u32)
             .map(|s| {
                 let words = graph.states.get(s);
                 (0..skills)
@@ -147,7 +150,12 @@ impl RepairGame {
             limit: d.limit,
         };
         let upper = winning_until(&graph, opts.deadline).map_err(timeout)?.z;
+        let index = EntryIndex::new(&graph, &|t| {
+            let k = running[t as usize];
+            (k != IDLE && k as usize >= existing).then(|| k as usize - existing)
+        });
         Ok(RepairGame {
+            index,
             upper,
             cover: (0..candidates.len())
                 .map(|c| cover.get(c).copied().unwrap_or(c))
@@ -247,7 +255,10 @@ impl RepairGame {
                 keep.insert(s as usize);
             }
         }
-        self.graph.restrict(&keep)
+        let mut on_sorted = on.to_vec();
+        on_sorted.sort_unstable();
+        self.graph
+            .restrict_by(&keep, &|r, out| self.index.entries_for(r, &on_sorted, out))
     }
 
     /// Whether the task is realizable with candidates `on`, each `on[i]` started only
@@ -339,7 +350,7 @@ impl RepairGame {
                 ..Attempt::default()
             });
         };
-        let play = counter_play(g, &win, &self.names, &start, dead);
+        let play = counter_walk(g, &win, &start, dead);
         let mut cut = Vec::new();
         let mut dead_end_skills = Vec::new();
         for (node, &c) in play.moves.iter().enumerate() {
@@ -347,19 +358,15 @@ impl RepairGame {
                 continue;
             }
             let whole = sub.choice_of[c as usize];
-            for e in self.graph.edges(whole) {
-                let t = self.graph.entry_target[e as usize];
+            let set = self.graph.choice_set[whole as usize];
+            for &(cand, e) in self.index.candidate_entries(set) {
+                let (cand, t) = (cand as usize, self.graph.entry_target[e as usize]);
                 // A reply into a state that no set of candidates makes winning cannot
-                // help: the environment wins from there whatever else is on.
-                if !self.upper.contains(t as usize) {
-                    continue;
-                }
-                // A candidate whose cover is on offers nothing new: the environment
+                // help: the environment wins from there whatever else is on. A
+                // candidate whose cover is on offers nothing new: the environment
                 // answers it as it answers the cover.
-                if let Some(cand) = self.candidate_at(t) {
-                    if !on.contains(&self.cover[cand]) {
-                        cut.push(cand);
-                    }
+                if self.upper.contains(t as usize) && !on.contains(&self.cover[cand]) {
+                    cut.push(cand);
                 }
             }
             if g.edges(c).is_empty() {

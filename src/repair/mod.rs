@@ -13,6 +13,7 @@ pub mod count;
 pub mod describe;
 pub mod enumerate;
 pub mod game;
+mod index;
 pub mod sat;
 pub mod suggestion;
 
