@@ -273,10 +273,8 @@ fn finds_expected(case: &Case, want: &[Skill]) -> Suggestion {
 // ---------------------------------------------------------------------------------
 // The sub-game is the encoded game.
 
-/// The whole repair game of `case` with every candidate (no covers), and the candidate
-/// skills.
-fn whole_game(case: &Case) -> (RepairGame, Vec<Skill>) {
-    let opts = SolveOptions::default();
+/// The candidates of `case` (its own game says where factors have gaps).
+fn candidate_space(case: &Case) -> CandidateSpace {
     let own = RepairGame::build(
         &case.model,
         &[],
@@ -284,10 +282,17 @@ fn whole_game(case: &Case) -> (RepairGame, Vec<Skill>) {
         &case.predicates,
         &case.task,
         &case.name,
-        &opts,
+        &SolveOptions::default(),
     )
     .expect("own game");
-    let space = CandidateSpace::new(&case.model, &own.gaps(&case.model));
+    CandidateSpace::new(&case.model, &own.gaps(&case.model))
+}
+
+/// The whole repair game of `case` with every candidate (no covers), and the candidate
+/// skills.
+fn whole_game(case: &Case) -> (RepairGame, Vec<Skill>) {
+    let opts = SolveOptions::default();
+    let space = candidate_space(case);
     let names = candidate_names(&case.model, &case.task, space.len());
     let skills: Vec<Skill> = (0..space.len())
         .map(|c| space.skill(&case.model, c, &names[c]))
@@ -689,17 +694,7 @@ fn more_candidates_never_break_a_repair_on_small_random_models() {
             ),
             |(domain, keep, pick)| {
                 let case = small_model(domain, &keep, pick);
-                let own = RepairGame::build(
-                    &case.model,
-                    &[],
-                    &[],
-                    &case.predicates,
-                    &case.task,
-                    &case.name,
-                    &SolveOptions::default(),
-                )
-                .expect("own game");
-                let space = CandidateSpace::new(&case.model, &own.gaps(&case.model));
+                let space = candidate_space(&case);
                 let m = space.len();
                 if m == 0 {
                     return Ok(());

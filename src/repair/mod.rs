@@ -156,6 +156,18 @@ pub struct Progress {
     pub suggestions: u64,
 }
 
+impl Progress {
+    /// Takes the SAT search's counts.
+    fn count_sat(&mut self, c: &sat::SatCounts) {
+        self.game_solves = c.solves;
+        self.sat_calls = c.sat_calls;
+        self.proposals = c.proposals;
+        self.cuts = c.cuts;
+        self.cut_candidates = c.cut_candidates;
+        self.siblings = c.siblings;
+    }
+}
+
 /// What a run tells its caller as it goes.
 pub enum Event<'a> {
     /// The search space, before the search.
@@ -429,22 +441,11 @@ fn run_sat(rep: &mut Reporter<'_, '_>) -> Result<SearchEnd, RepairError> {
     let end = search.run(&mut |event| match event {
         sat::SatEvent::Found(set) => rep.found(set),
         sat::SatEvent::Tried(c) => {
-            rep.progress.game_solves = c.solves;
-            rep.progress.sat_calls = c.sat_calls;
-            rep.progress.proposals = c.proposals;
-            rep.progress.cuts = c.cuts;
-            rep.progress.cut_candidates = c.cut_candidates;
-            rep.progress.siblings = c.siblings;
+            rep.progress.count_sat(c);
             rep.progress()
         }
     });
-    let c = &search.counts;
-    rep.progress.game_solves = c.solves;
-    rep.progress.sat_calls = c.sat_calls;
-    rep.progress.proposals = c.proposals;
-    rep.progress.cuts = c.cuts;
-    rep.progress.cut_candidates = c.cut_candidates;
-    rep.progress.siblings = c.siblings;
+    rep.progress.count_sat(&search.counts);
     let end = match enough(end, opts)? {
         Ok(end) => end,
         Err(stop) => return Ok((Some(stop), None)),
