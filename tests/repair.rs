@@ -7,7 +7,9 @@
 //!   ground-truth models and on models learned from the bundled data, and it passes the
 //!   independent verification;
 //! - on specs 1–5 the SAT-guided search and the paper's enumeration agree on the working
-//!   combinations;
+//!   combinations; on specs 1–4 its repairs are exactly the single candidates that work,
+//!   and on spec 5 up to three new skills (where the SAT solver proposes the tries)
+//!   exactly the minimal sets of a brute force over every set of at most three;
 //! - monotonicity, on which every cut rests: a set of candidates that works keeps working
 //!   with more candidates (proptest, on the tasks' candidates and on small random
 //!   models).
@@ -729,4 +731,78 @@ fn more_candidates_never_break_a_repair_on_small_random_models() {
         )
         .unwrap_or_else(|e| panic!("{e}"));
     eprintln!("supersets realizable {realizable:?}");
+}
+
+// ---------------------------------------------------------------------------------
+// The SAT search against brute force, beyond pairs (the SAT solver proposes there).
+
+/// Every set of at most `n` of `m` candidates, smallest first.
+fn all_sets(m: usize, n: usize) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut level: Vec<Vec<usize>> = vec![Vec::new()];
+    for _ in 0..n {
+        let mut next = Vec::new();
+        for s in &level {
+            for c in s.last().map_or(0, |&l| l + 1)..m {
+                let mut t = s.clone();
+                t.push(c);
+                next.push(t);
+            }
+        }
+        out.extend(next.iter().cloned());
+        level = next;
+    }
+    out
+}
+
+#[test]
+fn sat_finds_exactly_the_minimal_repairs_of_a_brute_force_up_to_three() {
+    let mut case = bundled("plates", "unreal5", 3);
+    case.n = 3;
+    let (found, summary) = run(&case, &options(Method::Sat, 3));
+    assert!(summary.complete);
+    let (game, skills) = whole_game(&case);
+    assert_eq!(skills.len(), summary.space.candidates);
+    // Brute force: every set of at most three solved; the minimal ones are those with
+    // no working proper subset.
+    let mut working: Vec<Vec<usize>> = Vec::new();
+    let mut minimal: BTreeSet<Vec<usize>> = BTreeSet::new();
+    for s in all_sets(skills.len(), 3).into_iter().skip(1) {
+        if game.solve(&s).expect("solves").realizable {
+            if !working.iter().any(|w| w.iter().all(|c| s.contains(c))) {
+                minimal.insert(s.clone());
+            }
+            working.push(s);
+        }
+    }
+    let mut got: BTreeSet<Vec<usize>> = BTreeSet::new();
+    for s in &found {
+        let mut c = s.candidates.clone();
+        c.sort_unstable();
+        got.insert(c);
+    }
+    assert_eq!(got, minimal, "minimal repairs of at most three");
+    // Spec 5's minimal repairs are pairs, so the triples the SAT solver proposes must
+    // all be refuted or blocked as supersets: the search ends by UNSAT, not by a bound.
+    assert_eq!(summary.working_up_to_n, Some(working.len() as u64));
+    assert!(
+        summary.progress.sat_calls > 1,
+        "the SAT solver proposed: {summary:?}"
+    );
+}
+
+#[test]
+fn sat_finds_exactly_the_single_repairs_of_a_brute_force_on_the_blocks_tasks() {
+    for case in bundled_cases().into_iter().take(4) {
+        let (found, summary) = run(&case, &options(Method::Sat, 1));
+        assert!(summary.complete, "{}", case.name);
+        let (game, skills) = whole_game(&case);
+        let singles: Vec<Vec<usize>> = (0..skills.len())
+            .filter(|&c| game.solve(&[c]).expect("solves").realizable)
+            .map(|c| vec![c])
+            .collect();
+        let mut got: Vec<Vec<usize>> = found.into_iter().map(|s| s.candidates).collect();
+        got.sort();
+        assert_eq!(got, singles, "{}", case.name);
+    }
 }
