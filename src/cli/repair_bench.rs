@@ -209,7 +209,10 @@ fn run_one(t: &BenchTask, method: Method, args: &RepairBenchArgs) -> Result<Repa
             row.cuts = s.progress.cuts;
             row.game_seconds = s.space.game_seconds;
             row.complete = s.complete;
-            row.stopped = s.stopped;
+            // The run's deadline is this command's --time-per-run.
+            row.stopped = s
+                .stopped
+                .map(|why| why.replace("--time-limit", "--time-per-run"));
         }
         Ok(Outcome::Realizable) => row.stopped = Some("realizable: nothing to repair".into()),
         Err(e) => row.stopped = Some(e.to_string()),

@@ -126,7 +126,8 @@ pub struct Space {
     pub gap_factors: Vec<String>,
     /// The combinations Algorithm 1 tries (saturated at u64::MAX).
     pub combinations: u64,
-    /// States, choice nodes and reply-set entries of the game with every candidate.
+    /// States of the game with every candidate (with `max_new` 0, the task's own game:
+    /// no candidate can be switched on, so none is built in).
     pub game_states: usize,
     /// Choice nodes of that game.
     pub game_choices: usize,
@@ -276,18 +277,24 @@ fn set_up(problem: &Problem<'_>, opts: &RepairOptions) -> Result<Option<Setup>, 
     if first.is_empty() {
         first = (0..space.len()).collect();
     }
+    let dead_end_skills = dead
+        .iter()
+        .map(|&k| own.skill_name(k).to_string())
+        .collect();
     let t = Instant::now();
-    let game = RepairGame::build(model, &all, &cover, predicates, task, file, &opts.solve)?;
+    // With no new skill allowed, nothing is switched on: the task's own game serves.
+    let game = if opts.max_new == 0 {
+        own
+    } else {
+        RepairGame::build(model, &all, &cover, predicates, task, file, &opts.solve)?
+    };
     let game_seconds = t.elapsed().as_secs_f64();
     let base = game.solve(&[])?;
     let info = Space {
         effects: space.effects.len(),
         precondition_sets: space.preconditions.len(),
         candidates: space.len(),
-        dead_end_skills: dead
-            .iter()
-            .map(|&k| own.skill_name(k).to_string())
-            .collect(),
+        dead_end_skills,
         not_candidates: first.len(),
         gap_factors: (0..gaps.len())
             .filter(|&f| gaps[f])
