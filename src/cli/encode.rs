@@ -1,7 +1,7 @@
 //! `taskrepair encode`: a skill model (`skills.json`) plus a task (`.structuredslugs`)
 //! to the full GR(1) specification (the paper's eq. 6), written as `.structuredslugs`.
 
-use super::output::write_or_stdout;
+use super::output::{check_output, write_or_stdout};
 use super::CliError;
 use crate::skills::{encode::encode_with_predicates, EncodeError, Predicates, SkillModel};
 use crate::spec::write::to_structuredslugs;
@@ -77,6 +77,11 @@ impl TaskInputs {
 
 /// Runs `encode`; returns 0.
 pub fn run(args: &EncodeArgs) -> Result<i32, CliError> {
+    if let Some(p) = &args.output {
+        let mut ins = vec![args.skills.as_path(), args.task.as_path()];
+        ins.extend(args.predicates.as_deref());
+        check_output(p, "the spec", &ins)?;
+    }
     let inputs = TaskInputs::read(&args.skills, &args.task, args.predicates.as_deref())?;
     let spec = encode_with_predicates(
         &inputs.model,

@@ -1,6 +1,6 @@
 //! `taskrepair export`: read a spec and write it in one of Slugs' formats.
 
-use super::output::write_or_stdout;
+use super::output::{check_output, write_or_stdout};
 use super::CliError;
 use crate::spec::structured::is_infix_name;
 use crate::spec::write::{to_slugsin, to_structuredslugs};
@@ -31,6 +31,9 @@ pub struct ExportArgs {
 
 /// Runs `export`; returns 0.
 pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
+    if let Some(p) = &args.output {
+        check_output(p, "the spec", &[&args.spec])?;
+    }
     let spec = Spec::read_file(&args.spec)?;
     if args.to == Format::Structuredslugs {
         // `.slugsin` names may be anything without spaces; the infix format cannot

@@ -8,7 +8,7 @@
 //! levels, reduced to `--components` components (`learn::ica`), and the model keeps the
 //! projection; `--png` then draws the components' pixel rows side by side.
 
-use super::output::{write_atomic, write_or_stdout};
+use super::output::{check_output, write_atomic, write_or_stdout};
 use super::CliError;
 use crate::domains::dataset::{self, read_transitions, Observation};
 use crate::domains::GrayImage;
@@ -120,6 +120,12 @@ pub fn learn_dataset(
 /// Runs `learn`; returns 0.
 pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     let t = Instant::now();
+    let csv = args.dir.join("transitions.csv");
+    for (out, what) in [(&args.output, "the model"), (&args.png, "the picture")] {
+        if let Some(p) = out {
+            check_output(p, what, &[&csv])?;
+        }
+    }
     let mut ds = read_dataset(&args.dir)?;
     let read_time = t.elapsed();
     for name in &args.drop_skill {

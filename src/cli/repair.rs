@@ -5,7 +5,7 @@
 use super::encode::TaskInputs;
 use super::jsonl::{self, JsonlWriter};
 use super::limits::{Limits, EXIT_LIMIT};
-use super::output::write_or_stdout;
+use super::output::{check_output, write_or_stdout};
 use super::{semantics, CliError, EXIT_REALIZABLE};
 use crate::repair::suggestion::apply;
 use crate::repair::{
@@ -240,6 +240,14 @@ struct Doc<'a> {
 /// printed and streamed).
 pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
     let start = Instant::now();
+    let mut ins = vec![args.skills.as_path(), args.task.as_path()];
+    ins.extend(args.predicates.as_deref());
+    if let Some(p) = &args.output {
+        check_output(p, "the repaired model", &ins)?;
+    }
+    if let Some(p) = &args.jsonl {
+        check_output(p, "the suggestions", &ins)?;
+    }
     let inputs = TaskInputs::read(&args.skills, &args.task, args.predicates.as_deref())?;
     let file = args.task.display().to_string();
     let problem = Problem {

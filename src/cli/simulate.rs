@@ -2,7 +2,7 @@
 //! run it in closed loop on the domain's simulator (`domains::simulate`).
 
 use super::limits::{Limits, EXIT_LIMIT};
-use super::output::write_atomic;
+use super::output::{check_output, write_atomic};
 use super::{semantics, CliError, EXIT_UNREALIZABLE};
 use crate::domains::{self, draw, simulate};
 use crate::game::SolveOptions;
@@ -53,6 +53,15 @@ pub struct SimulateArgs {
 /// ambiguous sensing, 2 otherwise, 20 when the task is unrealizable.
 pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
     let start = std::time::Instant::now();
+    if let Some(p) = &args.png {
+        let ins: Vec<&std::path::Path> = args
+            .model
+            .iter()
+            .chain(&args.predicates)
+            .map(|p| p.as_path())
+            .collect();
+        check_output(p, "the picture", &ins)?;
+    }
     let other = |e: String| CliError::Other(e);
     let d = domains::by_name(&args.domain).ok_or_else(|| {
         other(format!(

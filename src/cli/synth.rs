@@ -3,7 +3,7 @@
 
 use super::backend::{self, Backend};
 use super::limits::Limits;
-use super::output::write_atomic;
+use super::output::{check_output, write_atomic};
 use super::{semantics, semantics_name, CliError, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
 use crate::game::SolveOptions;
 use crate::spec::Spec;
@@ -45,6 +45,15 @@ pub struct SynthArgs {
 /// error that exits with [`super::EXIT_LIMIT`].
 pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     let start = Instant::now();
+    for (out, what) in [
+        (&args.strategy, "the strategy"),
+        (&args.counter_strategy, "the counter-strategy"),
+        (&args.dot, "the DOT"),
+    ] {
+        if let Some(p) = out {
+            check_output(p, what, &[&args.spec])?;
+        }
+    }
     let spec = Spec::read_file(&args.spec)?;
     let parse_seconds = start.elapsed().as_secs_f64();
     let opts = SolveOptions {
