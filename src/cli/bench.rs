@@ -392,6 +392,23 @@ pub(crate) fn secs(s: f64) -> String {
     format!("{s:.3}")
 }
 
+/// Worker threads per core at the most: more only queue for the same cores.
+const MAX_THREADS_PER_CORE: usize = 8;
+
+/// `--threads N`, capped at [`MAX_THREADS_PER_CORE`] per core with a warning.
+fn capped_threads(asked: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cap = cores * MAX_THREADS_PER_CORE;
+    if asked > cap {
+        eprintln!(
+            "warning: --threads {asked} capped at {cap} ({MAX_THREADS_PER_CORE} per core, {cores} cores)"
+        );
+        cap
+    } else {
+        asked
+    }
+}
+
 /// Runs `bench`; returns 0 when every row agrees with every reference it has, 1 otherwise.
 pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     if !(args.timeout > 0.0 && args.timeout.is_finite()) {
@@ -408,8 +425,9 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         ..args.limits.solve_options(start)
     };
     let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
+    let threads = capped_threads(args.threads);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads)
+        .num_threads(threads)
         .build()
         .map_err(|e| CliError::Other(format!("cannot start {} threads: {e}", args.threads)))?;
 

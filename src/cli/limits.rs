@@ -14,24 +14,42 @@ pub const EXIT_LIMIT: i32 = 3;
 #[derive(clap::Args, Debug, Clone)]
 pub struct Limits {
     /// Stop beyond this many explored states.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STATES,
+          allow_hyphen_values = true, value_parser = parse_count)]
     pub max_states: usize,
     /// Memory budget in MiB of the explicit game graph or of the BDD node store; the
     /// solver stops with a clear message beyond it instead of being killed for running
     /// out of memory.
-    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20)]
+    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_GRAPH_BYTES >> 20,
+          allow_hyphen_values = true, value_parser = parse_count)]
     pub max_memory: usize,
     /// Stop after this many seconds of the whole command (results finished before are
     /// kept).
-    #[arg(long, value_name = "SECS", value_parser = parse_seconds)]
+    #[arg(long, value_name = "SECS", allow_hyphen_values = true, value_parser = parse_seconds)]
     pub time_limit: Option<f64>,
 }
 
-/// Parses a positive, finite number of seconds.
-fn parse_seconds(s: &str) -> Result<f64, String> {
+/// The longest time limit accepted, in seconds (some 30,000 years).
+const MAX_SECONDS: f64 = 1e12;
+
+/// Parses a number of seconds in (0, [`MAX_SECONDS`]).
+pub fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
-        Ok(v) if v > 0.0 && v.is_finite() && v < 1e12 => Ok(v),
-        _ => Err(format!("'{s}' is not a positive number of seconds")),
+        Ok(v) if v > 0.0 && v.is_finite() && v < MAX_SECONDS => Ok(v),
+        Ok(v) if v.is_finite() && v >= MAX_SECONDS => Err(format!(
+            "'{s}' seconds is more than the largest limit, {MAX_SECONDS:e}"
+        )),
+        Ok(_) => Err(format!("'{s}' is not a positive number of seconds")),
+        Err(_) => Err(format!("'{s}' is not a number of seconds")),
+    }
+}
+
+/// Parses a count: a whole number, 0 or more.
+pub fn parse_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if v < 0 => Err(format!("'{s}' is negative; a count is 0 or more")),
+        Ok(v) => usize::try_from(v).map_err(|_| format!("'{s}' is too large")),
+        Err(_) => Err(format!("'{s}' is not a whole number")),
     }
 }
 

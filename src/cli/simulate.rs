@@ -81,6 +81,16 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         }
         None => {
             let path = PathBuf::from(&args.task);
+            if !path.is_file() {
+                let names: Vec<String> = d.tasks().into_iter().map(|t| t.name).collect();
+                return Err(other(format!(
+                    "--task {}: {} has no task of that name and there is no such file \
+                     (its tasks: {}; or give a .structuredslugs file)",
+                    args.task,
+                    args.domain,
+                    names.join(", ")
+                )));
+            }
             let text = std::fs::read_to_string(&path).map_err(|e| CliError::io(&path, e))?;
             (
                 text,

@@ -1,0 +1,96 @@
+//! Odd flags from the command line get a clear message and the right exit code (rows
+//! of issue 16; the output-file rows are in `tests/output_files.rs`).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_taskrepair"))
+}
+
+fn patrol() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/examples/patrol.structuredslugs")
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("runs")
+}
+
+fn synth(extra: &[&str]) -> Output {
+    bin()
+        .arg("synth")
+        .arg(patrol())
+        .args(extra)
+        .output()
+        .expect("runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn negative_counts_say_so_without_clap_tips() {
+    for flag in ["--max-states", "--max-memory"] {
+        let o = synth(&[flag, "-1"]);
+        assert_eq!(o.status.code(), Some(1));
+        let e = stderr(&o);
+        assert!(e.contains("is negative; a count is 0 or more"), "{e}");
+        assert!(!e.contains("-- -1"), "no misleading tip: {e}");
+    }
+}
+
+#[test]
+fn time_limits_out_of_range_name_the_range() {
+    let o = synth(&["--time-limit", "1e300"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("more than the largest limit"),
+        "{}",
+        stderr(&o)
+    );
+    let o = synth(&["--time-limit", "-3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("not a positive number of seconds"),
+        "{}",
+        stderr(&o)
+    );
+    let o = synth(&["--time-limit", "soon"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("not a number of seconds"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn an_unknown_simulate_task_lists_the_domains_tasks() {
+    let o = run(&["simulate", "blocks", "--task", "nosuch"]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--task nosuch") && e.contains("base, unreal1"),
+        "{e}"
+    );
+}
+
+#[test]
+fn absurd_thread_counts_are_capped_with_a_warning() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/examples");
+    let start = std::time::Instant::now();
+    let o = bin()
+        .arg("bench")
+        .arg(&dir)
+        .args(["--threads", "100000"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: --threads 100000 capped at"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+}
