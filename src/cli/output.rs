@@ -84,19 +84,34 @@ pub fn check_output(path: &Path, what: &str, inputs: &[&Path]) -> Result<(), Cli
         )))
     };
     let target = link_target(path)?;
-    match fs::metadata(&target) {
+    let meta = fs::metadata(&target);
+    match &meta {
         Ok(m) if m.is_dir() => return refuse("it is a folder".into()),
         Ok(m) if m.is_file() && m.permissions().readonly() => {
             return refuse("the file is read-only".into())
         }
-        Ok(_) => {}
-        Err(_) => {
-            let dir = match target.parent() {
-                Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-                _ => PathBuf::from("."),
-            };
-            if !dir.is_dir() {
-                return refuse(format!("there is no folder {}", dir.display()));
+        _ => {}
+    }
+    // A regular or new file is replaced through a temporary file beside it: the
+    // folder must exist and take a new file.
+    if meta.as_ref().map_or(true, |m| m.is_file()) {
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !dir.is_dir() {
+            return refuse(format!("there is no folder {}", dir.display()));
+        }
+        let probe = temp_path(&dir, "probe");
+        match OpenOptions::new().write(true).create_new(true).open(&probe) {
+            Ok(_) => {
+                let _ = fs::remove_file(&probe);
+            }
+            Err(e) => {
+                return refuse(format!(
+                    "the folder {} does not take new files ({e})",
+                    dir.display()
+                ))
             }
         }
     }
@@ -282,6 +297,7 @@ mod tests {
         assert!(err(&dir).contains("it is a folder"));
         assert!(err(&dir.join("no/such/file")).contains("there is no folder"));
         assert!(err(&dir.join("no/such/file")).starts_with("cannot write the DOT to "));
+        assert!(err(Path::new("/proc/x")).contains("does not take new files"));
         for ok in [
             dir.join("new.dot"),
             PathBuf::from("-"),
