@@ -1,7 +1,8 @@
 //! Output files from the command line: a device is written, not replaced; a symbolic
 //! link is written through (the link stays); `-` is standard output; an output that is
 //! one of the command's inputs, a folder or a path in no folder is refused before any
-//! work, naming what would have been written.
+//! work, naming what would have been written; `datasets` replaces a folder whose
+//! files would change only with `--force`.
 
 use std::os::unix::fs::{symlink, FileTypeExt};
 use std::path::{Path, PathBuf};
@@ -119,4 +120,50 @@ fn a_folder_or_a_missing_folder_is_refused_before_the_work() {
     let o = export(&patrol(), &dir.join("no/such/out.slugsin"));
     assert_eq!(o.status.code(), Some(1));
     assert!(err(&o).contains("there is no folder"), "{}", err(&o));
+}
+
+#[test]
+fn datasets_replaces_a_changed_folder_only_with_force() {
+    let dir = scratch("datasets");
+    let gen = |force: bool| {
+        let mut c = bin();
+        c.args(["datasets", "--domain", "blocks", "--out"])
+            .arg(&dir);
+        if force {
+            c.arg("--force");
+        }
+        c.output().expect("runs")
+    };
+    assert_eq!(gen(false).status.code(), Some(0));
+    let again = gen(false);
+    assert_eq!(again.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&again.stdout).contains("(unchanged)"));
+    let skills = dir.join("blocks/skills.txt");
+    let truth = std::fs::read(&skills).unwrap();
+    std::fs::write(&skills, "edited by hand\n").unwrap();
+    std::fs::write(dir.join("blocks/mine.txt"), "mine").unwrap();
+    let o = gen(false);
+    assert_eq!(o.status.code(), Some(1));
+    let e = err(&o);
+    assert!(
+        e.contains("2 file(s) would change or go (mine.txt, skills.txt)") && e.contains("--force"),
+        "{e}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&skills).unwrap(),
+        "edited by hand\n",
+        "untouched"
+    );
+    assert_eq!(gen(true).status.code(), Some(0));
+    assert_eq!(std::fs::read(&skills).unwrap(), truth, "regenerated");
+    assert!(!dir.join("blocks/mine.txt").exists());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        leftovers.len(),
+        1,
+        "no temporary folder left: {leftovers:?}"
+    );
 }
