@@ -94,3 +94,30 @@ fn absurd_thread_counts_are_capped_with_a_warning() {
     );
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
 }
+
+#[test]
+fn zero_runs_and_a_model_of_another_domain_are_named() {
+    let o = run(&["simulate", "blocks", "--task", "base", "--runs", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("'0' is zero; it must be 1 or more"),
+        "{}",
+        stderr(&o)
+    );
+    let blocks =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/blocks/ground_truth.skills.json");
+    let o = bin()
+        .args([
+            "simulate", "vials", "--task", "base", "--runs", "1", "--model",
+        ])
+        .arg(&blocks)
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("ground_truth.skills.json does not fit task `base` of vials: predicates[0]")
+            && !e.contains("  "),
+        "{e}"
+    );
+}

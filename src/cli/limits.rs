@@ -44,6 +44,14 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Parses a count of at least one (runs, steps).
+pub fn parse_positive(s: &str) -> Result<usize, String> {
+    match parse_count(s)? {
+        0 => Err(format!("'{s}' is zero; it must be 1 or more")),
+        v => Ok(v),
+    }
+}
+
 /// Parses a count: a whole number, 0 or more.
 pub fn parse_count(s: &str) -> Result<usize, String> {
     match s.trim().parse::<i128>() {

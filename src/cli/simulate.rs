@@ -23,11 +23,13 @@ pub struct SimulateArgs {
     /// Predicates for a task file (a named task brings its own).
     #[arg(long, value_name = "FILE")]
     pub predicates: Option<PathBuf>,
-    /// Runs.
-    #[arg(long, default_value_t = 100)]
+    /// Runs (1 or more).
+    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
+          value_parser = super::limits::parse_positive)]
     pub runs: usize,
-    /// Steps per run.
-    #[arg(long, default_value_t = 60)]
+    /// Steps per run (1 or more).
+    #[arg(long, default_value_t = 60, allow_hyphen_values = true,
+          value_parser = super::limits::parse_positive)]
     pub steps: usize,
     /// Seed.
     #[arg(long, default_value_t = 1)]
@@ -126,7 +128,17 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
     };
     let preds = std::mem::take(&mut preds.predicates);
     let spec =
-        encode_with_predicates(&model, &preds, &text, &file).map_err(|e| other(e.to_string()))?;
+        encode_with_predicates(&model, &preds, &text, &file).map_err(|e| match &args.model {
+            // A model of another domain, or one whose symbols the task does not know.
+            Some(p) => other(format!(
+                "the model {} does not fit task `{}` of {}: {}",
+                p.display(),
+                args.task,
+                args.domain,
+                e.to_string().trim()
+            )),
+            None => other(e.to_string()),
+        })?;
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
         strategy: true,
