@@ -167,3 +167,18 @@ fn datasets_replaces_a_changed_folder_only_with_force() {
         "no temporary folder left: {leftovers:?}"
     );
 }
+
+#[test]
+fn a_failed_write_still_prints_the_answer_and_says_what_failed() {
+    // Writing to /dev/full fails with "no space left": after the checks, at the write.
+    let o = bin()
+        .arg("synth")
+        .arg(patrol())
+        .args(["--strategy", "/dev/full"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("realizable"));
+    let e = err(&o);
+    assert!(e.contains("cannot write the strategy: /dev/full:"), "{e}");
+}

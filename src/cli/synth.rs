@@ -73,23 +73,22 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     let seconds = start.elapsed().as_secs_f64();
 
     let mut written: Vec<String> = Vec::new();
-    let missing = |what: &str| CliError::Other(format!("the solver returned no {what}"));
+    // A failed write is reported after the answer, which is printed anyway.
+    let mut failed: Vec<String> = Vec::new();
+    let mut put = |path: &std::path::Path, what: &str, text: Option<String>| match text {
+        None => failed.push(format!("the solver returned no {what}")),
+        Some(t) => match write_atomic(path, t.as_bytes()) {
+            Ok(()) => written.push(path.display().to_string()),
+            Err(e) => failed.push(format!("cannot write {what}: {e}")),
+        },
+    };
     if solution.realizable {
+        let s = solution.strategy.as_ref();
         if let Some(path) = &args.strategy {
-            let s = solution
-                .strategy
-                .as_ref()
-                .ok_or_else(|| missing("strategy"))?;
-            write_atomic(path, s.to_json().as_bytes())?;
-            written.push(path.display().to_string());
+            put(path, "the strategy", s.map(|s| s.to_json()));
         }
         if let Some(path) = &args.dot {
-            let s = solution
-                .strategy
-                .as_ref()
-                .ok_or_else(|| missing("strategy"))?;
-            write_atomic(path, s.to_dot().as_bytes())?;
-            written.push(path.display().to_string());
+            put(path, "the strategy's DOT", s.map(|s| s.to_dot()));
         }
         if let Some(path) = &args.counter_strategy {
             eprintln!(
@@ -98,21 +97,12 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             );
         }
     } else {
+        let c = solution.counter_strategy.as_ref();
         if let Some(path) = &args.counter_strategy {
-            let c = solution
-                .counter_strategy
-                .as_ref()
-                .ok_or_else(|| missing("counter-strategy"))?;
-            write_atomic(path, c.to_json().as_bytes())?;
-            written.push(path.display().to_string());
+            put(path, "the counter-strategy", c.map(|c| c.to_json()));
         }
         if let Some(path) = &args.dot {
-            let c = solution
-                .counter_strategy
-                .as_ref()
-                .ok_or_else(|| missing("counter-strategy"))?;
-            write_atomic(path, c.to_dot().as_bytes())?;
-            written.push(path.display().to_string());
+            put(path, "the counter-strategy's DOT", c.map(|c| c.to_dot()));
         }
         if let Some(path) = &args.strategy {
             eprintln!(
@@ -173,6 +163,9 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             st.solve_seconds
             );
         }
+    }
+    if !failed.is_empty() {
+        return Err(CliError::Other(failed.join("; ")));
     }
     Ok(if solution.realizable {
         EXIT_REALIZABLE
