@@ -42,27 +42,15 @@ fn negative_counts_say_so_without_clap_tips() {
 
 #[test]
 fn time_limits_out_of_range_name_the_range() {
-    let o = synth(&["--time-limit", "1e300"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("more than the largest limit"),
-        "{}",
-        stderr(&o)
-    );
-    let o = synth(&["--time-limit", "-3"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("not a positive number of seconds"),
-        "{}",
-        stderr(&o)
-    );
-    let o = synth(&["--time-limit", "soon"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("not a number of seconds"),
-        "{}",
-        stderr(&o)
-    );
+    for (value, says) in [
+        ("1e300", "more than the largest limit"),
+        ("-3", "not a positive number of seconds"),
+        ("soon", "not a number of seconds"),
+    ] {
+        let o = synth(&["--time-limit", value]);
+        assert_eq!(o.status.code(), Some(1), "{value}");
+        assert!(stderr(&o).contains(says), "{value}: {}", stderr(&o));
+    }
 }
 
 #[test]

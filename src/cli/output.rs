@@ -20,6 +20,14 @@ fn temp_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()))
 }
 
+/// The folder a file `path` is in (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
 /// Symbolic links followed at most this many times (as the kernel's own limit).
 const MAX_LINKS: usize = 40;
 
@@ -95,10 +103,7 @@ pub fn check_output(path: &Path, what: &str, inputs: &[&Path]) -> Result<(), Cli
     // A regular or new file is replaced through a temporary file beside it: the
     // folder must exist and take a new file.
     if meta.as_ref().map_or(true, |m| m.is_file()) {
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+        let dir = folder_of(&target);
         if !dir.is_dir() {
             return refuse(format!("there is no folder {}", dir.display()));
         }
@@ -150,10 +155,7 @@ fn replace_file(path: &Path, contents: &[u8]) -> Result<(), CliError> {
         .ok_or_else(|| CliError::Other(format!("{}: not a file name", path.display())))?
         .to_string_lossy()
         .into_owned();
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let dir = folder_of(path);
     let tmp = temp_path(&dir, &name);
     let result = (|| {
         let mut f = OpenOptions::new().write(true).create_new(true).open(&tmp)?;

@@ -39,6 +39,13 @@ fn env_mask(w: usize, n_env: usize) -> u64 {
     }
 }
 
+/// The candidate running in state `s`, given the skill variable running per state and
+/// the number of existing skill variables (candidates follow them).
+fn candidate_running(running: &[u32], existing: usize, s: u32) -> Option<usize> {
+    let k = running[s as usize];
+    (k != IDLE && k as usize >= existing).then(|| k as usize - existing)
+}
+
 /// The whole repair game and what a solve needs to switch candidates.
 pub struct RepairGame {
     /// The encoded spec of the model with every candidate.
@@ -150,10 +157,7 @@ impl RepairGame {
             limit: d.limit,
         };
         let upper = winning_until(&graph, opts.deadline).map_err(timeout)?.z;
-        let index = EntryIndex::new(&graph, &|t| {
-            let k = running[t as usize];
-            (k != IDLE && k as usize >= existing).then(|| k as usize - existing)
-        });
+        let index = EntryIndex::new(&graph, &|t| candidate_running(&running, existing, t));
         Ok(RepairGame {
             index,
             upper,
@@ -196,8 +200,7 @@ impl RepairGame {
 
     /// The candidate running in state `s` of the whole game, if any.
     fn candidate_at(&self, s: u32) -> Option<usize> {
-        let k = self.running[s as usize];
-        (k != IDLE && k as usize >= self.existing).then(|| k as usize - self.existing)
+        candidate_running(&self.running, self.existing, s)
     }
 
     /// The sub-game with candidates `on` (indices into the candidate space) switched on.
