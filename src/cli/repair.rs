@@ -240,14 +240,7 @@ struct Doc<'a> {
 /// printed and streamed).
 pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
     let start = Instant::now();
-    let mut ins = vec![args.skills.as_path(), args.task.as_path()];
-    ins.extend(args.predicates.as_deref());
-    if let Some(p) = &args.output {
-        check_output(p, "the repaired model", &ins)?;
-    }
-    if let Some(p) = &args.jsonl {
-        check_output(p, "the suggestions", &ins)?;
-    }
+    check_outputs(args)?;
     let inputs = TaskInputs::read(&args.skills, &args.task, args.predicates.as_deref())?;
     let file = args.task.display().to_string();
     let problem = Problem {
@@ -256,21 +249,8 @@ pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
         task: &inputs.task,
         file: &file,
     };
-    let method = match args.method {
-        MethodArg::Sat => Method::Sat,
-        MethodArg::Enumerate => Method::Enumerate,
-    };
-    let opts = RepairOptions {
-        method,
-        max_new: args.max_new,
-        not_first: args.not_first || method == Method::Enumerate,
-        solve: crate::game::SolveOptions {
-            semantics: semantics(args.robotics_init),
-            ..args.limits.solve_options(start)
-        },
-        verify: true,
-        max_suggestions: args.max_suggestions.map(|k| k as usize),
-    };
+    let opts = options(args, start);
+    let method = opts.method;
     let mut stream: Option<JsonlWriter> = jsonl::open(args.jsonl.as_deref(), false)?;
     let bar = progress_bar(method);
     let mut found: Vec<Suggestion> = Vec::new();
@@ -318,16 +298,7 @@ pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
     if let (Some(w), Some(s)) = (stream.as_mut(), summary) {
         w.write(&Line::Summary(s))?;
     }
-    let enough = |s: &Summary| {
-        args.max_suggestions
-            .is_some_and(|k| s.suggestions as u64 >= k)
-    };
-    let (answer, code) = match summary {
-        None => ("realizable", EXIT_REALIZABLE),
-        Some(s) if !s.complete && !enough(s) => ("stopped", EXIT_LIMIT),
-        Some(s) if s.suggestions == 0 => ("no repair", EXIT_NO_REPAIR),
-        Some(_) => ("repaired", 0),
-    };
+    let (answer, code) = answer(summary, args.max_suggestions);
     if args.json {
         let doc = Doc {
             answer,
@@ -337,22 +308,79 @@ pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
         };
         println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
     } else {
-        match summary {
-            None => println!("realizable: the task needs no repair"),
-            Some(s) => println!("{}", summary_text(s)),
-        }
+        println!(
+            "{}",
+            summary.map_or(
+                "realizable: the task needs no repair".to_string(),
+                summary_text
+            )
+        );
     }
     if let (Some(k), Some(out)) = (args.apply, &args.output) {
-        let Some(s) = found.iter().find(|s| s.index == k) else {
-            return Err(CliError::Other(format!(
-                "--apply {k}: there is no suggestion {k} (the run found {})",
-                found.len()
-            )));
-        };
-        let repaired =
-            apply(&inputs.model, &s.skills).map_err(|e| CliError::Other(e.to_string()))?;
-        let path = (out.as_os_str() != "-").then_some(out.as_path());
-        write_or_stdout(path, &repaired.to_json())?;
+        write_applied(&inputs.model, &found, k, out)?;
     }
     Ok(code)
+}
+
+/// Checks `-o` and `--jsonl` before any work (see [`check_output`]).
+fn check_outputs(args: &RepairArgs) -> Result<(), CliError> {
+    let mut ins = vec![args.skills.as_path(), args.task.as_path()];
+    ins.extend(args.predicates.as_deref());
+    for (out, what) in [
+        (&args.output, "the repaired model"),
+        (&args.jsonl, "the suggestions"),
+    ] {
+        if let Some(p) = out {
+            check_output(p, what, &ins)?;
+        }
+    }
+    Ok(())
+}
+
+/// The repair options the arguments ask for (the deadline counted from `start`).
+fn options(args: &RepairArgs, start: Instant) -> RepairOptions {
+    let method = match args.method {
+        MethodArg::Sat => Method::Sat,
+        MethodArg::Enumerate => Method::Enumerate,
+    };
+    RepairOptions {
+        method,
+        max_new: args.max_new,
+        not_first: args.not_first || method == Method::Enumerate,
+        solve: crate::game::SolveOptions {
+            semantics: semantics(args.robotics_init),
+            ..args.limits.solve_options(start)
+        },
+        verify: true,
+        max_suggestions: args.max_suggestions.map(|k| k as usize),
+    }
+}
+
+/// The answer word and exit code of a run with `summary` (none: realizable as it is);
+/// a run that stopped at `--max-suggestions` is not a limit.
+fn answer(summary: Option<&Summary>, max_suggestions: Option<u64>) -> (&'static str, i32) {
+    let enough = |s: &Summary| max_suggestions.is_some_and(|k| s.suggestions as u64 >= k);
+    match summary {
+        None => ("realizable", EXIT_REALIZABLE),
+        Some(s) if !s.complete && !enough(s) => ("stopped", EXIT_LIMIT),
+        Some(s) if s.suggestions == 0 => ("no repair", EXIT_NO_REPAIR),
+        Some(_) => ("repaired", 0),
+    }
+}
+
+/// Writes `model` with suggestion `k` of `found` added to `out` (`-`: stdout).
+fn write_applied(
+    model: &crate::skills::SkillModel,
+    found: &[Suggestion],
+    k: usize,
+    out: &std::path::Path,
+) -> Result<(), CliError> {
+    let Some(s) = found.iter().find(|s| s.index == k) else {
+        return Err(CliError::Other(format!(
+            "--apply {k}: there is no suggestion {k} (the run found {})",
+            found.len()
+        )));
+    };
+    let repaired = apply(model, &s.skills).map_err(|e| CliError::Other(e.to_string()))?;
+    write_or_stdout(Some(out), &repaired.to_json())
 }
