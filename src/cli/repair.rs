@@ -7,7 +7,7 @@ use super::jsonl::{self, JsonlWriter};
 use super::limits::{Limits, EXIT_LIMIT};
 use super::output::{check_output, write_or_stdout};
 use super::{semantics, CliError, EXIT_REALIZABLE};
-use crate::repair::suggestion::apply;
+use crate::repair::synthesis::{repair_spec, PlainSpec, SynthesisOptions};
 use crate::repair::{
     repair, Event, Method, Outcome, Problem, Progress, RepairError, RepairOptions, Space,
     Suggestion, Summary,
@@ -28,15 +28,19 @@ pub enum MethodArg {
     Sat,
     /// The paper's Algorithm 1: every combination solved.
     Enumerate,
+    /// Synthesis-based repair (Algorithm 2 with precondition relaxation): new skills,
+    /// preconditions added and outcomes removed, found from the game itself.
+    Synthesis,
 }
 
 /// Arguments of `taskrepair repair`.
 #[derive(clap::Args, Debug)]
 pub struct RepairArgs {
-    /// The skill model (`skills.json`).
+    /// The skill model (`skills.json`); with `--method synthesis` and no task, a plain
+    /// spec (`.structuredslugs`/`.slugsin`) whose `[ENV_TRANS]`/`[SYS_TRANS]` may change.
     pub skills: PathBuf,
     /// The task (`.structuredslugs`), as for `encode`.
-    pub task: PathBuf,
+    pub task: Option<PathBuf>,
     /// Named predicates grounded by example states that the task may use.
     #[arg(long, value_name = "FILE")]
     pub predicates: Option<PathBuf>,
@@ -52,6 +56,10 @@ pub struct RepairArgs {
     /// always applies it).
     #[arg(long)]
     pub not_first: bool,
+    /// Extra skills synthesis-based repair adds to a skill model (no precondition, any
+    /// outcome the hard constraints allow).
+    #[arg(long, value_name = "K", default_value_t = 2)]
+    pub extra_skills: usize,
     /// Slugs' `--sysInitRoboticsSemantics`.
     #[arg(long)]
     pub robotics_init: bool,
@@ -94,7 +102,7 @@ fn progress_bar(method: Method) -> ProgressBar {
     };
     let bar = ProgressBar::with_draw_target(None, target);
     let style = match method {
-        Method::Sat => "{spinner} {elapsed_precise} {msg}",
+        Method::Sat | Method::Synthesis => "{spinner} {elapsed_precise} {msg}",
         Method::Enumerate => "{bar:30} {pos}/{len} {elapsed_precise} {msg}",
     };
     if let Ok(s) = ProgressStyle::with_template(style) {
@@ -148,6 +156,12 @@ fn suggestion_text(s: &Suggestion) -> String {
         "suggestion {} (verified: {} states, strategy of {} nodes, {:.2} s)",
         s.index, s.verified.states, s.verified.strategy_nodes, s.seconds
     );
+    if s.method == Method::Synthesis.name() {
+        for words in &s.words {
+            out.push_str(&format!("\n  {words}"));
+        }
+        return out;
+    }
     for (skill, words) in s.skills.iter().zip(&s.words) {
         out.push_str(&format!("\n  {}: {words}", skill.name));
     }
@@ -162,7 +176,36 @@ fn plural(n: usize, one: &str) -> String {
     }
 }
 
+fn synthesis_summary_text(s: &Summary) -> String {
+    let mut out = format!(
+        "done: {} by synthesis-based repair",
+        plural(s.suggestions, "suggestion")
+    );
+    if s.complete {
+        out.push_str("; no other: the last search ended with a round that changed nothing");
+    } else {
+        out.push_str(&format!(
+            " before it stopped ({}); there may be more",
+            s.stopped.as_deref().unwrap_or("stopped")
+        ));
+    }
+    if s.progress.unverified > 0 {
+        out.push_str(&format!(
+            "\n{} found in the game failed verification as skills and were left out",
+            plural(s.progress.unverified as usize, "suggestion")
+        ));
+    }
+    out.push_str(&format!(
+        "\n{} game solves (rounds); {:.2} s",
+        s.progress.game_solves, s.seconds
+    ));
+    out
+}
+
 fn summary_text(s: &Summary) -> String {
+    if s.method == Method::Synthesis {
+        return synthesis_summary_text(s);
+    }
     let n = s.max_new;
     let minimal = s.minimal_repairs.unwrap_or(s.suggestions);
     let what = if s.method == Method::Sat {
@@ -241,27 +284,101 @@ struct Doc<'a> {
 pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
     let start = Instant::now();
     check_outputs(args)?;
-    let inputs = TaskInputs::read(&args.skills, &args.task, args.predicates.as_deref())?;
-    let file = args.task.display().to_string();
+    let opts = options(args, start);
+    let Some(task) = &args.task else {
+        return run_plain(args, &opts, start);
+    };
+    let inputs = TaskInputs::read(&args.skills, task, args.predicates.as_deref())?;
+    let file = task.display().to_string();
     let problem = Problem {
         model: &inputs.model,
         predicates: &inputs.predicates.predicates,
         task: &inputs.task,
         file: &file,
     };
-    let opts = options(args, start);
+    let model = &inputs.model;
+    report(
+        args,
+        &opts,
+        start,
+        &mut |on| repair(&problem, &opts, on).map_err(|e| cli_error(e, &inputs)),
+        &|s| {
+            s.apply_to(model)
+                .map(|m| m.to_json())
+                .map_err(|e| CliError::Other(e.to_string()))
+        },
+    )
+}
+
+/// A repair error as the command line reports it.
+fn cli_error(e: RepairError, inputs: &TaskInputs) -> CliError {
+    match e {
+        RepairError::Encode(e) => inputs.encode_error(e),
+        RepairError::Game(g) => CliError::Game(g),
+        e => CliError::Other(e.to_string()),
+    }
+}
+
+/// `repair SPEC --method synthesis`: a plain spec repaired.
+fn run_plain(args: &RepairArgs, opts: &RepairOptions, start: Instant) -> Result<i32, CliError> {
+    if opts.method != Method::Synthesis {
+        return Err(CliError::Other(format!(
+            "repair with one file needs --method synthesis (a plain spec); `--method {}` \
+             needs a skill model and a task: taskrepair repair SKILLS.json TASK.structuredslugs",
+            opts.method.name()
+        )));
+    }
+    let spec = crate::spec::Spec::read_file(&args.skills)?;
+    let plain = PlainSpec::new(spec);
+    let sopts = SynthesisOptions {
+        extra_skills: opts.extra_skills,
+        max_suggestions: opts.max_suggestions,
+        solve: opts.solve.clone(),
+        verify: opts.verify,
+    };
+    report(
+        args,
+        opts,
+        start,
+        &mut |on| {
+            repair_spec(&plain, &sopts, on).map_err(|e| match e {
+                RepairError::Game(g) => CliError::Game(g),
+                e => CliError::Other(e.to_string()),
+            })
+        },
+        &|s| {
+            s.repaired_spec
+                .clone()
+                .ok_or_else(|| CliError::Other("the suggestion has no repaired spec".into()))
+        },
+    )
+}
+
+/// A repair run as a function of the event callback.
+type RunRepair<'a> = dyn FnMut(&mut dyn FnMut(Event<'_>) -> Result<(), RepairError>) -> Result<Outcome, CliError>
+    + 'a;
+
+/// Runs `call`, printing and streaming what it reports, then the summary and the
+/// `--apply` output (`applied(s)`: the text of the repaired file).
+fn report(
+    args: &RepairArgs,
+    opts: &RepairOptions,
+    start: Instant,
+    call: &mut RunRepair<'_>,
+    applied: &dyn Fn(&Suggestion) -> Result<String, CliError>,
+) -> Result<i32, CliError> {
     let method = opts.method;
     let mut stream: Option<JsonlWriter> = jsonl::open(args.jsonl.as_deref(), false)?;
     let bar = progress_bar(method);
     let mut found: Vec<Suggestion> = Vec::new();
     let text = !args.json;
-    let outcome = repair(&problem, &opts, &mut |event| {
+    let outcome = call(&mut |event| {
         match event {
             Event::Space(s) => {
                 if let Some(len) = (method == Method::Enumerate).then_some(s.combinations) {
                     bar.set_length(len);
                 }
-                if text {
+                if text && method != Method::Synthesis {
                     bar.suspend(|| println!("{}", space_text(s, args.max_new)));
                 }
             }
@@ -286,11 +403,7 @@ pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
         Ok(())
     });
     bar.finish_and_clear();
-    let outcome = outcome.map_err(|e| match e {
-        RepairError::Encode(e) => inputs.encode_error(e),
-        RepairError::Game(g) => CliError::Game(g),
-        e => CliError::Other(e.to_string()),
-    })?;
+    let outcome = outcome?;
     let summary = match &outcome {
         Outcome::Realizable => None,
         Outcome::Searched(s) => Some(s.as_ref()),
@@ -317,14 +430,21 @@ pub fn run(args: &RepairArgs) -> Result<i32, CliError> {
         );
     }
     if let (Some(k), Some(out)) = (args.apply, &args.output) {
-        write_applied(&inputs.model, &found, k, out)?;
+        let Some(s) = found.iter().find(|s| s.index == k) else {
+            return Err(CliError::Other(format!(
+                "--apply {k}: there is no suggestion {k} (the run found {})",
+                found.len()
+            )));
+        };
+        write_or_stdout(Some(out), &applied(s)?)?;
     }
     Ok(code)
 }
 
 /// Checks `-o` and `--jsonl` before any work (see [`check_output`]).
 fn check_outputs(args: &RepairArgs) -> Result<(), CliError> {
-    let mut ins = vec![args.skills.as_path(), args.task.as_path()];
+    let mut ins = vec![args.skills.as_path()];
+    ins.extend(args.task.as_deref());
     ins.extend(args.predicates.as_deref());
     for (out, what) in [
         (&args.output, "the repaired model"),
@@ -342,6 +462,7 @@ fn options(args: &RepairArgs, start: Instant) -> RepairOptions {
     let method = match args.method {
         MethodArg::Sat => Method::Sat,
         MethodArg::Enumerate => Method::Enumerate,
+        MethodArg::Synthesis => Method::Synthesis,
     };
     RepairOptions {
         method,
@@ -353,6 +474,7 @@ fn options(args: &RepairArgs, start: Instant) -> RepairOptions {
         },
         verify: true,
         max_suggestions: args.max_suggestions.map(|k| k as usize),
+        extra_skills: args.extra_skills,
     }
 }
 
@@ -366,21 +488,4 @@ fn answer(summary: Option<&Summary>, max_suggestions: Option<u64>) -> (&'static 
         Some(s) if s.suggestions == 0 => ("no repair", EXIT_NO_REPAIR),
         Some(_) => ("repaired", 0),
     }
-}
-
-/// Writes `model` with suggestion `k` of `found` added to `out` (`-`: stdout).
-fn write_applied(
-    model: &crate::skills::SkillModel,
-    found: &[Suggestion],
-    k: usize,
-    out: &std::path::Path,
-) -> Result<(), CliError> {
-    let Some(s) = found.iter().find(|s| s.index == k) else {
-        return Err(CliError::Other(format!(
-            "--apply {k}: there is no suggestion {k} (the run found {})",
-            found.len()
-        )));
-    };
-    let repaired = apply(model, &s.skills).map_err(|e| CliError::Other(e.to_string()))?;
-    write_or_stdout(Some(out), &repaired.to_json())
 }

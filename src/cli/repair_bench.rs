@@ -155,6 +155,7 @@ fn run_one(t: &BenchTask, method: Method, args: &RepairBenchArgs) -> Result<Repa
     let inputs = TaskInputs::read(&t.skills, &t.text, t.predicates.as_deref())?;
     let start = Instant::now();
     let opts = RepairOptions {
+        extra_skills: 2,
         method,
         max_new: t.max_new,
         not_first: args.not_first || method == Method::Enumerate,
@@ -271,6 +272,7 @@ pub fn run(args: &RepairBenchArgs) -> Result<i32, CliError> {
             let method = match m {
                 MethodArg::Sat => Method::Sat,
                 MethodArg::Enumerate => Method::Enumerate,
+                MethodArg::Synthesis => Method::Synthesis,
             };
             eprintln!("{}/{} by {}…", t.domain, t.task, method.name());
             let row = run_one(t, method, args)?;

@@ -67,19 +67,59 @@ impl Graph {
                 }
             }
         }
-        let mut sub = self.copy_part(&state_of, &new_id, entries);
+        let by_choice = |c: u32, out: &mut Vec<u32>| entries(self.choice_set[c as usize], out);
+        let mut sub = self.copy_part(&state_of, &new_id, &Filter::replies(&by_choice));
+        sub.graph.build_seconds = start.elapsed().as_secs_f64();
+        sub
+    }
+
+    /// The game with only the environment moves and system replies `filter` keeps: a
+    /// game in which the environment has fewer moves at some states and the system
+    /// other replies at some choice nodes. With `every_state`, it keeps every state
+    /// (ids unchanged, initial states as they were: a winning region of it is that of
+    /// every state, reachable or not); otherwise the part reachable from the initial
+    /// states, ids in breadth-first order.
+    pub fn restrict_choices(&self, filter: &Filter<'_>, every_state: bool) -> SubGame {
+        let start = Instant::now();
+        let mut new_id = vec![u32::MAX; self.n_states()];
+        let mut state_of: Vec<u32> = Vec::new();
+        let mut visit = |s: u32, state_of: &mut Vec<u32>| {
+            if new_id[s as usize] == u32::MAX {
+                new_id[s as usize] = state_of.len() as u32;
+                state_of.push(s);
+            }
+        };
+        if every_state {
+            for s in 0..self.n_states() as u32 {
+                visit(s, &mut state_of);
+            }
+        }
+        for grp in &self.init {
+            for &s in &grp.states {
+                visit(s, &mut state_of);
+            }
+        }
+        let mut head = 0;
+        let mut listed = Vec::new();
+        while head < state_of.len() && !every_state {
+            let s = state_of[head];
+            head += 1;
+            for c in self.choices(s).filter(|&c| (filter.keep_choice)(c)) {
+                listed.clear();
+                (filter.entries)(c, &mut listed);
+                for &e in &listed {
+                    visit(self.entry_target[e as usize], &mut state_of);
+                }
+            }
+        }
+        let mut sub = self.copy_part(&state_of, &new_id, filter);
         sub.graph.build_seconds = start.elapsed().as_secs_f64();
         sub
     }
 
     /// The arrays of the sub-game on `state_of` (its states in order; `new_id` maps a
     /// state of the whole game to its id there or `u32::MAX`).
-    fn copy_part(
-        &self,
-        state_of: &[u32],
-        new_id: &[u32],
-        entries: &dyn Fn(u32, &mut Vec<u32>),
-    ) -> SubGame {
+    fn copy_part(&self, state_of: &[u32], new_id: &[u32], filter: &Filter<'_>) -> SubGame {
         let words = self.states.words();
         let mut states = StateStore::new(words);
         states.reserve(state_of.len());
@@ -89,22 +129,35 @@ impl Graph {
         let mut state_choices = vec![0u32];
         let (mut choice_state, mut choice_set, mut choice_of) =
             (Vec::new(), Vec::new(), Vec::new());
-        // Reply sets are filtered once, the first time a kept choice node uses them.
+        // Reply sets are filtered once per variant, the first time a kept choice node
+        // uses them (variant 0 in a vector, the others in a map).
         let mut set_id = vec![u32::MAX; self.n_sets()];
+        let mut variant_id: hashbrown::HashMap<(u32, u32), u32> = hashbrown::HashMap::new();
         let (mut set_move, mut set_entries, mut entry_target) =
             (Vec::new(), vec![0u32], Vec::new());
         let mut entry_of: Vec<u32> = Vec::new();
         let mut set_of: Vec<u32> = Vec::new();
         let mut listed = Vec::new();
         for (i, &s) in state_of.iter().enumerate() {
-            for c in self.choices(s) {
+            for c in self.choices(s).filter(|&c| (filter.keep_choice)(c)) {
                 let r = self.choice_set[c as usize];
-                if set_id[r as usize] == u32::MAX {
-                    set_id[r as usize] = set_of.len() as u32;
+                let variant = (filter.variant)(c);
+                let known = if variant == 0 {
+                    set_id[r as usize]
+                } else {
+                    variant_id.get(&(r, variant)).copied().unwrap_or(u32::MAX)
+                };
+                if known == u32::MAX {
+                    let id = set_of.len() as u32;
+                    if variant == 0 {
+                        set_id[r as usize] = id;
+                    } else {
+                        variant_id.insert((r, variant), id);
+                    }
                     set_of.push(r);
                     set_move.extend_from_slice(&self.set_move[r as usize * words..][..words]);
                     listed.clear();
-                    entries(r, &mut listed);
+                    (filter.entries)(c, &mut listed);
                     for &e in &listed {
                         let t = new_id[self.entry_target[e as usize] as usize];
                         if t != u32::MAX {
@@ -114,8 +167,13 @@ impl Graph {
                     }
                     set_entries.push(entry_target.len() as u32);
                 }
+                let id = if variant == 0 {
+                    set_id[r as usize]
+                } else {
+                    variant_id[&(r, variant)]
+                };
                 choice_state.push(i as u32);
-                choice_set.push(set_id[r as usize]);
+                choice_set.push(id);
                 choice_of.push(c);
             }
             state_choices.push(choice_state.len() as u32);
@@ -170,6 +228,29 @@ impl Graph {
             graph,
             state_of: state_of.to_vec(),
             choice_of,
+        }
+    }
+}
+
+/// Which environment moves and system replies a sub-game keeps.
+pub struct Filter<'a> {
+    /// Whether choice node c (an environment move of its state) is kept.
+    pub keep_choice: &'a dyn Fn(u32) -> bool,
+    /// The variant of choice node c's reply set: kept choice nodes with the same set
+    /// and variant must keep the same entries (they share one filtered set).
+    pub variant: &'a dyn Fn(u32) -> u32,
+    /// Appends, in increasing order, the entries of choice node c's reply set that
+    /// are kept.
+    pub entries: &'a dyn Fn(u32, &mut Vec<u32>),
+}
+
+impl<'a> Filter<'a> {
+    /// Every move kept, replies filtered per reply set by `entries(c, out)`.
+    fn replies(entries: &'a dyn Fn(u32, &mut Vec<u32>)) -> Filter<'a> {
+        Filter {
+            keep_choice: &|_| true,
+            variant: &|_| 0,
+            entries,
         }
     }
 }

@@ -16,6 +16,7 @@ pub mod game;
 mod index;
 pub mod sat;
 pub mod suggestion;
+pub mod synthesis;
 
 pub use suggestion::{Suggestion, Verification};
 
@@ -64,6 +65,8 @@ pub enum Method {
     Sat,
     /// Algorithm 1: every combination solved.
     Enumerate,
+    /// Synthesis-based repair (section 6.2, Algorithm 2 with precondition relaxation).
+    Synthesis,
 }
 
 impl Method {
@@ -72,6 +75,7 @@ impl Method {
         match self {
             Method::Sat => "sat",
             Method::Enumerate => "enumerate",
+            Method::Synthesis => "synthesis",
         }
     }
 }
@@ -106,6 +110,8 @@ pub struct RepairOptions {
     pub verify: bool,
     /// Stop once this many suggestions are reported (the search is then not complete).
     pub max_suggestions: Option<usize>,
+    /// Extra skills of the synthesis method.
+    pub extra_skills: usize,
 }
 
 /// The sizes of the search space, known before the search starts.
@@ -155,6 +161,9 @@ pub struct Progress {
     pub tried: u64,
     /// Suggestions reported.
     pub suggestions: u64,
+    /// Suggestions that failed verification and were not reported (synthesis: what a
+    /// repaired game's strategy uses, written as skills, may not be enough).
+    pub unverified: u64,
 }
 
 impl Progress {
@@ -385,6 +394,10 @@ impl Reporter<'_, '_> {
                     .iter()
                     .map(|&c| self.describer.candidate(&setup.space, c))
                     .collect(),
+                preconditions_added: Vec::new(),
+                outcomes_removed: Vec::new(),
+                spec_lines: Vec::new(),
+                repaired_spec: None,
                 verified: verified?,
                 seconds: self.start.elapsed().as_secs_f64(),
             };
@@ -509,6 +522,15 @@ pub fn repair(
     opts: &RepairOptions,
     on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
 ) -> Result<Outcome, RepairError> {
+    if opts.method == Method::Synthesis {
+        let sopts = synthesis::SynthesisOptions {
+            extra_skills: opts.extra_skills,
+            max_suggestions: opts.max_suggestions,
+            solve: opts.solve.clone(),
+            verify: opts.verify,
+        };
+        return synthesis::repair_model(problem, &sopts, on);
+    }
     let start = Instant::now();
     let Some(setup) = set_up(problem, opts)? else {
         return Ok(Outcome::Realizable);
@@ -535,6 +557,7 @@ pub fn repair(
     let (end, solved_working) = match opts.method {
         Method::Sat => run_sat(&mut rep)?,
         Method::Enumerate => run_enumerate(&mut rep)?,
+        Method::Synthesis => unreachable!("synthesis returns above"),
     };
     let (m, n) = (setup.space.len(), opts.max_new);
     let found = &rep.found;
@@ -546,6 +569,7 @@ pub fn repair(
             count::working(found, m, Shape::UpTo(n)).map(saturate),
         ),
         (Method::Enumerate, true) => (solved_working, None),
+        (Method::Synthesis, true) => (None, None),
         (_, false) => (None, None),
     };
     Ok(Outcome::Searched(Box::new(Summary {

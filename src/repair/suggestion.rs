@@ -27,10 +27,42 @@ pub struct Suggestion {
     /// Each new skill in words: symbol names, or the task's predicates where they
     /// describe it.
     pub words: Vec<String>,
+    /// Precondition combinations added to existing skills (synthesis only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub preconditions_added: Vec<PreconditionAdded>,
+    /// Outcomes removed from existing skills (synthesis only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outcomes_removed: Vec<OutcomesRemoved>,
+    /// For a plain spec (synthesis only): the changed skill transitions as spec lines,
+    /// `skill & pre -> ((post') | ...)`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spec_lines: Vec<String>,
+    /// For a plain spec: the repaired spec (`.structuredslugs` text), for `--apply`.
+    #[serde(skip)]
+    pub repaired_spec: Option<String>,
     /// What the verification solved and checked.
     pub verified: Verification,
     /// Seconds from the start of the run until it was verified.
     pub seconds: f64,
+}
+
+/// Precondition combinations added to one skill (a skill variable of the spec: a
+/// skill, or one partition `<skill>_<k>` of a split skill).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PreconditionAdded {
+    /// The skill variable.
+    pub skill: String,
+    /// The combinations added to its precondition.
+    pub combinations: Vec<Vec<String>>,
+}
+
+/// Outcomes removed from one skill variable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OutcomesRemoved {
+    /// The skill variable.
+    pub skill: String,
+    /// The outcomes removed.
+    pub outcomes: Vec<crate::skills::Outcome>,
 }
 
 /// What verifying a suggestion solved and checked.
@@ -47,10 +79,53 @@ pub struct Verification {
 /// `model` with `skills` added: a valid skill model (`skills.json`), or the reason it is
 /// not one.
 pub fn apply(model: &SkillModel, skills: &[Skill]) -> Result<SkillModel, RepairError> {
+    apply_changes(model, skills, &[], &[])
+}
+
+/// `model` with `skills` added, precondition combinations `added` and outcomes
+/// `removed` applied: a valid skill model, or the reason it is not one.
+pub fn apply_changes(
+    model: &SkillModel,
+    skills: &[Skill],
+    added: &[PreconditionAdded],
+    removed: &[OutcomesRemoved],
+) -> Result<SkillModel, RepairError> {
     let mut m = model.clone();
+    let vars = model.skill_vars();
+    let find = |name: &str| {
+        vars.iter().find(|v| v.name == name).ok_or_else(|| {
+            RepairError::Unverified(format!("the suggestion names no skill `{name}`"))
+        })
+    };
+    for a in added {
+        let v = find(&a.skill)?;
+        let part = &mut m.skills[v.skill].partitions[v.partition];
+        for c in &a.combinations {
+            if !part.precondition.contains(c) {
+                part.precondition.push(c.clone());
+            }
+        }
+    }
+    for r in removed {
+        let v = find(&r.skill)?;
+        let part = &mut m.skills[v.skill].partitions[v.partition];
+        part.outcomes.retain(|o| !r.outcomes.contains(o));
+    }
     m.skills.extend(skills.iter().cloned());
     m.validate().map_err(|e| RepairError::Encode(e.into()))?;
     Ok(m)
+}
+
+impl Suggestion {
+    /// The model with this suggestion applied.
+    pub fn apply_to(&self, model: &SkillModel) -> Result<SkillModel, RepairError> {
+        apply_changes(
+            model,
+            &self.skills,
+            &self.preconditions_added,
+            &self.outcomes_removed,
+        )
+    }
 }
 
 /// Encodes the model with `skills` added and the task, solves it from scratch and checks
@@ -65,7 +140,32 @@ pub fn verify(
     opts: &SolveOptions,
 ) -> Result<Verification, RepairError> {
     let repaired = apply(model, skills)?;
-    let spec = encode_with_predicates(&repaired, predicates, task, file)?;
+    let names: Vec<&str> = skills.iter().map(|s| s.name.as_str()).collect();
+    verify_model(&repaired, predicates, task, file, opts, &names.join(", "))
+}
+
+/// Encodes the repaired model `repaired` with the task, solves it from scratch and
+/// checks the strategy (`what` names the change in errors).
+pub fn verify_model(
+    repaired: &SkillModel,
+    predicates: &[Predicate],
+    task: &str,
+    file: &str,
+    opts: &SolveOptions,
+    what: &str,
+) -> Result<Verification, RepairError> {
+    let spec = encode_with_predicates(repaired, predicates, task, file)?;
+    verify_spec(&spec, opts, what)
+}
+
+/// Solves `spec` from scratch and checks the strategy: an error unless it is
+/// realizable and the strategy passes the check (`what` names the change in errors).
+pub fn verify_spec(
+    spec: &crate::spec::Spec,
+    opts: &SolveOptions,
+    what: &str,
+) -> Result<Verification, RepairError> {
+    let spec = spec.clone();
     let solved = solve(
         &spec,
         &SolveOptions {
@@ -74,17 +174,14 @@ pub fn verify(
             ..opts.clone()
         },
     )?;
-    let names: Vec<&str> = skills.iter().map(|s| s.name.as_str()).collect();
     let Some(strategy) = solved.strategy.filter(|_| solved.realizable) else {
         return Err(RepairError::Unverified(format!(
-            "with {} the task is still unrealizable when solved from scratch",
-            names.join(", ")
+            "with {what} the task is still unrealizable when solved from scratch"
         )));
     };
     let report = check_strategy(&spec, &strategy, opts.semantics).map_err(|e| {
         RepairError::Unverified(format!(
-            "the strategy for the task with {} fails the check: {e}",
-            names.join(", ")
+            "the strategy for the task with {what} fails the check: {e}"
         ))
     })?;
     Ok(Verification {

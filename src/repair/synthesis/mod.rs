@@ -1,0 +1,471 @@
+//! Synthesis-based repair (paper section 6.2, Algorithm 2 with precondition
+//! relaxation), on a skill model with a task or on a plain spec with hard sections.
+//!
+//! The spec gets k extra skills (a skill model's: fresh skill variables with no
+//! precondition and any outcome the hard constraints allow; a plain spec's: its own
+//! skills, whose outcomes may also become any `[CHANGE_CONS]` neighbour of their own).
+//! The whole game, with every precondition dropped and every such outcome, is
+//! explored once ([`field`]); the current game is carved out of it by the changes made
+//! so far. Each round solves the current game and, while it is unrealizable, makes
+//! one step of each repair ([`step`]): restrictPostconditions for the existing skills
+//! and one extra skill, then relaxPreconditions. A realizable game's strategy says
+//! what changed ([`extract`]); that becomes a suggestion ([`apply`]), is verified by
+//! solving the original task with it applied from scratch, and is forbidden before the
+//! next search, until none is left or enough are found.
+
+pub mod apply;
+pub mod extract;
+pub mod field;
+mod plain;
+pub mod step;
+
+pub use plain::PlainSpec;
+
+use super::suggestion::{apply_changes, verify_model, verify_spec, Suggestion, Verification};
+use super::{Event, Method, Outcome, Problem, Progress, RepairError, Space, Summary};
+use crate::game::fixpoint::{winning_until, Winning};
+use crate::game::restrict::SubGame;
+use crate::game::{losing_start, solve, GameError, SolveOptions};
+use crate::skills::encode::encode_with_predicates;
+use crate::skills::{Outcome as SkillOutcome, Partition, Skill, SkillModel};
+use extract::Found;
+use field::{Changes, Field, FieldSpec};
+use std::time::Instant;
+
+/// Options of a synthesis-based repair.
+#[derive(Clone, Debug)]
+pub struct SynthesisOptions {
+    /// Extra skills added to a skill model (ignored for plain specs, whose own skills
+    /// are the ones that change).
+    pub extra_skills: usize,
+    /// Stop once this many suggestions are reported.
+    pub max_suggestions: Option<usize>,
+    /// Semantics and limits of every solve (the deadline bounds the whole run).
+    pub solve: SolveOptions,
+    /// Verify every suggestion before reporting it.
+    pub verify: bool,
+}
+
+/// What a suggestion is checked against and applied to.
+enum Subject<'a> {
+    Model(&'a Problem<'a>, Vec<String>),
+    Spec(&'a PlainSpec),
+}
+
+/// A skill with no precondition whose one outcome keeps every symbol outside `mask`
+/// (a set of factors): encoded, it may run anywhere and the environment may answer it
+/// with any values of the mask's factors the hard constraints allow.
+fn extra_skill(model: &SkillModel, name: &str, mask: &[usize]) -> Skill {
+    let stay = model
+        .symbols
+        .iter()
+        .filter(|s| !mask.iter().any(|&f| model.factors[f].name == s.factor))
+        .map(|s| s.name.clone())
+        .collect();
+    Skill {
+        name: name.to_string(),
+        partitions: vec![Partition {
+            precondition: vec![Vec::new()],
+            outcomes: vec![SkillOutcome {
+                frequency: 1.0,
+                becomes_true: Vec::new(),
+                becomes_false: Vec::new(),
+                stay,
+            }],
+        }],
+    }
+}
+
+/// The effect masks of the model's skills (the factors one partition's outcomes
+/// change), the maximal ones, sorted: the paper's assumption for new skills (section
+/// 6.1, Σ⁺) that they change what existing skills change. An extra skill changes the
+/// factors of one mask; outcomes that change several objects at once are what the
+/// tasks' hard constraints forbid anyway, and enumerating every combination of every
+/// factor per state would make the game explode.
+fn effect_masks(model: &SkillModel) -> Vec<Vec<usize>> {
+    let mut masks: Vec<Vec<usize>> = Vec::new();
+    for skill in &model.skills {
+        for p in &skill.partitions {
+            let mut m: Vec<usize> = p
+                .outcomes
+                .iter()
+                .flat_map(|o| o.becomes_true.iter().chain(&o.becomes_false))
+                .filter_map(|n| model.symbol_index(n))
+                .filter_map(|i| model.factor_index(&model.symbols[i].factor))
+                .collect();
+            m.sort_unstable();
+            m.dedup();
+            if !m.is_empty() && !masks.contains(&m) {
+                masks.push(m);
+            }
+        }
+    }
+    let all = masks.clone();
+    masks.retain(|m| {
+        !all.iter()
+            .any(|o| o != m && m.iter().all(|f| o.contains(f)))
+    });
+    masks.sort();
+    masks
+}
+
+/// The field of a skill model with `names` as its extra skills, extra skill i changing
+/// the factors of `masks[i % masks.len()]`.
+fn model_field_spec(
+    problem: &Problem<'_>,
+    names: &[String],
+    masks: &[Vec<usize>],
+) -> Result<FieldSpec, RepairError> {
+    let mut all = problem.model.clone();
+    all.skills.extend(
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| extra_skill(problem.model, n, &masks[i % masks.len()])),
+    );
+    let mut spec = encode_with_predicates(&all, problem.predicates, problem.task, problem.file)?;
+    let soft_sys = spec.sys_trans.drain(..).map(|l| l.formula).collect();
+    let n_env = spec.vocab.n_env();
+    let existing = problem.model.skill_vars().len();
+    let n = existing + names.len();
+    Ok(FieldSpec {
+        spec,
+        soft_sys,
+        soft_env: Vec::new(),
+        change_cons: None,
+        not_allowed: None,
+        skills: (n_env..n_env + n).collect(),
+        extra: (0..n).map(|k| k >= existing).collect(),
+        relaxable: (0..n).map(|k| k < existing).collect(),
+        restrictable: vec![true; n],
+        fresh: true,
+        symbols: (0..problem.model.symbols.len()).collect(),
+    })
+}
+
+/// How one search ended.
+enum Search {
+    /// The repaired game is realizable: the changes and its solution.
+    Realizable(Changes, SubGame, Winning),
+    /// A round changed nothing while the game was still unrealizable.
+    Stuck,
+}
+
+/// Rounds of repair from `start` until the current game is realizable or a round
+/// changes nothing.
+fn search(
+    field: &Field,
+    start: Changes,
+    opts: &SolveOptions,
+    progress: &mut Progress,
+) -> Result<Search, RepairError> {
+    let mut ch = start;
+    let extras: Vec<u32> = (0..field.fs.skills.len() as u32)
+        .filter(|&k| field.fs.extra[k as usize])
+        .collect();
+    let mut next = 0;
+    loop {
+        let t0 = Instant::now();
+        let sub = field.current(&ch);
+        let t_sub = t0.elapsed().as_secs_f64();
+        let win = winning_until(&sub.graph, opts.deadline).map_err(|d| GameError::TimeLimit {
+            phase: "synthesis-based repair",
+            states: sub.graph.n_states(),
+            edges: sub.graph.n_choices() + sub.graph.n_entries(),
+            limit: d.limit,
+        })?;
+        progress.game_solves += 1;
+        let t_win = t0.elapsed().as_secs_f64();
+        if losing_start(&sub.graph, &win.z, opts.semantics).is_none() {
+            return Ok(Search::Realizable(ch, sub, win));
+        }
+        let solved = step::Solved::new(field, &ch, &sub, &win);
+        if std::env::var_os("TR_DEBUG").is_some() {
+            for s in solved.z.iter().take(3) {
+                let s = s as u32;
+                eprintln!(
+                    "  z state {s}: key {:?}, choices {}, kept {}",
+                    field.key(s),
+                    field.graph.choices(s).len(),
+                    field
+                        .graph
+                        .choices(s)
+                        .filter(|&c| field.keeps_move(&ch, c))
+                        .count()
+                );
+            }
+            eprintln!(
+                "times sub {t_sub:.2} win {t_win:.2} solved {:.2}",
+                t0.elapsed().as_secs_f64()
+            );
+            eprintln!("round: sub {} states, z {}, hist {:?}, target {}, r1 {}, restricted {}, relaxed {}", sub.graph.n_states(), win.z.count(), win.history.iter().map(|h| h.count()).collect::<Vec<_>>(), solved.z.count(), solved.r1.count(), ch.restricted.len(), ch.relaxed.len());
+        }
+        let mut changed = false;
+        if extras.is_empty() {
+            changed |= step::restrict_postconditions(field, &mut ch, &solved, None);
+        }
+        for i in 0..extras.len() {
+            let m = extras[(next + i) % extras.len()];
+            if step::restrict_postconditions(field, &mut ch, &solved, Some(m)) {
+                changed = true;
+                next = (next + i + 1) % extras.len();
+                break;
+            }
+        }
+        let t_r = t0.elapsed().as_secs_f64();
+        changed |= step::relax_preconditions(field, &mut ch, &solved);
+        if std::env::var_os("TR_DEBUG").is_some() {
+            eprintln!(
+                "  restrict done {t_r:.2}, relax done {:.2}",
+                t0.elapsed().as_secs_f64()
+            );
+        }
+        if !changed {
+            return Ok(Search::Stuck);
+        }
+    }
+}
+
+/// The suggestion `found` says, verified (when asked) against `subject`.
+fn suggestion(
+    field: &Field,
+    subject: &Subject<'_>,
+    found: &Found,
+    opts: &SynthesisOptions,
+) -> Result<Suggestion, RepairError> {
+    let mut s = Suggestion {
+        index: 0,
+        method: Method::Synthesis.name().to_string(),
+        skills: Vec::new(),
+        candidates: Vec::new(),
+        words: Vec::new(),
+        preconditions_added: Vec::new(),
+        outcomes_removed: Vec::new(),
+        spec_lines: Vec::new(),
+        repaired_spec: None,
+        verified: Verification::default(),
+        seconds: 0.0,
+    };
+    match subject {
+        Subject::Model(problem, names) => {
+            let change = apply::model_change(field, problem.model, names, found);
+            s.words = describe(&change);
+            s.skills = change.skills;
+            s.preconditions_added = change.added;
+            s.outcomes_removed = change.removed;
+            if opts.verify {
+                let repaired = apply_changes(
+                    problem.model,
+                    &s.skills,
+                    &s.preconditions_added,
+                    &s.outcomes_removed,
+                )?;
+                s.verified = verify_model(
+                    &repaired,
+                    problem.predicates,
+                    problem.task,
+                    problem.file,
+                    &opts.solve,
+                    "the synthesis suggestion",
+                )?;
+            }
+        }
+        Subject::Spec(plain) => {
+            s.spec_lines = apply::spec_lines(field, &plain.spec, found);
+            s.words = s.spec_lines.clone();
+            let repaired = apply::repaired_spec(field, &plain.spec, found);
+            if opts.verify {
+                s.verified = verify_spec(&repaired, &opts.solve, "the synthesis suggestion")?;
+            }
+            s.repaired_spec = Some(repaired.write_structured());
+        }
+    }
+    Ok(s)
+}
+
+/// One line per change, for people.
+fn describe(change: &apply::ModelChange) -> Vec<String> {
+    let set = |v: &[String]| format!("{{{}}}", v.join(", "));
+    let mut out = Vec::new();
+    for skill in &change.skills {
+        for p in &skill.partitions {
+            let pre: Vec<String> = p.precondition.iter().map(|c| set(c)).collect();
+            let post: Vec<String> = p
+                .outcomes
+                .iter()
+                .map(|o| format!("+{} -{}", set(&o.becomes_true), set(&o.becomes_false)))
+                .collect();
+            out.push(format!(
+                "new skill {}: from {} to {}",
+                skill.name,
+                pre.join(" or "),
+                post.join(" or ")
+            ));
+        }
+    }
+    for a in &change.added {
+        let pre: Vec<String> = a.combinations.iter().map(|c| set(c)).collect();
+        out.push(format!(
+            "{} may also run from {}",
+            a.skill,
+            pre.join(" or ")
+        ));
+    }
+    for r in &change.removed {
+        let post: Vec<String> = r
+            .outcomes
+            .iter()
+            .map(|o| format!("+{} -{}", set(&o.becomes_true), set(&o.becomes_false)))
+            .collect();
+        out.push(format!(
+            "{} no longer has outcome {}",
+            r.skill,
+            post.join(", ")
+        ));
+    }
+    out
+}
+
+/// The suggestions loop over a built field: search, extract, verify, report, forbid.
+fn suggest(
+    field: &Field,
+    subject: &Subject<'_>,
+    opts: &SynthesisOptions,
+    space: Space,
+    on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
+) -> Result<Outcome, RepairError> {
+    let start = Instant::now();
+    on(Event::Space(&space))?;
+    let mut progress = Progress::default();
+    let mut forbidden = Changes::default();
+    let mut found_count = 0usize;
+    let stopped = loop {
+        let (found, made) = match search(field, forbidden.clone(), &opts.solve, &mut progress) {
+            Ok(Search::Stuck) => break None,
+            Ok(Search::Realizable(ch, sub, win)) => (extract::extract(field, &ch, &sub, &win), ch),
+            Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
+                break Some(e.to_string())
+            }
+            Err(e) => return Err(e),
+        };
+        on(Event::Progress(&progress))?;
+        let before = forbid_size(&forbidden);
+        extract::forbid(field, &made, &mut forbidden, &found);
+        if found.is_empty() || forbid_size(&forbidden) == before {
+            break None;
+        }
+        match suggestion(field, subject, &found, opts) {
+            Ok(mut s) => {
+                found_count += 1;
+                progress.suggestions += 1;
+                s.index = found_count;
+                s.seconds = start.elapsed().as_secs_f64();
+                on(Event::Suggestion(&s))?;
+            }
+            Err(RepairError::Unverified(_)) => progress.unverified += 1,
+            Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
+                break Some(e.to_string())
+            }
+            Err(e) => return Err(e),
+        }
+        if opts.max_suggestions.is_some_and(|k| found_count >= k) {
+            break Some(format!("--max-suggestions {found_count} reached"));
+        }
+    };
+    Ok(Outcome::Searched(Box::new(Summary {
+        method: Method::Synthesis,
+        max_new: opts.extra_skills,
+        not_first: false,
+        space,
+        progress,
+        suggestions: found_count,
+        minimal_repairs: None,
+        working_combinations: None,
+        working_up_to_n: None,
+        complete: stopped.is_none(),
+        stopped,
+        seconds: start.elapsed().as_secs_f64(),
+    })))
+}
+
+fn forbid_size(ch: &Changes) -> usize {
+    ch.no_extra_at.len() + ch.no_relax.len() + ch.no_restrict.len()
+}
+
+/// The sizes known once the field is built.
+fn space_of(field: &Field, seconds: f64) -> Space {
+    Space {
+        game_states: field.graph.n_states(),
+        game_choices: field.graph.n_choices(),
+        game_seconds: seconds,
+        ..Space::default()
+    }
+}
+
+/// Synthesis-based repair of a task over a skill model: suggestions of new skills,
+/// preconditions added and outcomes removed, each verified on the model with it
+/// applied, reported through `on` as they are found.
+pub fn repair_model(
+    problem: &Problem<'_>,
+    opts: &SynthesisOptions,
+    on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
+) -> Result<Outcome, RepairError> {
+    let own = encode_with_predicates(
+        problem.model,
+        problem.predicates,
+        problem.task,
+        problem.file,
+    )?;
+    if solve(&own, &opts.solve)?.realizable {
+        return Ok(Outcome::Realizable);
+    }
+    let mut masks = effect_masks(problem.model);
+    if masks.is_empty() {
+        masks.push((0..problem.model.factors.len()).collect());
+    }
+    let n = opts.extra_skills * masks.len();
+    let names = super::game::candidate_names(problem.model, problem.task, n);
+    let t = Instant::now();
+    let field = Field::build(model_field_spec(problem, &names, &masks)?, &opts.solve)?;
+    if std::env::var_os("TR_DEBUG").is_some() {
+        eprintln!(
+            "field: {} states, {} choices, {} sets, {} entries, {:.2} s",
+            field.graph.n_states(),
+            field.graph.n_choices(),
+            field.graph.n_sets(),
+            field.graph.n_entries(),
+            t.elapsed().as_secs_f64()
+        );
+    }
+    let space = space_of(&field, t.elapsed().as_secs_f64());
+    let mut all_names: Vec<String> = problem
+        .model
+        .skill_vars()
+        .into_iter()
+        .map(|v| v.name)
+        .collect();
+    all_names.extend(names);
+    suggest(&field, &Subject::Model(problem, all_names), opts, space, on)
+}
+
+/// Synthesis-based repair of a plain spec whose `[ENV_TRANS]` and `[SYS_TRANS]` are the
+/// skills' transitions and preconditions (the `_HARD` sections stay as they are):
+/// suggestions as spec lines and a repaired spec, each verified by solving it.
+pub fn repair_spec(
+    plain: &PlainSpec,
+    opts: &SynthesisOptions,
+    on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
+) -> Result<Outcome, RepairError> {
+    if solve(&plain.spec, &opts.solve)?.realizable {
+        return Ok(Outcome::Realizable);
+    }
+    let t = Instant::now();
+    let field = Field::build(plain.field_spec(), &opts.solve)?;
+    let space = space_of(&field, t.elapsed().as_secs_f64());
+    suggest(&field, &Subject::Spec(plain), opts, space, on)
+}
+
+/// The skill model `model` with `s` applied.
+pub fn applied(model: &SkillModel, s: &Suggestion) -> Result<SkillModel, RepairError> {
+    s.apply_to(model)
+}
