@@ -41,6 +41,7 @@ fn search(c: &mut Criterion) {
             solve: SolveOptions::default(),
             verify: false,
             max_suggestions: None,
+            extra_skills: 2,
         };
         group.bench_function(format!("sat/{task}"), |b| {
             b.iter(|| {

@@ -121,6 +121,7 @@ fn options(method: Method, n: usize) -> RepairOptions {
         solve: SolveOptions::default(),
         verify: false,
         max_suggestions: None,
+        extra_skills: 2,
     }
 }
 

@@ -22,10 +22,38 @@ pub struct Found {
     pub removed: Vec<((Sym, u32), Vec<Sym>)>,
 }
 
+/// One change a suggestion makes, comparable across suggestions.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Atom {
+    /// An extra skill (a fresh one: any, so `None`) run from a state with outcomes.
+    Extra(Option<u32>, Sym, Vec<Sym>),
+    /// A state added to a skill's precondition.
+    Relaxed(Sym, u32),
+    /// Outcomes removed from a skill at a state.
+    Removed(Sym, u32, Vec<Sym>),
+}
+
 impl Found {
     /// Whether nothing changed.
     pub fn is_empty(&self) -> bool {
         self.extra.is_empty() && self.relaxed.is_empty() && self.removed.is_empty()
+    }
+
+    /// Its changes (`fresh`: the extra skills are interchangeable fresh variables).
+    pub fn atoms(&self, fresh: bool) -> std::collections::BTreeSet<Atom> {
+        let mut out = std::collections::BTreeSet::new();
+        for (&k, uses) in &self.extra {
+            for (sym, to) in uses {
+                out.insert(Atom::Extra((!fresh).then_some(k), *sym, to.clone()));
+            }
+        }
+        out.extend(self.relaxed.iter().map(|&(s, k)| Atom::Relaxed(s, k)));
+        out.extend(
+            self.removed
+                .iter()
+                .map(|((s, k), gone)| Atom::Removed(*s, *k, gone.clone())),
+        );
+        out
     }
 }
 

@@ -141,16 +141,12 @@ fn compile_all(spec: &mut Spec, lines: &[NodeId]) -> Program {
 impl Field {
     /// Explores the whole game of `fs` within the limits of `opts`.
     pub fn build(mut fs: FieldSpec, opts: &SolveOptions) -> Result<Field, GameError> {
-        let t = std::time::Instant::now();
         let graph = explore_until(
             &fs.spec,
             opts.max_states,
             opts.max_graph_bytes,
             opts.deadline,
         )?;
-        if std::env::var_os("TR_DEBUG").is_some() {
-            eprintln!("explored in {:.2} s", t.elapsed().as_secs_f64());
-        }
         let n_states = graph.n_states();
         let mut table = SymTable::default();
         let running: Vec<u32> = (0..n_states as u32)
@@ -172,13 +168,7 @@ impl Field {
             .collect();
         let soft_sys = compile_all(&mut fs.spec, &fs.soft_sys.clone());
         let (variant, soft_ok) = soft_replies(&graph, &mut fs, &soft_sys);
-        if std::env::var_os("TR_DEBUG").is_some() {
-            eprintln!("soft replies at {:.2} s", t.elapsed().as_secs_f64());
-        }
         let moves = Moves::classify(&graph, &mut fs, &running);
-        if std::env::var_os("TR_DEBUG").is_some() {
-            eprintln!("classified at {:.2} s", t.elapsed().as_secs_f64());
-        }
         let mut by_key: HashMap<(Sym, u32), Vec<u32>> = HashMap::new();
         for s in 0..n_states {
             by_key

@@ -146,7 +146,7 @@ fn model_field_spec(
 /// How one search ended.
 enum Search {
     /// The repaired game is realizable: the changes and its solution.
-    Realizable(Changes, SubGame, Winning),
+    Realizable(Box<(Changes, SubGame, Winning)>),
     /// A round changed nothing while the game was still unrealizable.
     Stuck,
 }
@@ -165,9 +165,7 @@ fn search(
         .collect();
     let mut next = 0;
     loop {
-        let t0 = Instant::now();
         let sub = field.current(&ch);
-        let t_sub = t0.elapsed().as_secs_f64();
         let win = winning_until(&sub.graph, opts.deadline).map_err(|d| GameError::TimeLimit {
             phase: "synthesis-based repair",
             states: sub.graph.n_states(),
@@ -175,31 +173,10 @@ fn search(
             limit: d.limit,
         })?;
         progress.game_solves += 1;
-        let t_win = t0.elapsed().as_secs_f64();
         if losing_start(&sub.graph, &win.z, opts.semantics).is_none() {
-            return Ok(Search::Realizable(ch, sub, win));
+            return Ok(Search::Realizable(Box::new((ch, sub, win))));
         }
         let solved = step::Solved::new(field, &ch, &sub, &win);
-        if std::env::var_os("TR_DEBUG").is_some() {
-            for s in solved.z.iter().take(3) {
-                let s = s as u32;
-                eprintln!(
-                    "  z state {s}: key {:?}, choices {}, kept {}",
-                    field.key(s),
-                    field.graph.choices(s).len(),
-                    field
-                        .graph
-                        .choices(s)
-                        .filter(|&c| field.keeps_move(&ch, c))
-                        .count()
-                );
-            }
-            eprintln!(
-                "times sub {t_sub:.2} win {t_win:.2} solved {:.2}",
-                t0.elapsed().as_secs_f64()
-            );
-            eprintln!("round: sub {} states, z {}, hist {:?}, target {}, r1 {}, restricted {}, relaxed {}", sub.graph.n_states(), win.z.count(), win.history.iter().map(|h| h.count()).collect::<Vec<_>>(), solved.z.count(), solved.r1.count(), ch.restricted.len(), ch.relaxed.len());
-        }
         let mut changed = false;
         if extras.is_empty() {
             changed |= step::restrict_postconditions(field, &mut ch, &solved, None);
@@ -212,14 +189,7 @@ fn search(
                 break;
             }
         }
-        let t_r = t0.elapsed().as_secs_f64();
         changed |= step::relax_preconditions(field, &mut ch, &solved);
-        if std::env::var_os("TR_DEBUG").is_some() {
-            eprintln!(
-                "  restrict done {t_r:.2}, relax done {:.2}",
-                t0.elapsed().as_secs_f64()
-            );
-        }
         if !changed {
             return Ok(Search::Stuck);
         }
@@ -339,10 +309,14 @@ fn suggest(
     let mut progress = Progress::default();
     let mut forbidden = Changes::default();
     let mut found_count = 0usize;
+    let mut earlier: Vec<std::collections::BTreeSet<extract::Atom>> = Vec::new();
     let stopped = loop {
         let (found, made) = match search(field, forbidden.clone(), &opts.solve, &mut progress) {
             Ok(Search::Stuck) => break None,
-            Ok(Search::Realizable(ch, sub, win)) => (extract::extract(field, &ch, &sub, &win), ch),
+            Ok(Search::Realizable(done)) => {
+                let (ch, sub, win) = *done;
+                (extract::extract(field, &ch, &sub, &win), ch)
+            }
             Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
                 break Some(e.to_string())
             }
@@ -354,6 +328,12 @@ fn suggest(
         if found.is_empty() || forbid_size(&forbidden) == before {
             break None;
         }
+        // A suggestion that makes every change of an earlier one adds nothing to it.
+        let atoms = found.atoms(field.fs.fresh);
+        if earlier.iter().any(|e| e.is_subset(&atoms)) {
+            continue;
+        }
+        earlier.push(atoms);
         match suggestion(field, subject, &found, opts) {
             Ok(mut s) => {
                 found_count += 1;
@@ -427,16 +407,6 @@ pub fn repair_model(
     let names = super::game::candidate_names(problem.model, problem.task, n);
     let t = Instant::now();
     let field = Field::build(model_field_spec(problem, &names, &masks)?, &opts.solve)?;
-    if std::env::var_os("TR_DEBUG").is_some() {
-        eprintln!(
-            "field: {} states, {} choices, {} sets, {} entries, {:.2} s",
-            field.graph.n_states(),
-            field.graph.n_choices(),
-            field.graph.n_sets(),
-            field.graph.n_entries(),
-            t.elapsed().as_secs_f64()
-        );
-    }
     let space = space_of(&field, t.elapsed().as_secs_f64());
     let mut all_names: Vec<String> = problem
         .model
