@@ -116,7 +116,7 @@ pub fn model_change(
             })
             .cloned()
             .collect();
-        if out.is_empty() || out.len() == part.outcomes.len() {
+        if out.is_empty() {
             continue;
         }
         match removed.iter_mut().find(|r| r.skill == v.name) {
@@ -133,6 +133,14 @@ pub fn model_change(
             }),
         }
     }
+    // A skill keeps at least one outcome: where the states it runs from want different
+    // ones removed, none is (the suggestion is then left to the verification).
+    removed.retain(|r| {
+        vars.iter()
+            .find(|v| v.name == r.skill)
+            .map(|v| &model.skills[v.skill].partitions[v.partition])
+            .is_some_and(|p| p.outcomes.iter().any(|o| !r.outcomes.contains(o)))
+    });
     ModelChange {
         skills,
         added,

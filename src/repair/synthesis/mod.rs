@@ -21,13 +21,16 @@ pub mod step;
 
 pub use plain::PlainSpec;
 
+use super::game::RepairGame;
 use super::suggestion::{apply_changes, verify_model, verify_spec, Suggestion, Verification};
 use super::{Event, Method, Outcome, Problem, Progress, RepairError, Space, Summary};
 use crate::game::fixpoint::{winning_until, Winning};
 use crate::game::restrict::SubGame;
 use crate::game::{losing_start, solve, GameError, SolveOptions};
+use crate::logic::{NodeId, VarId};
 use crate::skills::encode::encode_with_predicates;
 use crate::skills::{Outcome as SkillOutcome, Partition, Skill, SkillModel};
+use crate::spec::{Line, Origin};
 use extract::Found;
 use field::{Changes, Field, FieldSpec};
 use std::time::Instant;
@@ -110,11 +113,14 @@ fn effect_masks(model: &SkillModel) -> Vec<Vec<usize>> {
 }
 
 /// The field of a skill model with `names` as its extra skills, extra skill i changing
-/// the factors of `masks[i % masks.len()]`.
+/// the factors of `masks[i % masks.len()]`: to a symbol of each, or to none where the
+/// task's own game has a state without one (`gaps`, as the search's Σ⁺ has it; a
+/// factor that always holds a symbol keeps one).
 fn model_field_spec(
     problem: &Problem<'_>,
     names: &[String],
     masks: &[Vec<usize>],
+    gaps: &[bool],
 ) -> Result<FieldSpec, RepairError> {
     let mut all = problem.model.clone();
     all.skills.extend(
@@ -128,6 +134,23 @@ fn model_field_spec(
     let n_env = spec.vocab.n_env();
     let existing = problem.model.skill_vars().len();
     let n = existing + names.len();
+    let model = problem.model;
+    for i in 0..names.len() {
+        let running = spec.arena.var(VarId((n_env + existing + i) as u32), false);
+        for &f in masks[i % masks.len()].iter().filter(|&&f| !gaps[f]) {
+            let some: Vec<NodeId> = model
+                .symbols_of(f)
+                .into_iter()
+                .map(|s| spec.arena.var(VarId(s as u32), true))
+                .collect();
+            let some = spec.arena.or(some);
+            let line = spec.arena.implies(running, some);
+            spec.env_trans_hard.push(Line {
+                formula: line,
+                origin: Origin::Generated,
+            });
+        }
+    }
     Ok(FieldSpec {
         spec,
         soft_sys,
@@ -390,15 +413,20 @@ pub fn repair_model(
     opts: &SynthesisOptions,
     on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
 ) -> Result<Outcome, RepairError> {
-    let own = encode_with_predicates(
+    let own = RepairGame::build(
         problem.model,
+        &[],
+        &[],
         problem.predicates,
         problem.task,
         problem.file,
+        &opts.solve,
     )?;
-    if solve(&own, &opts.solve)?.realizable {
+    if own.solve(&[])?.realizable {
         return Ok(Outcome::Realizable);
     }
+    let gaps = own.gaps(problem.model);
+    drop(own);
     let mut masks = effect_masks(problem.model);
     if masks.is_empty() {
         masks.push((0..problem.model.factors.len()).collect());
@@ -406,7 +434,10 @@ pub fn repair_model(
     let n = opts.extra_skills * masks.len();
     let names = super::game::candidate_names(problem.model, problem.task, n);
     let t = Instant::now();
-    let field = Field::build(model_field_spec(problem, &names, &masks)?, &opts.solve)?;
+    let field = Field::build(
+        model_field_spec(problem, &names, &masks, &gaps)?,
+        &opts.solve,
+    )?;
     let space = space_of(&field, t.elapsed().as_secs_f64());
     let mut all_names: Vec<String> = problem
         .model
