@@ -33,6 +33,7 @@ use crate::skills::{Outcome as SkillOutcome, Partition, Skill, SkillModel};
 use crate::spec::{Line, Origin};
 use extract::Found;
 use field::{Changes, Field, FieldSpec};
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Options of a synthesis-based repair.
@@ -319,6 +320,112 @@ fn describe(change: &apply::ModelChange) -> Vec<String> {
     out
 }
 
+/// Suggestions verified at a time, per thread of the pool (each verification encodes
+/// and solves the repaired task from scratch).
+const VERIFY_BATCH_PER_THREAD: usize = 2;
+
+/// Turns what the searches find into verified, reported suggestions, a batch at a time.
+struct Reporter<'a, 'e> {
+    field: &'a Field,
+    subject: &'a Subject<'a>,
+    opts: &'a SynthesisOptions,
+    start: Instant,
+    pending: Vec<Found>,
+    reported: usize,
+    progress: Progress,
+    on: &'e mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
+}
+
+impl Reporter<'_, '_> {
+    /// How many found suggestions to hold before verifying them together.
+    fn batch(&self) -> usize {
+        let per = VERIFY_BATCH_PER_THREAD * rayon::current_num_threads();
+        match self.opts.max_suggestions {
+            Some(k) => per.min(k.saturating_sub(self.reported).max(1)),
+            None => per,
+        }
+    }
+
+    /// Takes a found suggestion; verifies and reports a full batch. `Some` says why
+    /// the run stops.
+    fn found(&mut self, found: Found) -> Result<Option<String>, RepairError> {
+        self.pending.push(found);
+        if self.pending.len() >= self.batch() {
+            return self.flush();
+        }
+        Ok(None)
+    }
+
+    /// Verifies the pending suggestions in parallel and reports those that pass, in
+    /// the order found.
+    fn flush(&mut self) -> Result<Option<String>, RepairError> {
+        let (field, subject, opts) = (self.field, self.subject, self.opts);
+        let done: Vec<Result<Suggestion, RepairError>> = self
+            .pending
+            .par_iter()
+            .map(|f| suggestion(field, subject, f, opts))
+            .collect();
+        self.pending.clear();
+        for r in done {
+            match r {
+                Ok(mut s) => {
+                    self.reported += 1;
+                    self.progress.suggestions += 1;
+                    s.index = self.reported;
+                    s.seconds = self.start.elapsed().as_secs_f64();
+                    (self.on)(Event::Suggestion(&s))?;
+                    if opts.max_suggestions.is_some_and(|k| self.reported >= k) {
+                        return Ok(Some(format!("--max-suggestions {} reached", self.reported)));
+                    }
+                }
+                Err(RepairError::Unverified(_)) => self.progress.unverified += 1,
+                Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
+                    return Ok(Some(e.to_string()))
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// The searches over a built field, until one finds nothing new: each one's changes are
+/// forbidden in the next. `Some` says why the run stopped early.
+fn search_all(rep: &mut Reporter<'_, '_>) -> Result<Option<String>, RepairError> {
+    let field = rep.field;
+    let mut forbidden = Changes::default();
+    let mut earlier: Vec<std::collections::BTreeSet<extract::Atom>> = Vec::new();
+    loop {
+        let (found, made) =
+            match search(field, forbidden.clone(), &rep.opts.solve, &mut rep.progress) {
+                Ok(Search::Stuck) => return rep.flush(),
+                Ok(Search::Realizable(done)) => {
+                    let (ch, sub, win) = *done;
+                    (extract::extract(field, &ch, &sub, &win), ch)
+                }
+                Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
+                    return Ok(rep.flush()?.or(Some(e.to_string())))
+                }
+                Err(e) => return Err(e),
+            };
+        (rep.on)(Event::Progress(&rep.progress))?;
+        let before = forbid_size(&forbidden);
+        extract::forbid(field, &made, &mut forbidden, &found);
+        if found.is_empty() || forbid_size(&forbidden) == before {
+            return rep.flush();
+        }
+        // A suggestion that makes every change of an earlier one adds nothing to it.
+        let atoms = found.atoms(field.fs.fresh);
+        if earlier.iter().any(|e| e.is_subset(&atoms)) {
+            continue;
+        }
+        earlier.push(atoms);
+        if let Some(stop) = rep.found(found)? {
+            return Ok(Some(stop));
+        }
+    }
+}
+
 /// The suggestions loop over a built field: search, extract, verify, report, forbid.
 fn suggest(
     field: &Field,
@@ -327,67 +434,31 @@ fn suggest(
     space: Space,
     on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
 ) -> Result<Outcome, RepairError> {
-    let start = Instant::now();
     on(Event::Space(&space))?;
-    let mut progress = Progress::default();
-    let mut forbidden = Changes::default();
-    let mut found_count = 0usize;
-    let mut earlier: Vec<std::collections::BTreeSet<extract::Atom>> = Vec::new();
-    let stopped = loop {
-        let (found, made) = match search(field, forbidden.clone(), &opts.solve, &mut progress) {
-            Ok(Search::Stuck) => break None,
-            Ok(Search::Realizable(done)) => {
-                let (ch, sub, win) = *done;
-                (extract::extract(field, &ch, &sub, &win), ch)
-            }
-            Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
-                break Some(e.to_string())
-            }
-            Err(e) => return Err(e),
-        };
-        on(Event::Progress(&progress))?;
-        let before = forbid_size(&forbidden);
-        extract::forbid(field, &made, &mut forbidden, &found);
-        if found.is_empty() || forbid_size(&forbidden) == before {
-            break None;
-        }
-        // A suggestion that makes every change of an earlier one adds nothing to it.
-        let atoms = found.atoms(field.fs.fresh);
-        if earlier.iter().any(|e| e.is_subset(&atoms)) {
-            continue;
-        }
-        earlier.push(atoms);
-        match suggestion(field, subject, &found, opts) {
-            Ok(mut s) => {
-                found_count += 1;
-                progress.suggestions += 1;
-                s.index = found_count;
-                s.seconds = start.elapsed().as_secs_f64();
-                on(Event::Suggestion(&s))?;
-            }
-            Err(RepairError::Unverified(_)) => progress.unverified += 1,
-            Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
-                break Some(e.to_string())
-            }
-            Err(e) => return Err(e),
-        }
-        if opts.max_suggestions.is_some_and(|k| found_count >= k) {
-            break Some(format!("--max-suggestions {found_count} reached"));
-        }
+    let mut rep = Reporter {
+        field,
+        subject,
+        opts,
+        start: Instant::now(),
+        pending: Vec::new(),
+        reported: 0,
+        progress: Progress::default(),
+        on,
     };
+    let stopped = search_all(&mut rep)?;
     Ok(Outcome::Searched(Box::new(Summary {
         method: Method::Synthesis,
         max_new: opts.extra_skills,
         not_first: false,
         space,
-        progress,
-        suggestions: found_count,
+        progress: rep.progress.clone(),
+        suggestions: rep.reported,
         minimal_repairs: None,
         working_combinations: None,
         working_up_to_n: None,
         complete: stopped.is_none(),
         stopped,
-        seconds: start.elapsed().as_secs_f64(),
+        seconds: rep.start.elapsed().as_secs_f64(),
     })))
 }
 
