@@ -189,6 +189,87 @@ pub struct FastWorkspace {
     steps: u32,
 }
 
+/// Clauses with fixed literals, each indexed under one of them ([`Keyed`]).
+struct KeyedClauses {
+    /// (key slot literal, keyed clause id).
+    key_pairs: Vec<(u32, u32)>,
+    keyed: Vec<Keyed>,
+    keyed_free: Vec<u32>,
+    keyed_fixed: Vec<u32>,
+    masks: Vec<u64>,
+}
+
+impl KeyedClauses {
+    /// Keys the clauses `(free literals, fixed literals)` of `pending` on `words`-word
+    /// states; clauses with more than `small_fixed` other fixed literals test them by
+    /// word masks.
+    fn new(pending: &split::Constraints, words: usize, small_fixed: usize) -> KeyedClauses {
+        // Key of a keyed clause: a negative fixed literal if any (usually true, so the
+        // clause is rarely visited), and among those the one in the fewest keyed
+        // clauses. A literal guarding few clauses is specific (a skill's frame axioms
+        // carry its own `!m` and a shared `!o` of some object's location; `!m` is true
+        // in every state but the ones running that skill, `!o` fails wherever the
+        // object is), so keying on it visits the clause least often.
+        let mut uses = vec![0u32; words * 256];
+        for (_, fixed) in pending.iter() {
+            for &l in fixed {
+                uses[l as usize] += 1;
+            }
+        }
+        let mut out = KeyedClauses {
+            key_pairs: Vec::new(),
+            keyed: Vec::new(),
+            keyed_free: Vec::new(),
+            keyed_fixed: Vec::new(),
+            masks: Vec::new(),
+        };
+        let mut fixed = Vec::new();
+        for (free, all_fixed) in pending.iter() {
+            fixed.clear();
+            fixed.extend_from_slice(all_fixed);
+            let ki = (0..fixed.len())
+                .filter(|&i| fixed[i] & 1 == 1)
+                .min_by_key(|&i| (uses[fixed[i] as usize], i))
+                .unwrap_or(0);
+            let key = fixed.swap_remove(ki);
+            out.key_pairs.push((key, out.keyed.len() as u32));
+            out.push(free, &fixed, words, small_fixed);
+        }
+        out
+    }
+
+    /// Stores one clause (its key already taken out of `fixed`).
+    fn push(&mut self, free: &[u32], fixed: &[u32], words: usize, small_fixed: usize) {
+        let fs = self.keyed_free.len() as u32;
+        self.keyed_free.extend_from_slice(free);
+        let free_r = (fs, self.keyed_free.len() as u32);
+        let x = self.keyed_fixed.len() as u32;
+        if fixed.len() > small_fixed {
+            let w2 = 2 * words;
+            let m = (self.masks.len() / (2 * w2)) as u32;
+            let base = self.masks.len();
+            self.masks.resize(base + 2 * w2, 0);
+            for &l in fixed {
+                let slot = (l >> 1) as usize;
+                let at = base + if l & 1 == 1 { w2 } else { 0 } + slot / 64;
+                self.masks[at] |= 1u64 << (slot % 64);
+            }
+            self.keyed.push(Keyed {
+                free: free_r,
+                fixed: (x, x),
+                mask: Some(m),
+            });
+        } else {
+            self.keyed_fixed.extend_from_slice(fixed);
+            self.keyed.push(Keyed {
+                free: free_r,
+                fixed: (x, self.keyed_fixed.len() as u32),
+                mask: None,
+            });
+        }
+    }
+}
+
 /// Builds a CSR from (key, value) pairs with keys below `n`.
 fn csr(n: usize, mut pairs: Vec<(u32, u32)>) -> (Vec<u32>, Vec<u32>) {
     pairs.sort_unstable();
@@ -277,23 +358,25 @@ impl FastEnumerator {
         }
 
         let mut conv = cnf::Converter::new(arena, slot_of);
-        let mut seen: HashSet<Vec<u32>> = HashSet::new();
+        // Every part is converted first, so that clauses repeated across parts are
+        // recognised by reference while all the parts' clauses are alive.
+        let converted: Vec<Option<cnf::Cnf>> = parts
+            .iter()
+            .map(|&(n, pol)| tuning.use_cnf.then(|| conv.convert(n, pol)).flatten())
+            .collect();
+        let mut seen: HashSet<&[u32]> =
+            HashSet::with_capacity(converted.iter().flatten().map(|c| c.len()).sum());
         let mut units = Vec::new();
         let mut binaries: Vec<(u32, u32)> = Vec::new();
         let mut long_start = vec![0u32];
         let mut long_lits = Vec::new();
         let mut occ_pairs = Vec::new();
-        // (key slot literal, keyed clause id)
-        let mut key_pairs: Vec<(u32, u32)> = Vec::new();
-        let mut keyed = Vec::new();
-        let mut keyed_free = Vec::new();
-        let mut keyed_fixed = Vec::new();
-        let mut masks = Vec::new();
-        let mut pending_keyed: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
+        // Clauses with fixed literals: (free literals, fixed literals).
+        let mut pending_keyed = split::Constraints::default();
         let mut general = Vec::new();
         let mut gen_pairs = Vec::new();
         // Every constraint's free positions and the fixed slots it reads (components).
-        let mut constraints: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
+        let mut constraints = split::Constraints::default();
         let free_lit = |l: u32| -> Option<u32> {
             let slot = l >> 1;
             if slot < off {
@@ -303,12 +386,8 @@ impl FastEnumerator {
             (p != u32::MAX).then_some(p * 2 + (l & 1))
         };
 
-        for (n, pol) in parts {
-            let converted = if tuning.use_cnf {
-                conv.convert(n, pol)
-            } else {
-                None
-            };
+        let (mut free, mut fixed) = (Vec::new(), Vec::new());
+        for (&(n, pol), converted) in parts.iter().zip(&converted) {
             let Some(clauses) = converted else {
                 let gi = general.len() as u32;
                 general.push(General {
@@ -325,95 +404,51 @@ impl FastEnumerator {
                 watched.sort_unstable();
                 watched.dedup();
                 gen_pairs.extend(watched.iter().map(|&p| (p, gi)));
-                constraints.push((watched, reads));
+                constraints.push(watched, reads);
                 continue;
             };
             for c in clauses.iter() {
-                if !seen.insert(c.clone()) {
+                if !seen.insert(c.as_slice()) {
                     continue;
                 }
-                let (mut free, mut fixed) = (Vec::new(), Vec::new());
+                free.clear();
+                fixed.clear();
                 for &l in c {
                     match free_lit(l) {
                         Some(f) => free.push(f),
                         None => fixed.push(l),
                     }
                 }
-                constraints.push((
-                    free.iter().map(|&l| l >> 1).collect(),
-                    fixed.iter().map(|&l| l >> 1).collect(),
-                ));
-                if fixed.is_empty() {
-                    match free.len() {
-                        0 => always_false = true,
-                        1 => units.push(free[0]),
-                        2 => {
-                            // (a | b): a false forces b, b false forces a.
-                            binaries.push((free[0], free[1]));
-                        }
-                        _ => {
-                            let id = (long_start.len() - 1) as u32;
-                            for &l in &free {
-                                occ_pairs.push((l, id));
-                            }
-                            long_lits.extend_from_slice(&free);
-                            long_start.push(long_lits.len() as u32);
-                        }
-                    }
+                constraints.push(free.iter().map(|&l| l >> 1), fixed.iter().map(|&l| l >> 1));
+                if !fixed.is_empty() {
+                    pending_keyed.push(free.iter().copied(), fixed.iter().copied());
                     continue;
                 }
-                pending_keyed.push((free, fixed));
-            }
-        }
-        // Key of a keyed clause: a negative fixed literal if any (usually true, so the
-        // clause is rarely visited), and among those the one in the fewest keyed
-        // clauses. A literal guarding few clauses is specific (a skill's frame axioms
-        // carry its own `!m` and a shared `!o` of some object's location; `!m` is true
-        // in every state but the ones running that skill, `!o` fails wherever the
-        // object is), so keying on it visits the clause least often.
-        let mut uses: hashbrown::HashMap<u32, u32> = hashbrown::HashMap::new();
-        for (_, fixed) in &pending_keyed {
-            for &l in fixed {
-                *uses.entry(l).or_insert(0) += 1;
-            }
-        }
-        for (free, mut fixed) in pending_keyed {
-            let ki = (0..fixed.len())
-                .filter(|&i| fixed[i] & 1 == 1)
-                .min_by_key(|&i| (uses[&fixed[i]], i))
-                .unwrap_or(0);
-            let key = fixed.swap_remove(ki);
-            let id = keyed.len() as u32;
-            key_pairs.push((key, id));
-            let fs = keyed_free.len() as u32;
-            keyed_free.extend_from_slice(&free);
-            let free_r = (fs, keyed_free.len() as u32);
-            if fixed.len() > tuning.small_fixed {
-                let w2 = 2 * words;
-                let m = (masks.len() / (2 * w2)) as u32;
-                let base = masks.len();
-                masks.resize(base + 2 * w2, 0);
-                for &l in &fixed {
-                    let slot = (l >> 1) as usize;
-                    let at = base + if l & 1 == 1 { w2 } else { 0 } + slot / 64;
-                    masks[at] |= 1u64 << (slot % 64);
+                match free.len() {
+                    0 => always_false = true,
+                    1 => units.push(free[0]),
+                    2 => {
+                        // (a | b): a false forces b, b false forces a.
+                        binaries.push((free[0], free[1]));
+                    }
+                    _ => {
+                        let id = (long_start.len() - 1) as u32;
+                        for &l in &free {
+                            occ_pairs.push((l, id));
+                        }
+                        long_lits.extend_from_slice(&free);
+                        long_start.push(long_lits.len() as u32);
+                    }
                 }
-                let x = keyed_fixed.len() as u32;
-                keyed.push(Keyed {
-                    free: free_r,
-                    fixed: (x, x),
-                    mask: Some(m),
-                });
-            } else {
-                let x = keyed_fixed.len() as u32;
-                keyed_fixed.extend_from_slice(&fixed);
-                keyed.push(Keyed {
-                    free: free_r,
-                    fixed: (x, keyed_fixed.len() as u32),
-                    mask: None,
-                });
             }
         }
+        let KeyedClauses {
+            mut key_pairs,
+            keyed,
+            keyed_free,
+            keyed_fixed,
+            masks,
+        } = KeyedClauses::new(&pending_keyed, words, tuning.small_fixed);
         units.sort_unstable();
         units.dedup();
 

@@ -44,6 +44,41 @@ pub(super) struct Split {
     increasing: bool,
 }
 
+/// Constraints as (free positions, fixed slots read), stored flat so that thousands
+/// of clauses cost no allocation each.
+#[derive(Default, Debug)]
+pub(super) struct Constraints {
+    free: Vec<u32>,
+    fixed: Vec<u32>,
+    /// Per constraint: the ends of its free positions and of its fixed slots.
+    ends: Vec<(u32, u32)>,
+}
+
+impl Constraints {
+    /// Appends one constraint.
+    pub(super) fn push(
+        &mut self,
+        free: impl IntoIterator<Item = u32>,
+        fixed: impl IntoIterator<Item = u32>,
+    ) {
+        self.free.extend(free);
+        self.fixed.extend(fixed);
+        self.ends
+            .push((self.free.len() as u32, self.fixed.len() as u32));
+    }
+
+    /// The constraints in the order they were pushed.
+    pub(super) fn iter(&self) -> impl Iterator<Item = (&[u32], &[u32])> + '_ {
+        let mut start = (0usize, 0usize);
+        self.ends.iter().map(move |&(f, x)| {
+            let (f, x) = (f as usize, x as usize);
+            let r = (&self.free[start.0..f], &self.fixed[start.1..x]);
+            start = (f, x);
+            r
+        })
+    }
+}
+
 /// Union-find root of `i`, with path halving.
 fn root(parent: &mut [u32], mut i: u32) -> u32 {
     while parent[i as usize] != i {
@@ -57,10 +92,10 @@ fn root(parent: &mut [u32], mut i: u32) -> u32 {
 impl Split {
     /// The components of the constraints `(free positions, fixed slots read)` over the
     /// variables `order` (position `p` is variable `order[p]`), on `words`-word states.
-    pub(super) fn new(words: usize, order: &[u32], constraints: &[(Vec<u32>, Vec<u32>)]) -> Split {
+    pub(super) fn new(words: usize, order: &[u32], constraints: &Constraints) -> Split {
         let n = order.len();
         let mut parent: Vec<u32> = (0..n as u32).collect();
-        for (free, _) in constraints {
+        for (free, _) in constraints.iter() {
             if let Some((&first, rest)) = free.split_first() {
                 let a = root(&mut parent, first);
                 for &p in rest {
@@ -92,7 +127,7 @@ impl Split {
             vars[comp_of[p] as usize * words + v / 64] |= 1 << (v % 64);
             order_mask[v / 64] |= 1 << (v % 64);
         }
-        for (free, fixed) in constraints {
+        for (free, fixed) in constraints.iter() {
             let c = free
                 .first()
                 .map_or(n_comp, |&p| comp_of[p as usize] as usize);
