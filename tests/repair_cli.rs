@@ -273,3 +273,113 @@ fn repair_bench_gives_one_row_per_task_and_method() {
         "{sat} {en}"
     );
 }
+
+/// A repair spec of the reference tool (`../shared/conformance/repair-specs`), if here.
+fn repair_spec(name: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/conformance/repair-specs")
+        .join(name);
+    p.exists().then_some(p)
+}
+
+#[test]
+fn synthesis_on_a_model_streams_its_changes_and_applies_them() {
+    let dir = scratch("synthesis");
+    let lines = dir.join("s.jsonl");
+    let repaired = dir.join("repaired.skills.json");
+    let out = bin()
+        .arg("repair")
+        .arg(data("plates/ground_truth.skills.json"))
+        .arg(data("plates/tasks/unreal5.structuredslugs"))
+        .arg("--predicates")
+        .arg(data("plates/tasks/unreal5.predicates.json"))
+        .args(["--method", "synthesis", "--apply", "1", "-o"])
+        .arg(&repaired)
+        .arg("--jsonl")
+        .arg(&lines)
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("green_clean_to_set no longer has outcome"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("by synthesis-based repair"), "{stdout}");
+    let rows = read_jsonl(&lines);
+    let (summary, suggestions) = rows.split_last().expect("lines");
+    assert_eq!(summary["method"], "synthesis", "{summary}");
+    assert_eq!(summary["complete"], true, "{summary}");
+    assert_eq!(suggestions.len(), 1, "{rows:?}");
+    let s = &suggestions[0];
+    assert_eq!(s["method"], "synthesis", "{s}");
+    assert_eq!(
+        s["outcomes_removed"][0]["skill"], "green_clean_to_set",
+        "{s}"
+    );
+    assert!(s["verified"]["strategy_nodes"].as_u64() > Some(0), "{s}");
+    // The applied model has one outcome fewer there, and solves realizable.
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&repaired).expect("written")).expect("json");
+    let gcts = m["skills"]
+        .as_array()
+        .and_then(|a| a.iter().find(|s| s["name"] == "green_clean_to_set"))
+        .expect("skill kept");
+    assert_eq!(
+        gcts["partitions"][0]["outcomes"].as_array().map(Vec::len),
+        Some(1)
+    );
+    let spec = dir.join("repaired.structuredslugs");
+    let enc = bin()
+        .arg("encode")
+        .arg(&repaired)
+        .arg(data("plates/tasks/unreal5.structuredslugs"))
+        .arg("--predicates")
+        .arg(data("plates/tasks/unreal5.predicates.json"))
+        .arg("-o")
+        .arg(&spec)
+        .output()
+        .expect("runs");
+    assert_eq!(enc.status.code(), Some(0), "{}", text(&enc.stderr));
+    let syn = bin().arg("synth").arg(&spec).output().expect("runs");
+    assert_eq!(syn.status.code(), Some(10), "{}", text(&syn.stderr));
+}
+
+#[test]
+fn synthesis_on_a_plain_spec_prints_spec_lines_and_writes_the_repaired_spec() {
+    let Some(spec) = repair_spec("stretch/stretch.structuredslugs") else {
+        eprintln!("repair specs not here: skipped");
+        return;
+    };
+    let dir = scratch("plain");
+    let repaired = dir.join("repaired.structuredslugs");
+    let out = bin()
+        .arg("repair")
+        .arg(&spec)
+        .args(["--method", "synthesis", "--apply", "1", "-o"])
+        .arg(&repaired)
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.trim_start().starts_with("skillStretch")
+                && l.contains("' & ")
+                && l.contains(" -> (")),
+        "{stdout}"
+    );
+    let syn = bin().arg("synth").arg(&repaired).output().expect("runs");
+    assert_eq!(syn.status.code(), Some(10), "{}", text(&syn.stderr));
+    let orig = bin().arg("synth").arg(&spec).output().expect("runs");
+    assert_eq!(orig.status.code(), Some(20), "{}", text(&orig.stderr));
+    // One file needs the synthesis method.
+    let sat = bin().arg("repair").arg(&spec).output().expect("runs");
+    assert_eq!(sat.status.code(), Some(1));
+    assert!(
+        text(&sat.stderr).contains("needs --method synthesis"),
+        "{}",
+        text(&sat.stderr)
+    );
+}

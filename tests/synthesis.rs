@@ -4,9 +4,9 @@
 //!   transitions is in some suggestion (one strategy uses one route, so no single
 //!   suggestion holds both); every suggestion reported passes the verification again
 //!   here, applied to the model from its JSON form;
-//! - spec 5 gives the paper's contrast: every suggestion is the degenerate one (a
-//!   clean-to-set skill loses its "set" outcome, which breaks the fairness assumption),
-//!   while the SAT-guided search finds a repair with two new skills;
+//! - spec 5 gives the paper's contrast: its one suggestion is the degenerate one
+//!   (green clean-to-set loses its "set" outcome, which breaks the fairness
+//!   assumption), while the SAT-guided search finds a repair with two new skills;
 //! - the two plain specs of the repair tool of Pacheck et al. (nine_squares, stretch)
 //!   get verified suggestions that start where that tool's start and end where they
 //!   end, written as spec lines and as a repaired spec that solves realizable.
@@ -226,7 +226,7 @@ fn expected_repair_among_the_suggestions() {
 fn spec5_only_the_degenerate_suggestion() {
     let case = bundled("plates", "unreal5");
     let found = suggestions(&case, &options(Method::Synthesis, None), &|_| false);
-    assert!(!found.is_empty());
+    assert_eq!(found.len(), 1, "the paper's one suggestion: {found:?}");
     for s in &found {
         reverified(&case, s);
         let degenerate = s.outcomes_removed.iter().any(|r| {
