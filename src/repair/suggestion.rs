@@ -165,9 +165,8 @@ pub fn verify_spec(
     opts: &SolveOptions,
     what: &str,
 ) -> Result<Verification, RepairError> {
-    let spec = spec.clone();
     let solved = solve(
-        &spec,
+        spec,
         &SolveOptions {
             strategy: true,
             counter_strategy: false,
@@ -179,7 +178,7 @@ pub fn verify_spec(
             "with {what} the task is still unrealizable when solved from scratch"
         )));
     };
-    let report = check_strategy(&spec, &strategy, opts.semantics).map_err(|e| {
+    let report = check_strategy(spec, &strategy, opts.semantics).map_err(|e| {
         RepairError::Unverified(format!(
             "the strategy for the task with {what} fails the check: {e}"
         ))

@@ -536,8 +536,3 @@ pub fn repair_spec(
     let space = space_of(&field, t.elapsed().as_secs_f64());
     suggest(&field, &Subject::Spec(plain), opts, space, on)
 }
-
-/// The skill model `model` with `s` applied.
-pub fn applied(model: &SkillModel, s: &Suggestion) -> Result<SkillModel, RepairError> {
-    s.apply_to(model)
-}
