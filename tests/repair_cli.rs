@@ -117,6 +117,25 @@ fn a_truncated_model_is_an_error_with_its_place() {
 }
 
 /// Every line of a JSON-lines file, parsed.
+/// `repaired` (a skills.json) encodes with plates spec 5 into a spec `synth` finds
+/// realizable.
+fn encodes_realizable(repaired: &Path, dir: &Path) {
+    let spec = dir.join("repaired.structuredslugs");
+    let enc = bin()
+        .arg("encode")
+        .arg(repaired)
+        .arg(data("plates/tasks/unreal5.structuredslugs"))
+        .arg("--predicates")
+        .arg(data("plates/tasks/unreal5.predicates.json"))
+        .arg("-o")
+        .arg(&spec)
+        .output()
+        .expect("runs");
+    assert_eq!(enc.status.code(), Some(0), "{}", text(&enc.stderr));
+    let syn = bin().arg("synth").arg(&spec).output().expect("runs");
+    assert_eq!(syn.status.code(), Some(10), "{}", text(&syn.stderr));
+}
+
 fn read_jsonl(path: &Path) -> Vec<serde_json::Value> {
     let text = std::fs::read_to_string(path).expect("jsonl file");
     assert!(text.ends_with('\n'), "complete lines");
@@ -179,20 +198,7 @@ fn suggestions_stream_as_json_lines_and_apply_to_a_realizable_model() {
         Some(suggestions.len())
     );
     // The repaired model is a skills.json that encode and synth take: realizable.
-    let spec = dir.join("repaired.structuredslugs");
-    let enc = bin()
-        .arg("encode")
-        .arg(&repaired)
-        .arg(data("plates/tasks/unreal5.structuredslugs"))
-        .arg("--predicates")
-        .arg(data("plates/tasks/unreal5.predicates.json"))
-        .arg("-o")
-        .arg(&spec)
-        .output()
-        .expect("runs");
-    assert_eq!(enc.status.code(), Some(0), "{}", text(&enc.stderr));
-    let syn = bin().arg("synth").arg(&spec).output().expect("runs");
-    assert_eq!(syn.status.code(), Some(10), "{}", text(&syn.stderr));
+    encodes_realizable(&repaired, &dir);
     // And the original model is not.
     let orig = repair(&model, "plates", "unreal5", &["--max-new", "0"]);
     assert_eq!(orig.status.code(), Some(2));
@@ -329,20 +335,7 @@ fn synthesis_on_a_model_streams_its_changes_and_applies_them() {
         gcts["partitions"][0]["outcomes"].as_array().map(Vec::len),
         Some(1)
     );
-    let spec = dir.join("repaired.structuredslugs");
-    let enc = bin()
-        .arg("encode")
-        .arg(&repaired)
-        .arg(data("plates/tasks/unreal5.structuredslugs"))
-        .arg("--predicates")
-        .arg(data("plates/tasks/unreal5.predicates.json"))
-        .arg("-o")
-        .arg(&spec)
-        .output()
-        .expect("runs");
-    assert_eq!(enc.status.code(), Some(0), "{}", text(&enc.stderr));
-    let syn = bin().arg("synth").arg(&spec).output().expect("runs");
-    assert_eq!(syn.status.code(), Some(10), "{}", text(&syn.stderr));
+    encodes_realizable(&repaired, &dir);
 }
 
 #[test]

@@ -263,26 +263,21 @@ impl Field {
 
     /// The symbolic outcomes the current game gives the states of `key` (sorted).
     pub fn outcomes(&self, ch: &Changes, key: (Sym, u32)) -> Vec<Sym> {
-        let mut out: Vec<Sym> = self.by_key.get(&key).map_or_else(Vec::new, |states| {
-            states
-                .iter()
-                .flat_map(|&s| self.graph.choices(s))
-                .filter(|&c| self.keeps_move(ch, c))
-                .map(|c| self.move_sym(c))
-                .collect()
-        });
-        out.sort_unstable();
-        out.dedup();
-        out
+        self.outcomes_where(key, &|c| self.keeps_move(ch, c))
     }
 
     /// The symbolic outcomes the spec itself gives the states of `key` (sorted).
     pub fn own_outcomes(&self, key: (Sym, u32)) -> Vec<Sym> {
+        self.outcomes_where(key, &|c| self.own(c))
+    }
+
+    /// The symbolic outcomes of the moves `keep` keeps at the states of `key` (sorted).
+    fn outcomes_where(&self, key: (Sym, u32), keep: &dyn Fn(u32) -> bool) -> Vec<Sym> {
         let mut out: Vec<Sym> = self.by_key.get(&key).map_or_else(Vec::new, |states| {
             states
                 .iter()
                 .flat_map(|&s| self.graph.choices(s))
-                .filter(|&c| self.own(c))
+                .filter(|&c| keep(c))
                 .map(|c| self.move_sym(c))
                 .collect()
         });

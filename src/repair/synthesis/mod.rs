@@ -277,44 +277,57 @@ fn suggestion(
     Ok(s)
 }
 
+/// Symbol sets as `{a, b}`.
+fn set_text(v: &[String]) -> String {
+    format!("{{{}}}", v.join(", "))
+}
+
+/// Outcomes as `+{true…} -{false…}`, joined by `sep`.
+fn outcomes_text(outcomes: &[SkillOutcome], sep: &str) -> String {
+    let each: Vec<String> = outcomes
+        .iter()
+        .map(|o| {
+            format!(
+                "+{} -{}",
+                set_text(&o.becomes_true),
+                set_text(&o.becomes_false)
+            )
+        })
+        .collect();
+    each.join(sep)
+}
+
+/// Precondition combinations as `{…} or {…}`.
+fn combinations_text(combos: &[Vec<String>]) -> String {
+    let each: Vec<String> = combos.iter().map(|c| set_text(c)).collect();
+    each.join(" or ")
+}
+
 /// One line per change, for people.
 fn describe(change: &apply::ModelChange) -> Vec<String> {
-    let set = |v: &[String]| format!("{{{}}}", v.join(", "));
     let mut out = Vec::new();
     for skill in &change.skills {
         for p in &skill.partitions {
-            let pre: Vec<String> = p.precondition.iter().map(|c| set(c)).collect();
-            let post: Vec<String> = p
-                .outcomes
-                .iter()
-                .map(|o| format!("+{} -{}", set(&o.becomes_true), set(&o.becomes_false)))
-                .collect();
             out.push(format!(
                 "new skill {}: from {} to {}",
                 skill.name,
-                pre.join(" or "),
-                post.join(" or ")
+                combinations_text(&p.precondition),
+                outcomes_text(&p.outcomes, " or ")
             ));
         }
     }
     for a in &change.added {
-        let pre: Vec<String> = a.combinations.iter().map(|c| set(c)).collect();
         out.push(format!(
             "{} may also run from {}",
             a.skill,
-            pre.join(" or ")
+            combinations_text(&a.combinations)
         ));
     }
     for r in &change.removed {
-        let post: Vec<String> = r
-            .outcomes
-            .iter()
-            .map(|o| format!("+{} -{}", set(&o.becomes_true), set(&o.becomes_false)))
-            .collect();
         out.push(format!(
             "{} no longer has outcome {}",
             r.skill,
-            post.join(", ")
+            outcomes_text(&r.outcomes, ", ")
         ));
     }
     out
