@@ -376,3 +376,20 @@ fn synthesis_on_a_plain_spec_prints_spec_lines_and_writes_the_repaired_spec() {
         text(&sat.stderr)
     );
 }
+
+#[test]
+fn synthesis_past_the_state_limit_says_why_and_exits_3() {
+    let out = bin()
+        .arg("repair")
+        .arg(data("blocks/ground_truth.skills.json"))
+        .arg(data("blocks/tasks/unreal1.structuredslugs"))
+        .arg("--predicates")
+        .arg(data("blocks/tasks/unreal1.predicates.json"))
+        .args(["--method", "synthesis", "--max-states", "5000"])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(err.contains("state limit reached"), "{err}");
+    assert!(err.contains("every precondition dropped"), "{err}");
+}

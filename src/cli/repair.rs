@@ -7,6 +7,7 @@ use super::jsonl::{self, JsonlWriter};
 use super::limits::{Limits, EXIT_LIMIT};
 use super::output::{check_output, write_or_stdout};
 use super::{semantics, CliError, EXIT_REALIZABLE};
+use crate::game::GameError;
 use crate::repair::synthesis::{repair_spec, PlainSpec, SynthesisOptions};
 use crate::repair::{
     repair, Event, Method, Outcome, Problem, Progress, RepairError, RepairOptions, Space,
@@ -403,6 +404,17 @@ fn report(
         Ok(())
     });
     bar.finish_and_clear();
+    if let Err(CliError::Game(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })) =
+        &outcome
+    {
+        if method == Method::Synthesis {
+            eprintln!(
+                "note: synthesis-based repair explores one explicit game, the task's with \
+                 every precondition dropped and the extra skills added; raise the limit, \
+                 lower --extra-skills, or repair by search (--method sat)"
+            );
+        }
+    }
     let outcome = outcome?;
     let summary = match &outcome {
         Outcome::Realizable => None,
