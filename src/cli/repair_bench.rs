@@ -226,11 +226,11 @@ fn opt<T: ToString>(v: &Option<T>) -> String {
     v.as_ref().map_or_else(|| "-".to_string(), T::to_string)
 }
 
-const HEADER: &str = "domain\ttask\tmethod\tn\tcandidates\tcombinations\ttried\tworking\tminimal\tsolves\tsat_calls\tproposals\tseconds\tcomplete";
+const HEADER: &str = "domain\ttask\tmethod\tn\tcandidates\tcombinations\ttried\tworking\tminimal\tsuggestions\tsolves\tsat_calls\tproposals\tseconds\tcomplete";
 
 fn row_text(r: &RepairRow) -> String {
     format!(
-        "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{:.2}\t{}",
+        "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{:.2}\t{}",
         r.domain,
         r.task,
         r.method,
@@ -240,6 +240,7 @@ fn row_text(r: &RepairRow) -> String {
         r.tried,
         opt(&r.working_combinations),
         opt(&r.minimal_repairs),
+        r.suggestions,
         r.game_solves,
         r.sat_calls,
         r.proposals,
