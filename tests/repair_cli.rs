@@ -393,3 +393,25 @@ fn synthesis_past_the_state_limit_says_why_and_exits_3() {
     assert!(err.contains("state limit reached"), "{err}");
     assert!(err.contains("every precondition dropped"), "{err}");
 }
+
+#[test]
+fn a_full_stdout_stops_repair_with_an_error_not_a_panic() {
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        eprintln!("no /dev/full here: skipped");
+        return;
+    };
+    let out = bin()
+        .arg("repair")
+        .arg(data("plates/ground_truth.skills.json"))
+        .arg(data("plates/tasks/unreal5.structuredslugs"))
+        .arg("--predicates")
+        .arg(data("plates/tasks/unreal5.predicates.json"))
+        .args(["--method", "synthesis"])
+        .stdout(full)
+        .output()
+        .expect("runs");
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("standard output"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

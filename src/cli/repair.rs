@@ -270,6 +270,15 @@ fn summary_text(s: &Summary) -> String {
     out
 }
 
+/// Prints `text` and a newline on stdout, flushed; a closed or full stdout is an error
+/// (the run stops with it), not a panic.
+fn say(text: &str) -> Result<(), RepairError> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{text}")
+        .and_then(|()| out.flush())
+        .map_err(|e| RepairError::Stopped(format!("standard output: {e}")))
+}
+
 /// The `--json` document.
 #[derive(Serialize)]
 struct Doc<'a> {
@@ -380,7 +389,7 @@ fn report(
                     bar.set_length(len);
                 }
                 if text && method != Method::Synthesis {
-                    bar.suspend(|| println!("{}", space_text(s, args.max_new)));
+                    bar.suspend(|| say(&space_text(s, args.max_new)))?;
                 }
             }
             Event::Progress(p) => {
@@ -393,10 +402,7 @@ fn report(
                         .map_err(|e| RepairError::Stopped(e.to_string()))?;
                 }
                 if text {
-                    bar.suspend(|| {
-                        println!("{}", suggestion_text(s));
-                        let _ = std::io::stdout().flush();
-                    });
+                    bar.suspend(|| say(&suggestion_text(s)))?;
                 }
                 found.push(s.clone());
             }
@@ -431,15 +437,14 @@ fn report(
             suggestions: &found,
             seconds: start.elapsed().as_secs_f64(),
         };
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        say(&serde_json::to_string_pretty(&doc).unwrap_or_default())
+            .map_err(|e| CliError::Other(e.to_string()))?;
     } else {
-        println!(
-            "{}",
-            summary.map_or(
-                "realizable: the task needs no repair".to_string(),
-                summary_text
-            )
-        );
+        say(&summary.map_or(
+            "realizable: the task needs no repair".to_string(),
+            summary_text,
+        ))
+        .map_err(|e| CliError::Other(e.to_string()))?;
     }
     if let (Some(k), Some(out)) = (args.apply, &args.output) {
         let Some(s) = found.iter().find(|s| s.index == k) else {
