@@ -33,7 +33,7 @@ use crate::skills::{Outcome as SkillOutcome, Partition, Skill, SkillModel};
 use crate::spec::{Line, Origin};
 use extract::Found;
 use field::{Changes, Field, FieldSpec};
-use rayon::prelude::*;
+use std::sync::mpsc;
 use std::time::Instant;
 
 /// Options of a synthesis-based repair.
@@ -333,91 +333,114 @@ fn describe(change: &apply::ModelChange) -> Vec<String> {
     out
 }
 
-/// Suggestions verified at a time, per thread of the pool (each verification encodes
-/// and solves the repaired task from scratch).
-const VERIFY_BATCH_PER_THREAD: usize = 2;
-
-/// Turns what the searches find into verified, reported suggestions, a batch at a time.
+/// Reports verified suggestions as a verifier thread hands them back: the searches go
+/// on while the suggestions found so far are verified, and the reports keep the order
+/// in which they were found.
 struct Reporter<'a, 'e> {
-    field: &'a Field,
-    subject: &'a Subject<'a>,
     opts: &'a SynthesisOptions,
     start: Instant,
-    pending: Vec<Found>,
+    /// Suggestions sent to the verifier and not yet back.
+    in_flight: usize,
     reported: usize,
     progress: Progress,
+    done: mpsc::Receiver<Result<Suggestion, RepairError>>,
     on: &'e mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
 }
 
 impl Reporter<'_, '_> {
-    /// How many found suggestions to hold before verifying them together.
-    fn batch(&self) -> usize {
-        let per = VERIFY_BATCH_PER_THREAD * rayon::current_num_threads();
-        match self.opts.max_suggestions {
-            Some(k) => per.min(k.saturating_sub(self.reported).max(1)),
-            None => per,
+    /// Takes one verified (or failed) suggestion. `Some` says why the run stops.
+    fn take(&mut self, r: Result<Suggestion, RepairError>) -> Result<Option<String>, RepairError> {
+        self.in_flight -= 1;
+        match r {
+            Ok(mut s) => {
+                self.reported += 1;
+                self.progress.suggestions += 1;
+                s.index = self.reported;
+                s.seconds = self.start.elapsed().as_secs_f64();
+                (self.on)(Event::Suggestion(&s))?;
+                if self
+                    .opts
+                    .max_suggestions
+                    .is_some_and(|k| self.reported >= k)
+                {
+                    return Ok(Some(format!("--max-suggestions {} reached", self.reported)));
+                }
+                Ok(None)
+            }
+            Err(RepairError::Unverified(_)) => {
+                self.progress.unverified += 1;
+                Ok(None)
+            }
+            Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
+                Ok(Some(e.to_string()))
+            }
+            Err(e) => Err(e),
         }
     }
 
-    /// Takes a found suggestion; verifies and reports a full batch. `Some` says why
-    /// the run stops.
-    fn found(&mut self, found: Found) -> Result<Option<String>, RepairError> {
-        self.pending.push(found);
-        if self.pending.len() >= self.batch() {
-            return self.flush();
+    /// Reports what the verifier has finished, without waiting; then, while the
+    /// suggestions out could reach `--max-suggestions`, waits for them.
+    fn poll(&mut self) -> Result<Option<String>, RepairError> {
+        while let Ok(r) = self.done.try_recv() {
+            if let Some(stop) = self.take(r)? {
+                return Ok(Some(stop));
+            }
         }
-        Ok(None)
-    }
-
-    /// Verifies the pending suggestions in parallel and reports those that pass, in
-    /// the order found.
-    fn flush(&mut self) -> Result<Option<String>, RepairError> {
-        let (field, subject, opts) = (self.field, self.subject, self.opts);
-        let done: Vec<Result<Suggestion, RepairError>> = self
-            .pending
-            .par_iter()
-            .map(|f| suggestion(field, subject, f, opts))
-            .collect();
-        self.pending.clear();
-        for r in done {
-            match r {
-                Ok(mut s) => {
-                    self.reported += 1;
-                    self.progress.suggestions += 1;
-                    s.index = self.reported;
-                    s.seconds = self.start.elapsed().as_secs_f64();
-                    (self.on)(Event::Suggestion(&s))?;
-                    if opts.max_suggestions.is_some_and(|k| self.reported >= k) {
-                        return Ok(Some(format!("--max-suggestions {} reached", self.reported)));
-                    }
-                }
-                Err(RepairError::Unverified(_)) => self.progress.unverified += 1,
-                Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
-                    return Ok(Some(e.to_string()))
-                }
-                Err(e) => return Err(e),
+        while self.in_flight > 0
+            && self
+                .opts
+                .max_suggestions
+                .is_some_and(|k| self.reported + self.in_flight >= k)
+        {
+            if let Some(stop) = self.wait_one()? {
+                return Ok(Some(stop));
             }
         }
         Ok(None)
     }
+
+    /// Waits for the next suggestion back from the verifier.
+    fn wait_one(&mut self) -> Result<Option<String>, RepairError> {
+        match self.done.recv() {
+            Ok(r) => self.take(r),
+            Err(_) => {
+                self.in_flight = 0;
+                Ok(None)
+            }
+        }
+    }
+
+    /// Waits for every suggestion out; `stop` is why the searches ended.
+    fn drain(&mut self, stop: Option<String>) -> Result<Option<String>, RepairError> {
+        while self.in_flight > 0 {
+            if let Some(s) = self.wait_one()? {
+                return Ok(Some(s));
+            }
+        }
+        Ok(stop)
+    }
 }
 
 /// The searches over a built field, until one finds nothing new: each one's changes are
-/// forbidden in the next. `Some` says why the run stopped early.
-fn search_all(rep: &mut Reporter<'_, '_>) -> Result<Option<String>, RepairError> {
-    let field = rep.field;
+/// forbidden in the next; what they find goes to the verifier through `verify`. `Some`
+/// says why the run stopped early.
+fn search_all(
+    field: &Field,
+    rep: &mut Reporter<'_, '_>,
+    verify: &mpsc::Sender<Found>,
+) -> Result<Option<String>, RepairError> {
     let mut forbidden = Changes::default();
     let mut earlier: Vec<std::collections::BTreeSet<extract::Atom>> = Vec::new();
     loop {
         let (found, made) =
             match search(field, forbidden.clone(), &rep.opts.solve, &mut rep.progress) {
-                Ok(Search::Stuck) => return rep.flush(),
+                Ok(Search::Stuck) => return Ok(None),
                 Ok(Search::Realizable(done)) => {
                     let (ch, sub, win) = *done;
                     (extract::extract(field, &ch, &sub, &win), ch)
                 }
                 Err(RepairError::Game(e)) if !matches!(e, GameError::Unsupported(_)) => {
-                    return Ok(rep.flush()?.or(Some(e.to_string())))
+                    return Ok(Some(e.to_string()))
                 }
                 Err(e) => return Err(e),
             };
@@ -425,7 +448,7 @@ fn search_all(rep: &mut Reporter<'_, '_>) -> Result<Option<String>, RepairError>
         let before = forbid_size(&forbidden);
         extract::forbid(field, &made, &mut forbidden, &found);
         if found.is_empty() || forbid_size(&forbidden) == before {
-            return rep.flush();
+            return Ok(None);
         }
         // A suggestion that makes every change of an earlier one adds nothing to it.
         let atoms = found.atoms(field.fs.fresh);
@@ -433,13 +456,17 @@ fn search_all(rep: &mut Reporter<'_, '_>) -> Result<Option<String>, RepairError>
             continue;
         }
         earlier.push(atoms);
-        if let Some(stop) = rep.found(found)? {
+        if verify.send(found).is_ok() {
+            rep.in_flight += 1;
+        }
+        if let Some(stop) = rep.poll()? {
             return Ok(Some(stop));
         }
     }
 }
 
-/// The suggestions loop over a built field: search, extract, verify, report, forbid.
+/// The suggestions loop over a built field: search, extract, verify (on a thread of its
+/// own, so that the next search need not wait), report, forbid.
 fn suggest(
     field: &Field,
     subject: &Subject<'_>,
@@ -448,30 +475,44 @@ fn suggest(
     on: &mut dyn FnMut(Event<'_>) -> Result<(), RepairError>,
 ) -> Result<Outcome, RepairError> {
     on(Event::Space(&space))?;
-    let mut rep = Reporter {
-        field,
-        subject,
-        opts,
-        start: Instant::now(),
-        pending: Vec::new(),
-        reported: 0,
-        progress: Progress::default(),
-        on,
-    };
-    let stopped = search_all(&mut rep)?;
+    let start = Instant::now();
+    let (stopped, reported, progress) = std::thread::scope(|scope| {
+        let (verify, inbox) = mpsc::channel::<Found>();
+        let (back, done) = mpsc::channel();
+        scope.spawn(move || {
+            for f in inbox {
+                if back.send(suggestion(field, subject, &f, opts)).is_err() {
+                    break;
+                }
+            }
+        });
+        let mut rep = Reporter {
+            opts,
+            start,
+            in_flight: 0,
+            reported: 0,
+            progress: Progress::default(),
+            done,
+            on,
+        };
+        let end = search_all(field, &mut rep, &verify);
+        drop(verify);
+        let stopped = rep.drain(end?)?;
+        Ok::<_, RepairError>((stopped, rep.reported, rep.progress))
+    })?;
     Ok(Outcome::Searched(Box::new(Summary {
         method: Method::Synthesis,
         max_new: opts.extra_skills,
         not_first: false,
         space,
-        progress: rep.progress.clone(),
-        suggestions: rep.reported,
+        progress,
+        suggestions: reported,
         minimal_repairs: None,
         working_combinations: None,
         working_up_to_n: None,
         complete: stopped.is_none(),
         stopped,
-        seconds: rep.start.elapsed().as_secs_f64(),
+        seconds: start.elapsed().as_secs_f64(),
     })))
 }
 
