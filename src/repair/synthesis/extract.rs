@@ -88,6 +88,7 @@ pub fn extract(field: &Field, ch: &Changes, sub: &SubGame, win: &Winning) -> Fou
         .collect();
     visited.sort_unstable();
     visited.dedup();
+    let masks = field.masks(ch);
     let mut found = Found::default();
     let mut changed_skill = vec![false; field.fs.skills.len()];
     for &key in &visited {
@@ -97,7 +98,7 @@ pub fn extract(field: &Field, ch: &Changes, sub: &SubGame, win: &Winning) -> Fou
             changed_skill[k] = true;
         }
         if field.fs.extra[k] {
-            let outcomes = field.outcomes(ch, key);
+            let outcomes = field.kept_outcomes(&masks, key);
             if field.fs.fresh || outcomes != field.own_outcomes(key) {
                 changed_skill[k] = true;
             }
@@ -107,7 +108,7 @@ pub fn extract(field: &Field, ch: &Changes, sub: &SubGame, win: &Winning) -> Fou
                 .or_default()
                 .push((key.0, outcomes));
         } else if ch.restricted.contains_key(&key) {
-            let kept = field.outcomes(ch, key);
+            let kept = field.kept_outcomes(&masks, key);
             let removed: Vec<Sym> = field
                 .own_outcomes(key)
                 .into_iter()

@@ -222,48 +222,60 @@ impl Field {
         self.own_move.contains(c as usize)
     }
 
-    /// Whether the current game has choice node `c` (the environment's move).
-    pub fn keeps_move(&self, ch: &Changes, c: u32) -> bool {
-        let s = self.graph.choice_state[c as usize];
-        let (sym, k) = self.key(s);
-        let extra = k != IDLE && self.fs.extra[k as usize];
-        let base = self.own(c) || (extra && self.new_move.contains(c as usize));
-        if !base {
-            return false;
+    /// The current game's moves and entries under `ch`, evaluated once.
+    pub fn masks(&self, ch: &Changes) -> Masks {
+        let g = &self.graph;
+        let mut moves = BitSet::new(g.n_choices());
+        let mut enter = BitSet::new(g.n_states());
+        let mut blocked = BitSet::new(g.n_states());
+        for s in 0..g.n_states() as u32 {
+            let (sym, k) = self.key(s);
+            let extra = k != IDLE && self.fs.extra[k as usize];
+            let kept = ch.restricted.get(&(sym, k));
+            for c in g.choices(s) {
+                let base = self.own(c) || (extra && self.new_move.contains(c as usize));
+                let ok = base
+                    && kept.is_none_or(|kept| {
+                        !self.changeable(c) || kept.binary_search(&self.move_sym(c)).is_ok()
+                    });
+                if ok {
+                    moves.insert(c as usize);
+                }
+            }
+            if g.choices(s).is_empty() || (extra && ch.no_extra_at.contains(&(sym, k))) {
+                blocked.insert(s as usize);
+            }
+            if ch.relaxed.contains(&(sym, k)) {
+                enter.insert(s as usize);
+            }
         }
-        match ch.restricted.get(&(sym, k)) {
-            Some(kept) => !self.changeable(c) || kept.binary_search(&self.move_sym(c)).is_ok(),
-            None => true,
+        Masks {
+            moves,
+            enter,
+            blocked,
         }
     }
 
-    /// Whether the current game lets the system enter state `t` (its skill's
-    /// precondition holds there, as the spec has it or relaxed) by entry `e` from
-    /// choice node `c`.
-    pub fn keeps_reply(&self, ch: &Changes, c: u32, e: u32) -> bool {
-        let t = self.graph.entry_target[e as usize];
-        // A state without an environment move is no skill's state: its skill cannot
-        // run there (the system would win by deadlocking the environment).
-        if self.graph.choices(t).is_empty() {
-            return false;
-        }
-        let (sym, k) = self.key(t);
-        if k != IDLE && self.fs.extra[k as usize] && ch.no_extra_at.contains(&(sym, k)) {
-            return false;
-        }
-        self.soft_ok[self.variant[c as usize] as usize].contains(e as usize)
-            || ch.relaxed.contains(&(sym, k))
+    /// Whether the current game with masks `m` lets the system enter the target of
+    /// entry `e` from choice node `c` (its skill's precondition holds there, as the
+    /// spec has it or relaxed; a state without an environment move is no skill's
+    /// state, and is never entered).
+    pub fn kept_reply(&self, m: &Masks, c: u32, e: u32) -> bool {
+        let t = self.graph.entry_target[e as usize] as usize;
+        !m.blocked.contains(t)
+            && (m.enter.contains(t)
+                || self.soft_ok[self.variant[c as usize] as usize].contains(e as usize))
+    }
+
+    /// The symbolic outcomes the masks give the states of `key` (sorted).
+    pub fn kept_outcomes(&self, m: &Masks, key: (Sym, u32)) -> Vec<Sym> {
+        self.outcomes_where(key, &|c| m.keeps_move(c))
     }
 
     /// Whether the spec's own preconditions let the system enter `t` from some
     /// choice node.
     pub fn originally_enterable(&self, t: u32) -> bool {
         self.enterable.contains(t as usize)
-    }
-
-    /// The symbolic outcomes the current game gives the states of `key` (sorted).
-    pub fn outcomes(&self, ch: &Changes, key: (Sym, u32)) -> Vec<Sym> {
-        self.outcomes_where(key, &|c| self.keeps_move(ch, c))
     }
 
     /// The symbolic outcomes the spec itself gives the states of `key` (sorted).
@@ -286,19 +298,15 @@ impl Field {
         out
     }
 
-    /// The current game, every state of the whole game kept (ids unchanged): its
-    /// winning region covers the states no play reaches yet, where changes may
-    /// start.
-    pub fn current(&self, ch: &Changes) -> SubGame {
-        let keep_choice = |c: u32| self.keeps_move(ch, c);
+    /// The current game with masks `m`, every state of the whole game kept (ids
+    /// unchanged): its winning region covers the states no play reaches yet, where
+    /// changes may start.
+    pub fn current(&self, m: &Masks) -> SubGame {
+        let keep_choice = |c: u32| m.keeps_move(c);
         let variant = |c: u32| self.variant[c as usize];
         let entries = |c: u32, out: &mut Vec<u32>| {
             let r = self.graph.choice_set[c as usize];
-            out.extend(
-                self.graph
-                    .entries(r)
-                    .filter(|&e| self.keeps_reply(ch, c, e)),
-            );
+            out.extend(self.graph.entries(r).filter(|&e| self.kept_reply(m, c, e)));
         };
         self.graph.restrict_choices(
             &Filter {
@@ -308,6 +316,22 @@ impl Field {
             },
             true,
         )
+    }
+}
+
+/// What a set of changes keeps of the field, as bit sets: the moves, the states that
+/// may be entered whatever the soft system lines say (relaxed), and the states that may
+/// not be entered (no environment move, or an extra skill forbidden there).
+pub struct Masks {
+    moves: BitSet,
+    enter: BitSet,
+    blocked: BitSet,
+}
+
+impl Masks {
+    /// Whether choice node `c` is kept.
+    pub fn keeps_move(&self, c: u32) -> bool {
+        self.moves.contains(c as usize)
     }
 }
 

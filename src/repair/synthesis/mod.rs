@@ -189,7 +189,8 @@ fn search(
         .collect();
     let mut next = 0;
     loop {
-        let sub = field.current(&ch);
+        let masks = field.masks(&ch);
+        let sub = field.current(&masks);
         let win = winning_until(&sub.graph, opts.deadline).map_err(|d| GameError::TimeLimit {
             phase: "synthesis-based repair",
             states: sub.graph.n_states(),
@@ -200,14 +201,14 @@ fn search(
         if losing_start(&sub.graph, &win.z, opts.semantics).is_none() {
             return Ok(Search::Realizable(Box::new((ch, sub, win))));
         }
-        let solved = step::Solved::new(field, &ch, &sub, &win);
+        let solved = step::Solved::new(field, &masks, &sub, &win);
         let mut changed = false;
         if extras.is_empty() {
-            changed |= step::restrict_postconditions(field, &mut ch, &solved, None);
+            changed |= step::restrict_postconditions(field, &mut ch, &masks, &solved, None);
         }
         for i in 0..extras.len() {
             let m = extras[(next + i) % extras.len()];
-            if step::restrict_postconditions(field, &mut ch, &solved, Some(m)) {
+            if step::restrict_postconditions(field, &mut ch, &masks, &solved, Some(m)) {
                 changed = true;
                 next = (next + i + 1) % extras.len();
                 break;

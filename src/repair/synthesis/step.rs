@@ -2,7 +2,7 @@
 //! (paper section 6.2): Algorithm 2, restrictPostconditions, for the existing skills and
 //! one extra skill, and relaxPreconditions.
 
-use super::field::{Changes, Field, Sym, IDLE};
+use super::field::{Changes, Field, Masks, Sym, IDLE};
 use crate::game::fixpoint::{mu_y, Winning};
 use crate::game::restrict::SubGame;
 use crate::game::{BitSet, Graph};
@@ -22,8 +22,8 @@ pub struct Solved {
 }
 
 impl Solved {
-    /// Z and R1 of the current game `sub` of `field` with changes `ch`, solved as `win`.
-    pub fn new(field: &Field, ch: &Changes, sub: &SubGame, win: &Winning) -> Solved {
+    /// Z and R1 of the current game `sub` of `field` with masks `m`, solved as `win`.
+    pub fn new(field: &Field, m: &Masks, sub: &SubGame, win: &Winning) -> Solved {
         let g = &field.graph;
         let region = region(&sub.graph, win);
         let mut z = BitSet::new(g.n_states());
@@ -32,12 +32,12 @@ impl Solved {
         }
         let mut r1 = BitSet::new(g.n_choices());
         for c in 0..g.n_choices() as u32 {
-            if !field.keeps_move(ch, c) {
+            if !m.keeps_move(c) {
                 continue;
             }
             let r = g.choice_set[c as usize];
             if g.entries(r).any(|e| {
-                z.contains(g.entry_target[e as usize] as usize) && field.keeps_reply(ch, c, e)
+                z.contains(g.entry_target[e as usize] as usize) && field.kept_reply(m, c, e)
             }) {
                 r1.insert(c as usize);
             }
@@ -99,6 +99,7 @@ fn region(g: &Graph, win: &Winning) -> BitSet {
 pub fn restrict_postconditions(
     field: &Field,
     ch: &mut Changes,
+    m: &Masks,
     solved: &Solved,
     modify: Option<u32>,
 ) -> bool {
@@ -121,7 +122,7 @@ pub fn restrict_postconditions(
             continue;
         }
         let out = kept.entry(key).or_default();
-        for c in g.choices(s).filter(|&c| field.keeps_move(ch, c)) {
+        for c in g.choices(s).filter(|&c| m.keeps_move(c)) {
             if r1.contains(c as usize) || !field.changeable(c) {
                 out.push(field.move_sym(c));
             }
@@ -131,8 +132,8 @@ pub fn restrict_postconditions(
     for (key, mut out) in kept {
         out.sort_unstable();
         out.dedup();
-        let now = field.outcomes(ch, key);
-        if out.len() >= now.len() || !leaves_every_state_a_move(field, ch, key, &out) {
+        let now = field.kept_outcomes(m, key);
+        if out.len() >= now.len() || !leaves_every_state_a_move(field, m, key, &out) {
             continue;
         }
         ch.restricted.insert(key, out);
@@ -142,11 +143,11 @@ pub fn restrict_postconditions(
 }
 
 /// Whether every state of `key` keeps a move when its outcomes are cut to `out`.
-fn leaves_every_state_a_move(field: &Field, ch: &Changes, key: (Sym, u32), out: &[Sym]) -> bool {
+fn leaves_every_state_a_move(field: &Field, m: &Masks, key: (Sym, u32), out: &[Sym]) -> bool {
     field.by_key.get(&key).is_none_or(|states| {
         states.iter().all(|&s| {
             field.graph.choices(s).any(|c| {
-                field.keeps_move(ch, c)
+                m.keeps_move(c)
                     && (!field.changeable(c) || out.binary_search(&field.move_sym(c)).is_ok())
             })
         })
@@ -159,6 +160,7 @@ fn leaves_every_state_a_move(field: &Field, ch: &Changes, key: (Sym, u32), out: 
 /// can reply into Z, for every value of the user variables. Returns whether anything
 /// changed.
 pub fn relax_preconditions(field: &Field, ch: &mut Changes, solved: &Solved) -> bool {
+    let m = field.masks(ch);
     let mut add = Vec::new();
     for (&key, states) in &field.by_key {
         let k = key.1;
@@ -186,7 +188,7 @@ pub fn relax_preconditions(field: &Field, ch: &mut Changes, solved: &Solved) -> 
                     .any(|&c| solved.has_choice.contains(c as usize))
             })
         });
-        if reachable && states.iter().all(|&u| lands_winning(field, ch, solved, u)) {
+        if reachable && states.iter().all(|&u| lands_winning(field, &m, solved, u)) {
             add.push(key);
         }
     }
@@ -197,15 +199,15 @@ pub fn relax_preconditions(field: &Field, ch: &mut Changes, solved: &Solved) -> 
 
 /// Whether state `u` has a move and every move of it in the current game has a reply
 /// into Z.
-fn lands_winning(field: &Field, ch: &Changes, solved: &Solved, u: u32) -> bool {
+fn lands_winning(field: &Field, m: &Masks, solved: &Solved, u: u32) -> bool {
     let g = &field.graph;
     let mut any = false;
-    for c in g.choices(u).filter(|&c| field.keeps_move(ch, c)) {
+    for c in g.choices(u).filter(|&c| m.keeps_move(c)) {
         any = true;
         let r = g.choice_set[c as usize];
         let ok = g
             .entries(r)
-            .any(|e| field.keeps_reply(ch, c, e) && solved.winning(g.entry_target[e as usize]));
+            .any(|e| field.kept_reply(m, c, e) && solved.winning(g.entry_target[e as usize]));
         if !ok {
             return false;
         }
