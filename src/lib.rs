@@ -9,6 +9,7 @@ pub mod canvas;
 pub mod check;
 pub mod cli;
 pub mod domains;
+pub mod explain;
 pub mod game;
 pub mod learn;
 pub mod logic;

@@ -11,6 +11,7 @@ pub mod bench;
 pub mod compare;
 pub mod datasets;
 pub mod encode;
+pub mod explain;
 pub mod export;
 pub mod fuzz;
 pub mod jsonl;
@@ -67,6 +68,10 @@ pub enum Command {
     /// Suggest new skills that make an unrealizable task realizable (exit code 0:
     /// suggestions found, 2: none exist up to --max-new, 10: already realizable).
     Repair(repair::RepairArgs),
+    /// Explain why a task is unrealizable: a verified minimal core of its lines and the
+    /// environment's winning play (exit code 0: explained, 10: realizable, with the
+    /// vacuity check).
+    Explain(explain::ExplainArgs),
     /// Run the repair search on every task of the datasets with an expected repair, by
     /// each method asked for: one row per task and method (exit code 3: a run did not
     /// finish).
@@ -163,6 +168,7 @@ where
         Command::Simulate(a) => simulate::run(&a),
         Command::Learn(a) => learn::run(&a),
         Command::Repair(a) => repair::run(&a),
+        Command::Explain(a) => explain::run(&a),
         Command::RepairBench(a) => repair_bench::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),

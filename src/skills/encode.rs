@@ -391,3 +391,19 @@ pub fn encode_with_predicates(
     }
     Ok(spec)
 }
+
+/// The task's predicates as formulas over the symbols of `spec` (encoded from `model`),
+/// current copy, built in `spec`'s arena: to read a state in the task's own words.
+pub fn predicate_formulas(
+    model: &SkillModel,
+    predicates: &[Predicate],
+    spec: &mut Spec,
+) -> Result<Vec<(String, NodeId)>, EncodeError> {
+    let sym_var: Vec<VarId> = (0..model.symbols.len()).map(|i| VarId(i as u32)).collect();
+    let mut out = Vec::new();
+    for (i, p) in predicates.iter().enumerate() {
+        let g = ground(model, p, &format!("predicates[{i}]"))?;
+        out.push((p.name.clone(), g.formula(&mut spec.arena, &sym_var, false)));
+    }
+    Ok(out)
+}

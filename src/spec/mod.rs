@@ -12,6 +12,7 @@ mod error;
 #[cfg(test)]
 pub(crate) mod fixtures;
 pub mod random;
+pub mod readable;
 pub mod slugsin;
 pub mod structured;
 pub mod write;
