@@ -215,9 +215,17 @@ fn core_text(src: &Source, core: &Core) -> String {
         );
         for &i in &core.lines {
             let c = &core.candidates[i];
-            let _ = writeln!(t, "  {} [{}]", line_text(src, &src.spec, c), kind_word(c.kind()));
+            let _ = writeln!(
+                t,
+                "  {} [{}]",
+                line_text(src, &src.spec, c),
+                kind_word(c.kind())
+            );
         }
-        let _ = writeln!(t, "Dropping any one of these lines makes the spec realizable.");
+        let _ = writeln!(
+            t,
+            "Dropping any one of these lines makes the spec realizable."
+        );
     }
     t
 }
@@ -246,7 +254,11 @@ fn story_text(src: &Source, core_spec: &Spec, readable: &Readable, s: &Story) ->
             "  {}. {who}: {}; system: {}",
             i + 1,
             env_text(src, &step.env, &step.words),
-            if sys == "(all false)" { "nothing".into() } else { sys }
+            if sys == "(all false)" {
+                "nothing".into()
+            } else {
+                sys
+            }
         );
     }
     let _ = writeln!(t, "  {}", ending_text(src, core_spec, readable, &s.ending));
@@ -268,20 +280,32 @@ fn ending_text(src: &Source, core_spec: &Spec, readable: &Readable, e: &Ending) 
                 format!("the environment moves to {at}")
             };
             let why = if blocking.is_empty() {
-                "the lines that are not the task's own (the skill encoding) allow no system value".to_string()
+                "the lines that are not the task's own (the skill encoding) allow no system value"
+                    .to_string()
             } else {
-                let lines: Vec<String> =
-                    blocking.iter().map(|c| line_text(src, core_spec, c)).collect();
-                format!("every system value breaks one of:\n      {}", lines.join("\n      "))
+                let lines: Vec<String> = blocking
+                    .iter()
+                    .map(|c| line_text(src, core_spec, c))
+                    .collect();
+                format!(
+                    "every system value breaks one of:\n      {}",
+                    lines.join("\n      ")
+                )
             };
-            format!("dead end: {what}, and the system has no legal {}: {why}", if *initial { "initial value" } else { "reply" })
+            format!(
+                "dead end: {what}, and the system has no legal {}: {why}",
+                if *initial { "initial value" } else { "reply" }
+            )
         }
         Ending::Cycle { back_to, goal } => format!(
             "and back to step {} for ever: {} is never reached",
             back_to + 1,
             readable.goal(*goal)
         ),
-        Ending::Cut => format!("… (the play goes on; only the first {} steps are told)", story::MAX_STEPS),
+        Ending::Cut => format!(
+            "… (the play goes on; only the first {} steps are told)",
+            story::MAX_STEPS
+        ),
     }
 }
 

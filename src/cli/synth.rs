@@ -5,6 +5,7 @@ use super::backend::{self, Backend};
 use super::limits::Limits;
 use super::output::{check_output, write_atomic};
 use super::{semantics, semantics_name, CliError, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
+use crate::explain::vacuity::{self, Vacuity};
 use crate::game::SolveOptions;
 use crate::spec::Spec;
 use std::path::PathBuf;
@@ -112,6 +113,11 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
         }
     }
 
+    let vacuity = if solution.realizable {
+        vacuity_of(&spec, &opts, st_states(&solution))
+    } else {
+        None
+    };
     let answer = if solution.realizable {
         "realizable"
     } else {
@@ -127,6 +133,8 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             "backend": used.name(),
             "stats": st,
             "regions": regions,
+            "vacuous": vacuity.as_ref().map(|v| v.vacuous),
+            "well_separated": vacuity.as_ref().map(|v| v.well_separated()),
             "parse_seconds": parse_seconds,
             "seconds": seconds,
             "written": written,
@@ -164,6 +172,15 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             );
         }
     }
+    if let Some(w) = vacuity.as_ref().and_then(|v| v.warning()) {
+        eprintln!("{w}");
+    }
+    if !solution.realizable {
+        eprintln!(
+            "why: taskrepair explain {} (a minimal core of its lines and how the environment wins)",
+            args.spec.display()
+        );
+    }
     if !failed.is_empty() {
         return Err(CliError::Other(failed.join("; ")));
     }
@@ -172,4 +189,27 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     } else {
         EXIT_UNREALIZABLE
     })
+}
+
+/// Vacuity checks explore the game again; past this many states only the cheap part
+/// (`[ENV_INIT]` satisfiable) would be worth it, so none is made.
+const VACUITY_MAX_STATES: usize = 2_000_000;
+
+fn st_states(solution: &crate::game::Solution) -> usize {
+    solution.stats.states
+}
+
+/// The vacuity check of a realizable spec, when its game is small enough to explore
+/// again (`None` otherwise, or when a limit stops it).
+fn vacuity_of(spec: &Spec, opts: &SolveOptions, states: usize) -> Option<Vacuity> {
+    if states > VACUITY_MAX_STATES {
+        return None;
+    }
+    vacuity::check(
+        spec,
+        VACUITY_MAX_STATES,
+        opts.max_graph_bytes,
+        opts.deadline,
+    )
+    .ok()
 }

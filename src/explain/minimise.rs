@@ -54,7 +54,11 @@ fn quickxplain(
 }
 
 /// Drops from `core` every line without which the rest is still unrealizable.
-fn deletion_pass(n: usize, core: &mut Vec<usize>, oracle: &mut dyn Oracle) -> Result<(), GameError> {
+fn deletion_pass(
+    n: usize,
+    core: &mut Vec<usize>,
+    oracle: &mut dyn Oracle,
+) -> Result<(), GameError> {
     let mut i = 0;
     while i < core.len() {
         let mut keep = vec![false; n];
@@ -103,10 +107,16 @@ mod tests {
         ] {
             let mut o = Sets(sets.clone(), 0);
             let core = minimal_core(64, &mut o).unwrap();
-            assert!(sets.iter().any(|s| s.iter().all(|i| core.contains(i))), "{core:?} holds no set of {sets:?}");
+            assert!(
+                sets.iter().any(|s| s.iter().all(|i| core.contains(i))),
+                "{core:?} holds no set of {sets:?}"
+            );
             for &drop in &core {
                 let rest: Vec<usize> = core.iter().copied().filter(|&c| c != drop).collect();
-                assert!(!sets.iter().any(|s| s.iter().all(|i| rest.contains(i))), "{core:?} is not minimal");
+                assert!(
+                    !sets.iter().any(|s| s.iter().all(|i| rest.contains(i))),
+                    "{core:?} is not minimal"
+                );
             }
             assert!(o.1 < 64, "{} questions for 64 lines", o.1);
         }

@@ -9,10 +9,11 @@ pub mod oracle;
 pub mod story;
 pub mod vacuity;
 
-use crate::game::{self, GameError, SolveOptions};
+use crate::game::{self, Deadline, GameError, SolveOptions};
 use crate::spec::Spec;
 use lines::{candidates, with_only, Candidate};
 use oracle::{FreshSolve, Oracle, ReusedGame};
+use std::time::Duration;
 use std::time::Instant;
 
 /// How to explain.
@@ -78,6 +79,48 @@ const REUSE_GROWTH: usize = 16;
 /// The reused game may always have this many states, whatever the spec's own size.
 const REUSE_FLOOR: usize = 200_000;
 
+/// Exploring the reused game may take this many times the spec's own solve (at least
+/// half a second).
+const REUSE_PROBE: f64 = 20.0;
+
+/// The reused game when it pays: explored within [`REUSE_GROWTH`] times the spec's own
+/// states and [`REUSE_PROBE`] times its solve time, and answering the first question
+/// (every candidate kept, known unrealizable) in at most twice the spec's own solve
+/// (else each question is answered by a fresh solve, which is then cheaper).
+fn reused<'a>(
+    spec: &Spec,
+    cands: &'a [Candidate],
+    quick: &SolveOptions,
+    states: usize,
+    seconds: f64,
+) -> Result<Option<ReusedGame<'a>>, GameError> {
+    let budget = quick
+        .max_states
+        .min((states * REUSE_GROWTH).max(REUSE_FLOOR));
+    let probe_limit = Duration::from_secs_f64((seconds * REUSE_PROBE).max(0.5));
+    let probe = Deadline::after(Instant::now(), probe_limit);
+    let user = quick.deadline;
+    let probe_opts = SolveOptions {
+        deadline: Some(match user {
+            Some(d) if d.at < probe.at => d,
+            _ => probe,
+        }),
+        ..quick.clone()
+    };
+    let game = match ReusedGame::new(spec, cands, &probe_opts, budget, quick) {
+        Ok(g) => g,
+        Err(GameError::TimeLimit { .. }) if !crate::game::past(user) => None,
+        Err(e) => return Err(e),
+    };
+    let Some(mut game) = game else {
+        return Ok(None);
+    };
+    let t = Instant::now();
+    let unrealizable = game.unrealizable(&vec![true; cands.len()])?;
+    let pays = unrealizable && t.elapsed().as_secs_f64() <= 2.0 * seconds + 0.001;
+    Ok(pays.then_some(game))
+}
+
 /// A minimal unrealizable core of `spec`, verified: unrealizable with only its lines,
 /// realizable with any one of them dropped.
 pub fn unrealizable_core(spec: &Spec, opts: &ExplainOptions) -> Result<Core, ExplainError> {
@@ -92,21 +135,19 @@ pub fn unrealizable_core(spec: &Spec, opts: &ExplainOptions) -> Result<Core, Exp
         return Err(ExplainError::Realizable);
     }
     let cands = candidates(spec, opts.include_generated);
-    let budget = opts
-        .solve
-        .max_states
-        .min((whole.stats.states * REUSE_GROWTH).max(REUSE_FLOOR));
-    let (lines, solves, reused_game) = match ReusedGame::new(spec, &cands, &quick, budget)? {
-        Some(mut game) => {
-            let core = minimise::minimal_core(cands.len(), &mut game)?;
-            (core, game.solves(), true)
-        }
-        None => {
-            let mut fresh = FreshSolve::new(spec, &cands, &quick);
-            let core = minimise::minimal_core(cands.len(), &mut fresh)?;
-            (core, fresh.solves(), false)
-        }
-    };
+    let whole_seconds = whole.stats.build_seconds + whole.stats.solve_seconds;
+    let (lines, solves, reused_game) =
+        match reused(spec, &cands, &quick, whole.stats.states, whole_seconds)? {
+            Some(mut game) => {
+                let core = minimise::minimal_core(cands.len(), &mut game)?;
+                (core, game.solves(), true)
+            }
+            None => {
+                let mut fresh = FreshSolve::new(spec, &cands, &quick);
+                let core = minimise::minimal_core(cands.len(), &mut fresh)?;
+                (core, fresh.solves(), false)
+            }
+        };
     let verification_solves = verify(spec, &cands, &lines, &quick)?;
     Ok(Core {
         candidates: cands,

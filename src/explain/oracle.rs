@@ -81,12 +81,14 @@ pub struct ReusedGame<'a> {
 
 impl<'a> ReusedGame<'a> {
     /// Explores the game of `spec` without its candidates, with the candidates as
-    /// labels; `None` when it exceeds `max_states` (then use [`FreshSolve`]).
+    /// labels, under the limits of `explore` and `max_states`; `None` when it exceeds
+    /// them (then use [`FreshSolve`]). Its questions are solved under `opts`.
     pub fn new(
         spec: &Spec,
         candidates: &'a [Candidate],
-        opts: &SolveOptions,
+        explore: &SolveOptions,
         max_states: usize,
+        opts: &SolveOptions,
     ) -> Result<Option<Self>, GameError> {
         let mut relaxed = with_only(spec, candidates, &vec![false; candidates.len()]);
         let base_goals = relaxed.sys_liveness.len();
@@ -103,14 +105,16 @@ impl<'a> ReusedGame<'a> {
                 }
             }
         }
-        let graph =
-            match game::graph::explore_until(&relaxed, max_states, opts.max_graph_bytes, opts.deadline) {
-                Ok(g) => g,
-                Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {
-                    return Ok(None)
-                }
-                Err(e) => return Err(e),
-            };
+        let graph = match game::graph::explore_until(
+            &relaxed,
+            max_states,
+            explore.max_graph_bytes,
+            explore.deadline,
+        ) {
+            Ok(g) => g,
+            Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => return Ok(None),
+            Err(e) => return Err(e),
+        };
         let init_fails = initial_failures(spec, candidates, &graph);
         let opts = SolveOptions {
             strategy: false,
@@ -150,7 +154,10 @@ impl<'a> ReusedGame<'a> {
         let variant = |c: u32| u32::from(!by_choice.iter().all(|l| l.holds(c, 0)));
         let entries = |c: u32, out: &mut Vec<u32>| {
             if variant(c) == 0 {
-                out.extend(g.edges(c).filter(|&e| by_entry.iter().all(|l| l.holds(c, e))));
+                out.extend(
+                    g.edges(c)
+                        .filter(|&e| by_entry.iter().all(|l| l.holds(c, e))),
+                );
             }
         };
         let filter = Filter {
@@ -200,7 +207,11 @@ impl Oracle for ReusedGame<'_> {
 
 /// For each initial state of `graph`, the candidate initial lines of `spec` it violates
 /// (states that violate none are left out).
-fn initial_failures(spec: &Spec, candidates: &[Candidate], graph: &Graph) -> HashMap<u32, Vec<usize>> {
+fn initial_failures(
+    spec: &Spec,
+    candidates: &[Candidate],
+    graph: &Graph,
+) -> HashMap<u32, Vec<usize>> {
     let programs: Vec<(usize, Program)> = candidates
         .iter()
         .enumerate()

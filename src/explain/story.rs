@@ -85,7 +85,9 @@ pub fn tell(
     let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
     let play = counter_play(&g, &win, &names, &start, dead);
     let walk = walk(&play);
-    Ok(Some(story_of(spec, candidates, readable, words, &g, &play, &walk)))
+    Ok(Some(story_of(
+        spec, candidates, readable, words, &g, &play, &walk,
+    )))
 }
 
 /// The nodes of one play in which the system does its best: it avoids dead ends as
@@ -115,8 +117,7 @@ fn walk(play: &CounterPlay) -> Walk {
                 !seen[t as usize],
                 std::cmp::Reverse(t),
             )
-        })
-        else {
+        }) else {
             return Walk {
                 path,
                 back_to: None,
@@ -127,7 +128,10 @@ fn walk(play: &CounterPlay) -> Walk {
             return Walk { path, back_to };
         }
         if path.len() > MAX_STEPS {
-            return Walk { path, back_to: None };
+            return Walk {
+                path,
+                back_to: None,
+            };
         }
         seen[t as usize] = true;
         path.push(t);
@@ -159,7 +163,11 @@ fn dead_end_distance(cs: &crate::game::CounterStrategy) -> Vec<Option<u32>> {
             if dist[i].is_some() || node.trans.is_empty() {
                 continue;
             }
-            if node.trans.iter().all(|&t| dist[t as usize].is_some_and(|d| d <= round)) {
+            if node
+                .trans
+                .iter()
+                .all(|&t| dist[t as usize].is_some_and(|d| d <= round))
+            {
                 joined.push(i);
             }
         }
@@ -292,7 +300,11 @@ fn blocking_lines(
     let sys_vars: Vec<VarId> = spec.vocab.sys_vars().collect();
     let words = spec.vocab.words();
     let has_value = |lines: &[NodeId]| -> bool {
-        let target = if initial { Target::Current } else { Target::Next };
+        let target = if initial {
+            Target::Current
+        } else {
+            Target::Next
+        };
         let e = Enumerator::new(&spec.arena, lines, sys_vars.clone(), target, words);
         let mut found = false;
         let mut ws = crate::logic::enumerate::Workspace::default();

@@ -42,7 +42,7 @@ impl Vacuity {
         if self.env_init_unsatisfiable {
             Some("warning: [ENV_INIT] allows no initial values: the spec is realizable only because the environment cannot start".into())
         } else if self.vacuous {
-            Some(format!("warning: from no initial state can the environment keep its own assumptions ([ENV_TRANS], [ENV_LIVENESS]): the spec is realizable only because the environment cannot play ({} of {} reachable states)", self.env_losing_states, self.states))
+            Some(format!("warning: from every initial state the system can force the environment to break its own assumptions ([ENV_TRANS], [ENV_LIVENESS]; {} of {} reachable states): the spec may be realizable only because of that, not by meeting its goals", self.env_losing_states, self.states))
         } else if self.env_losing_states > 0 {
             Some(format!("warning: not well-separated: from {} of {} reachable states the system can force the environment to break its own assumptions", self.env_losing_states, self.states))
         } else {

@@ -4,6 +4,10 @@
 use super::{Origin, Spec};
 use crate::logic::Player;
 
+/// Labels of at most this many variables name the false ones too (`!door_open`):
+/// short enough to read whole, where "nothing true" would say less.
+pub const SHOW_FALSE_UP_TO: usize = 4;
+
 /// One declared variable's value in a valuation.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Value {
@@ -34,7 +38,11 @@ impl Value {
 #[derive(Clone, Debug)]
 enum Declared {
     Bool(String, usize),
-    Int { name: String, min: i64, bits: Vec<usize> },
+    Int {
+        name: String,
+        min: i64,
+        bits: Vec<usize>,
+    },
 }
 
 /// How to read valuations (`0/1` per bit, environment bits first) of one spec.
@@ -152,14 +160,16 @@ impl Readable {
         v
     }
 
-    /// A short label: true booleans by name and integers as `name=value`; `(all
-    /// false)` when there is nothing to show.
+    /// A short label: true booleans by name and integers as `name=value`; with at most
+    /// [`SHOW_FALSE_UP_TO`] variables, false booleans as `!name` too; `(all false)`
+    /// when there is nothing to show.
     pub fn label(values: &[Value]) -> String {
+        let all = values.len() <= SHOW_FALSE_UP_TO;
         let parts: Vec<String> = values
             .iter()
             .filter_map(|v| match v {
                 Value::Bool(n, true) => Some(n.clone()),
-                Value::Bool(_, false) => None,
+                Value::Bool(n, false) => all.then(|| format!("!{n}")),
                 Value::Int(n, x) => Some(format!("{n}={x}")),
             })
             .collect();
@@ -215,5 +225,6 @@ mod tests {
         assert_eq!(r.goal(0), "goal 1 `room = 3` (line 6)");
         assert_eq!(r.assumption(0), None);
         assert_eq!(Readable::label(&r.values(&state[..1])), "door_open");
+        assert_eq!(Readable::label(&r.values(&vec![0; n])), "!door_open room=1");
     }
 }
