@@ -196,6 +196,38 @@ fn a_hand_written_task_is_explained_in_its_own_names() {
     );
     let d = std::fs::read_to_string(&dot).expect("dot");
     assert!(d.starts_with("digraph") && d.contains("room=1"), "{d}");
+    // `export` keeps its structure (integers, comments) instead of bit formulas.
+    let e = bin()
+        .arg("export")
+        .arg(&spec)
+        .args(["--to", "structuredslugs"])
+        .output()
+        .expect("runs");
+    assert_eq!(
+        text(&e.stdout),
+        std::fs::read_to_string(&spec).expect("spec")
+    );
+    // The counter-strategy files read the integer as a number and name the goal.
+    let cs = dir.join("cs.json");
+    let cdot = dir.join("cs.dot");
+    let s = bin()
+        .arg("synth")
+        .arg(&spec)
+        .arg("--counter-strategy")
+        .arg(&cs)
+        .arg("--dot")
+        .arg(&cdot)
+        .output()
+        .expect("runs");
+    assert_eq!(s.status.code(), Some(20), "{}", text(&s.stderr));
+    let doc: Value =
+        serde_json::from_str(&std::fs::read_to_string(&cs).expect("json")).expect("json");
+    assert_eq!(doc["nodes"]["0"]["values"]["room"], Value::from(1));
+    let d = std::fs::read_to_string(&cdot).expect("dot");
+    assert!(
+        d.contains("blocking goal 1 `room = 2` (line 15)") && !d.contains("assumption"),
+        "{d}"
+    );
     // `synth` on it says where to look.
     let s = bin().arg("synth").arg(&spec).output().expect("runs");
     assert_eq!(s.status.code(), Some(20));

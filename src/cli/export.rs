@@ -46,8 +46,14 @@ pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
             )));
         }
     }
+    let structured_input = args.spec.extension().and_then(|e| e.to_str()) != Some("slugsin");
     let text = match args.to {
         Format::Slugsin => to_slugsin(&spec),
+        // A structured file read without error is already what it would be written
+        // as: keep its integers, comments and layout rather than the bit formulas.
+        Format::Structuredslugs if structured_input => {
+            std::fs::read_to_string(&args.spec).map_err(|e| CliError::io(&args.spec, e))?
+        }
         Format::Structuredslugs => to_structuredslugs(&spec),
     };
     write_or_stdout(args.output.as_deref(), &text)?;

@@ -5,8 +5,10 @@ use super::backend::{self, Backend};
 use super::limits::Limits;
 use super::output::{check_output, write_atomic};
 use super::{semantics, semantics_name, CliError, EXIT_REALIZABLE, EXIT_UNREALIZABLE};
+use crate::explain::render;
 use crate::explain::vacuity::{self, Vacuity};
 use crate::game::SolveOptions;
+use crate::spec::readable::Readable;
 use crate::spec::Spec;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -56,6 +58,10 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
         }
     }
     let spec = Spec::read_file(&args.spec)?;
+    // Goals are named by their source lines in the strategy files.
+    let source = std::fs::read_to_string(&args.spec).ok();
+    let readable = Readable::new(&spec, source.as_deref());
+    let ints = !spec.ints.is_empty();
     let parse_seconds = start.elapsed().as_secs_f64();
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
@@ -86,10 +92,18 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     if solution.realizable {
         let s = solution.strategy.as_ref();
         if let Some(path) = &args.strategy {
-            put(path, "the strategy", s.map(|s| s.to_json()));
+            put(
+                path,
+                "the strategy",
+                s.map(|s| render::strategy_json(s, &readable, ints)),
+            );
         }
         if let Some(path) = &args.dot {
-            put(path, "the strategy's DOT", s.map(|s| s.to_dot()));
+            put(
+                path,
+                "the strategy's DOT",
+                s.map(|s| render::strategy_dot(s, &readable)),
+            );
         }
         if let Some(path) = &args.counter_strategy {
             eprintln!(
@@ -100,10 +114,18 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     } else {
         let c = solution.counter_strategy.as_ref();
         if let Some(path) = &args.counter_strategy {
-            put(path, "the counter-strategy", c.map(|c| c.to_json()));
+            put(
+                path,
+                "the counter-strategy",
+                c.map(|c| render::counter_json(c, &readable, ints)),
+            );
         }
         if let Some(path) = &args.dot {
-            put(path, "the counter-strategy's DOT", c.map(|c| c.to_dot()));
+            put(
+                path,
+                "the counter-strategy's DOT",
+                c.map(|c| render::counter_dot(c, &readable)),
+            );
         }
         if let Some(path) = &args.strategy {
             eprintln!(

@@ -6,6 +6,7 @@
 pub mod lines;
 pub mod minimise;
 pub mod oracle;
+pub mod render;
 pub mod story;
 pub mod vacuity;
 
