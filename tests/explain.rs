@@ -163,6 +163,39 @@ fn every_unrealizable_conformance_example_gets_a_verified_core() {
 }
 
 #[test]
+fn a_game_too_large_to_reuse_is_explained_by_bdds() {
+    // 12x12 is past the explicit probe's budget, so every question goes to the BDD
+    // backend (whether 8x8 reuses its explored game depends on the measured costs).
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance/families");
+    for (name, reused) in [
+        ("moving_obstacle_8x8_1glitches", true),
+        ("moving_obstacle_12x12_2glitches", false),
+    ] {
+        let o = bin()
+            .arg("explain")
+            .arg(dir.join(format!("{name}.structuredslugs")))
+            .args(["--json", "--time-limit", "60"])
+            .output()
+            .expect("runs");
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", text(&o.stderr));
+        let doc = json_of(&o);
+        let core: Vec<&str> = doc["core"]
+            .as_array()
+            .expect("core")
+            .iter()
+            .map(|l| l["text"].as_str().unwrap_or(""))
+            .collect();
+        // The robot may not meet the obstacle, and the obstacle must move when it says
+        // so: without either line the robot escapes.
+        assert_eq!(core.len(), 2, "{name}: {core:?}");
+        assert!(
+            core.iter().any(|l| l.contains("(robx < obsx)")),
+            "{name}: {core:?}"
+        );
+    }
+}
+
+#[test]
 fn a_hand_written_task_is_explained_in_its_own_names() {
     let dir = scratch("rooms");
     let spec = dir.join("rooms.structuredslugs");

@@ -3,14 +3,19 @@
 //! winning play in symbol names; for a realizable spec, whether it is realizable only
 //! because the environment cannot play.
 
+use super::backend::{self, Backend};
 use super::encode::TaskInputs;
-use super::limits::Limits;
+use super::limits::{is_limit, Limits, EXIT_LIMIT};
 use super::output::{check_output, write_atomic, write_or_stdout};
 use super::{semantics, CliError, EXIT_REALIZABLE};
 use crate::explain::lines::{Candidate, Kind};
 use crate::explain::story::{self, Ending, Story};
 use crate::explain::vacuity::{self, Vacuity};
-use crate::explain::{unrealizable_core, Core, ExplainError, ExplainOptions};
+use crate::explain::{
+    unrealizable_core, Core, ExplainError, ExplainOptions, Solver, EXPLICIT_BYTES, EXPLICIT_SLICE,
+    EXPLICIT_STATES,
+};
+use crate::game::{Deadline, SolveOptions};
 use crate::skills::encode::{encode_with_predicates, predicate_formulas};
 use crate::spec::readable::Readable;
 use crate::spec::Spec;
@@ -46,6 +51,31 @@ pub struct ExplainArgs {
     /// Resource limits.
     #[command(flatten)]
     pub limits: Limits,
+    /// The solver of the questions a reused explicit game does not answer, and of the
+    /// verification: `explicit`, `bdd` or `auto` (explicit on small games, BDDs on large
+    /// ones). The play is told from an explicit counter-strategy, on games of up to a
+    /// million states.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    pub backend: Backend,
+}
+
+/// The backend chosen on the command line as explain's solver.
+struct BackendSolver(Backend);
+
+impl Solver for BackendSolver {
+    fn realizable(&self, spec: &Spec, opts: &SolveOptions) -> Result<bool, ExplainError> {
+        match backend::solve(spec, self.0, opts) {
+            Ok((s, _)) => Ok(s.realizable),
+            Err(e) => {
+                let limit =
+                    e.is_limit() || matches!(&e, backend::SolveError::Game(g) if is_limit(g));
+                Err(ExplainError::Solver {
+                    message: CliError::from(e).to_string(),
+                    limit,
+                })
+            }
+        }
+    }
 }
 
 /// Exit code of `explain` when an unrealizable spec was explained.
@@ -107,22 +137,47 @@ pub fn run(args: &ExplainArgs) -> Result<i32, CliError> {
     }
     let src = read(args)?;
     let opts = ExplainOptions {
-        solve: crate::game::SolveOptions {
+        solve: SolveOptions {
             semantics: semantics(args.robotics_init),
             ..args.limits.solve_options(start)
         },
         include_generated: args.include_assumptions,
     };
-    let core = match unrealizable_core(&src.spec, &opts) {
+    let core = match unrealizable_core(&src.spec, &opts, &BackendSolver(args.backend)) {
         Err(ExplainError::Realizable) => return realizable(args, &src, &opts),
         Err(ExplainError::Game(e)) => return Err(CliError::Game(e)),
+        Err(ExplainError::Solver {
+            message,
+            limit: true,
+        }) => {
+            eprintln!("error: {message}");
+            return Ok(EXIT_LIMIT);
+        }
         Err(e) => return Err(CliError::Other(e.to_string())),
         Ok(core) => core,
     };
     let core_spec = core.spec(&src.spec);
     let readable = Readable::new(&core_spec, Some(&src.text));
     let named = crate::explain::lines::candidates(&core_spec, args.include_assumptions);
-    let story = story::tell(&core_spec, &named, &readable, &src.words, &opts.solve)?;
+    // The play is told from the explicit game within the same slice as the probe.
+    let slice = Deadline::after(Instant::now(), EXPLICIT_SLICE);
+    let story_opts = SolveOptions {
+        max_states: opts.solve.max_states.min(EXPLICIT_STATES),
+        max_graph_bytes: opts.solve.max_graph_bytes.min(EXPLICIT_BYTES),
+        deadline: Some(match opts.solve.deadline {
+            Some(d) if d.at < slice.at => d,
+            _ => slice,
+        }),
+        ..opts.solve.clone()
+    };
+    let story = match story::tell(&core_spec, &named, &readable, &src.words, &story_opts) {
+        Ok(s) => s,
+        Err(e) if is_limit(&e) => {
+            eprintln!("note: no play told: the explicit counter-strategy needs more ({e})");
+            None
+        }
+        Err(e) => return Err(e.into()),
+    };
     if let (Some(p), Some(s)) = (&args.dot, &story) {
         write_atomic(p, dot(&src, &core_spec, &readable, s).as_bytes())?;
     }

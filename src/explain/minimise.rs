@@ -8,12 +8,12 @@
 //! so the result is minimal even if some question's answer broke monotonicity.
 
 use super::oracle::Oracle;
-use crate::game::GameError;
+use super::ExplainError;
 
 /// A minimal set of candidate indices (in increasing order) whose lines alone keep the
 /// spec unrealizable, given that all `n` together do. Empty when the spec is
 /// unrealizable without any candidate.
-pub fn minimal_core(n: usize, oracle: &mut dyn Oracle) -> Result<Vec<usize>, GameError> {
+pub fn minimal_core(n: usize, oracle: &mut dyn Oracle) -> Result<Vec<usize>, ExplainError> {
     let mut keep = vec![false; n];
     if oracle.unrealizable(&keep)? {
         return Ok(Vec::new());
@@ -34,7 +34,7 @@ fn quickxplain(
     added: bool,
     lines: &[usize],
     oracle: &mut dyn Oracle,
-) -> Result<Vec<usize>, GameError> {
+) -> Result<Vec<usize>, ExplainError> {
     if added && oracle.unrealizable(keep)? {
         return Ok(Vec::new());
     }
@@ -58,7 +58,7 @@ fn deletion_pass(
     n: usize,
     core: &mut Vec<usize>,
     oracle: &mut dyn Oracle,
-) -> Result<(), GameError> {
+) -> Result<(), ExplainError> {
     let mut i = 0;
     while i < core.len() {
         let mut keep = vec![false; n];
@@ -88,7 +88,7 @@ mod tests {
     struct Sets(Vec<Vec<usize>>, usize);
 
     impl Oracle for Sets {
-        fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, GameError> {
+        fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, ExplainError> {
             self.1 += 1;
             Ok(self.0.iter().any(|s| s.iter().all(|&i| keep[i])))
         }

@@ -39,6 +39,30 @@ pub enum ExplainError {
     /// A core failed its verification (a solver bug: please report the spec).
     #[error("the core found failed its verification: {0}")]
     Unverified(String),
+    /// The caller's solver could not answer (its message; `limit`: a resource limit).
+    #[error("{message}")]
+    Solver {
+        /// What went wrong, worded for the user.
+        message: String,
+        /// Whether a resource limit stopped it.
+        limit: bool,
+    },
+}
+
+/// Decides realizability of a (sub-)spec: the backend the caller chose (the explicit
+/// solver, BDDs, or a choice between them).
+pub trait Solver: Sync {
+    /// Whether `spec` is realizable under `opts`.
+    fn realizable(&self, spec: &Spec, opts: &SolveOptions) -> Result<bool, ExplainError>;
+}
+
+/// The explicit solver (`game::solve`).
+pub struct Explicit;
+
+impl Solver for Explicit {
+    fn realizable(&self, spec: &Spec, opts: &SolveOptions) -> Result<bool, ExplainError> {
+        Ok(game::solve(spec, opts)?.realizable)
+    }
 }
 
 /// A minimal unrealizable core.
@@ -80,6 +104,17 @@ const REUSE_GROWTH: usize = 16;
 /// The reused game may always have this many states, whatever the spec's own size.
 const REUSE_FLOOR: usize = 200_000;
 
+/// The explicit game of the whole spec is tried up to this many states; a larger spec
+/// is answered by the caller's solver alone (no reused game, no explicit play).
+pub const EXPLICIT_STATES: usize = 1_000_000;
+
+/// ... and this many bytes of graph (the explicit solver's games that answer in a
+/// second or two stay well below it).
+pub const EXPLICIT_BYTES: usize = 512 << 20;
+
+/// ... and this long: past it the caller's solver (BDDs on large games) answers.
+pub const EXPLICIT_SLICE: Duration = Duration::from_secs(2);
+
 /// Exploring the reused game may take this many times the spec's own solve (at least
 /// half a second).
 const REUSE_PROBE: f64 = 20.0;
@@ -94,7 +129,7 @@ fn reused<'a>(
     quick: &SolveOptions,
     states: usize,
     seconds: f64,
-) -> Result<Option<ReusedGame<'a>>, GameError> {
+) -> Result<Option<ReusedGame<'a>>, ExplainError> {
     let budget = quick
         .max_states
         .min((states * REUSE_GROWTH).max(REUSE_FLOOR));
@@ -111,7 +146,7 @@ fn reused<'a>(
     let game = match ReusedGame::new(spec, cands, &probe_opts, budget, quick) {
         Ok(g) => g,
         Err(GameError::TimeLimit { .. }) if !crate::game::past(user) => None,
-        Err(e) => return Err(e),
+        Err(e) => return Err(e.into()),
     };
     let Some(mut game) = game else {
         return Ok(None);
@@ -123,33 +158,67 @@ fn reused<'a>(
 }
 
 /// A minimal unrealizable core of `spec`, verified: unrealizable with only its lines,
-/// realizable with any one of them dropped.
-pub fn unrealizable_core(spec: &Spec, opts: &ExplainOptions) -> Result<Core, ExplainError> {
+/// realizable with any one of them dropped. Questions go to one reused explicit game
+/// when the spec's game fits [`EXPLICIT_STATES`] and reuse pays, else to `solver`;
+/// the verification always to `solver`.
+pub fn unrealizable_core(
+    spec: &Spec,
+    opts: &ExplainOptions,
+    solver: &dyn Solver,
+) -> Result<Core, ExplainError> {
     let start = Instant::now();
     let quick = SolveOptions {
         strategy: false,
         counter_strategy: false,
         ..opts.solve.clone()
     };
-    let whole = game::solve(spec, &quick)?;
-    if whole.realizable {
+    let slice = Deadline::after(start, EXPLICIT_SLICE);
+    let probe = SolveOptions {
+        max_states: quick.max_states.min(EXPLICIT_STATES),
+        max_graph_bytes: quick.max_graph_bytes.min(EXPLICIT_BYTES),
+        deadline: Some(match quick.deadline {
+            Some(d) if d.at < slice.at => d,
+            _ => slice,
+        }),
+        ..quick.clone()
+    };
+    let cands = candidates(spec, opts.include_generated);
+    let whole = match game::solve(spec, &probe) {
+        Ok(w) => Some(w),
+        Err(
+            GameError::StateLimit { .. }
+            | GameError::MemoryLimit { .. }
+            | GameError::Unsupported(_),
+        ) => None,
+        Err(GameError::TimeLimit { .. }) if !crate::game::past(quick.deadline) => None,
+        Err(e) => return Err(e.into()),
+    };
+    let realizable = match &whole {
+        Some(w) => w.realizable,
+        None => solver.realizable(spec, &quick)?,
+    };
+    if realizable {
         return Err(ExplainError::Realizable);
     }
-    let cands = candidates(spec, opts.include_generated);
-    let whole_seconds = whole.stats.build_seconds + whole.stats.solve_seconds;
-    let (lines, solves, reused_game) =
-        match reused(spec, &cands, &quick, whole.stats.states, whole_seconds)? {
-            Some(mut game) => {
-                let core = minimise::minimal_core(cands.len(), &mut game)?;
-                (core, game.solves(), true)
-            }
-            None => {
-                let mut fresh = FreshSolve::new(spec, &cands, &quick);
-                let core = minimise::minimal_core(cands.len(), &mut fresh)?;
-                (core, fresh.solves(), false)
-            }
-        };
-    let verification_solves = verify(spec, &cands, &lines, &quick)?;
+    let game = match &whole {
+        Some(w) => {
+            let seconds = w.stats.build_seconds + w.stats.solve_seconds;
+            reused(spec, &cands, &quick, w.stats.states, seconds)?
+        }
+        None => None,
+    };
+    let (lines, solves, reused_game) = match game {
+        Some(mut game) => {
+            let core = minimise::minimal_core(cands.len(), &mut game)?;
+            (core, game.solves(), true)
+        }
+        None => {
+            let mut fresh = FreshSolve::new(spec, &cands, solver, &quick);
+            let core = minimise::minimal_core(cands.len(), &mut fresh)?;
+            (core, fresh.solves(), false)
+        }
+    };
+    let verification_solves = verify(spec, &cands, &lines, solver, &quick)?;
     Ok(Core {
         candidates: cands,
         lines,
@@ -166,9 +235,10 @@ pub fn verify(
     spec: &Spec,
     cands: &[Candidate],
     core: &[usize],
+    solver: &dyn Solver,
     opts: &SolveOptions,
 ) -> Result<usize, ExplainError> {
-    let mut fresh = FreshSolve::new(spec, cands, opts);
+    let mut fresh = FreshSolve::new(spec, cands, solver, opts);
     let mut keep = vec![false; cands.len()];
     for &i in core {
         keep[i] = true;

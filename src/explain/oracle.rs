@@ -12,6 +12,7 @@
 //! is explored under a state budget and the fresh solve is used when it does not fit.
 
 use super::lines::{with_only, Candidate, Kind};
+use super::{ExplainError, Solver};
 use crate::game::graph::Label;
 use crate::game::restrict::Filter;
 use crate::game::{self, BitSet, GameError, Graph, SolveOptions};
@@ -23,22 +24,29 @@ use hashbrown::HashMap;
 pub trait Oracle {
     /// Whether the spec with `candidates[i]` kept exactly where `keep[i]` is
     /// unrealizable.
-    fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, GameError>;
+    fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, ExplainError>;
     /// Games solved so far.
     fn solves(&self) -> usize;
 }
 
-/// A fresh exploration and solve of the sub-spec for every question.
+/// A fresh solve of the sub-spec for every question, by the caller's solver.
 pub struct FreshSolve<'a> {
     spec: &'a Spec,
     candidates: &'a [Candidate],
+    solver: &'a dyn Solver,
     opts: SolveOptions,
     solves: usize,
 }
 
 impl<'a> FreshSolve<'a> {
-    /// Solves sub-specs of `spec` under `opts` (strategies are never built).
-    pub fn new(spec: &'a Spec, candidates: &'a [Candidate], opts: &SolveOptions) -> Self {
+    /// Solves sub-specs of `spec` with `solver` under `opts` (strategies are never
+    /// built).
+    pub fn new(
+        spec: &'a Spec,
+        candidates: &'a [Candidate],
+        solver: &'a dyn Solver,
+        opts: &SolveOptions,
+    ) -> Self {
         let opts = SolveOptions {
             strategy: false,
             counter_strategy: false,
@@ -47,6 +55,7 @@ impl<'a> FreshSolve<'a> {
         FreshSolve {
             spec,
             candidates,
+            solver,
             opts,
             solves: 0,
         }
@@ -54,10 +63,10 @@ impl<'a> FreshSolve<'a> {
 }
 
 impl Oracle for FreshSolve<'_> {
-    fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, GameError> {
+    fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, ExplainError> {
         self.solves += 1;
         let sub = with_only(self.spec, self.candidates, keep);
-        Ok(!game::solve(&sub, &self.opts)?.realizable)
+        Ok(!self.solver.realizable(&sub, &self.opts)?)
     }
 
     fn solves(&self) -> usize {
@@ -193,7 +202,7 @@ impl<'a> ReusedGame<'a> {
 }
 
 impl Oracle for ReusedGame<'_> {
-    fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, GameError> {
+    fn unrealizable(&mut self, keep: &[bool]) -> Result<bool, ExplainError> {
         self.solves += 1;
         let sub = self.sub_game(keep);
         let (solution, _) = game::solve_graph(&sub, &[], &self.opts)?;
