@@ -167,9 +167,9 @@ fn a_game_too_large_to_reuse_is_explained_by_bdds() {
     // 12x12 is past the explicit probe's budget, so every question goes to the BDD
     // backend (whether 8x8 reuses its explored game depends on the measured costs).
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance/families");
-    for (name, reused) in [
-        ("moving_obstacle_8x8_1glitches", true),
-        ("moving_obstacle_12x12_2glitches", false),
+    for name in [
+        "moving_obstacle_8x8_1glitches",
+        "moving_obstacle_12x12_2glitches",
     ] {
         let o = bin()
             .arg("explain")
