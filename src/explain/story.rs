@@ -90,10 +90,11 @@ pub fn tell(
     )))
 }
 
-/// The nodes of one play in which the system does its best: it avoids dead ends as
-/// long as it can (a dead end it cannot avoid is reached as late as possible), and
-/// where it can avoid them for ever the play follows such replies until a node repeats
-/// (then the last node's first such successor is the repeated one).
+/// The nodes of one play in which the system does its best. Where the environment
+/// forces a dead end, the system delays it as long as it can (each reply the one
+/// farthest from a forced dead end). Where the system can avoid dead ends for ever, the
+/// play is the shortest lasso over such nodes in which the system acts at least once
+/// (its values change): a play where it only waits would not show why trying fails.
 fn walk(play: &CounterPlay) -> Walk {
     let cs = &play.strategy;
     let Some(&first) = cs.initial.first() else {
@@ -103,38 +104,157 @@ fn walk(play: &CounterPlay) -> Walk {
         };
     };
     let forced = dead_end_distance(cs);
-    let mut path = vec![first];
-    let mut seen = vec![false; cs.nodes.len()];
-    seen[first as usize] = true;
+    if forced[first as usize].is_some() {
+        return delay_dead_end(cs, first, &forced);
+    }
+    let free = |t: u32| forced[t as usize].is_none();
+    let acts = |from: u32, to: u32| {
+        let sys = |n: u32| &cs.nodes[n as usize].state[cs.n_env..];
+        sys(from) != sys(to)
+    };
+    // Shortest path to a node reached after the system acted, over (node, acted).
+    let n = cs.nodes.len();
+    let mut parent: Vec<Option<(u32, bool)>> = vec![None; 2 * n];
+    let key = |node: u32, acted: bool| node as usize * 2 + usize::from(acted);
+    parent[key(first, false)] = Some((first, false));
+    let mut queue = std::collections::VecDeque::from([(first, false)]);
+    let mut end = None;
+    while let Some((node, acted)) = queue.pop_front() {
+        if acted {
+            end = Some(node);
+            break;
+        }
+        for &t in cs.nodes[node as usize].trans.iter().filter(|&&t| free(t)) {
+            let a = acts(node, t);
+            if parent[key(t, a)].is_none() {
+                parent[key(t, a)] = Some((node, acted));
+                queue.push_back((t, a));
+            }
+        }
+    }
+    let Some(end) = end else {
+        return shortest_lasso(cs, vec![first], &free);
+    };
+    let mut path = vec![end];
+    let (mut at, mut acted) = (end, true);
+    while (at, acted) != (first, false) {
+        let Some(p) = parent[key(at, acted)] else {
+            break;
+        };
+        (at, acted) = p;
+        path.push(at);
+    }
+    path.reverse();
+    // Nodes may repeat on the way (waiting, then acting): cut at the first repeat.
+    let mut seen = vec![false; n];
+    let mut simple = Vec::new();
+    for p in path {
+        if seen[p as usize] {
+            let back_to = simple.iter().position(|&q| q == p);
+            return Walk {
+                path: simple,
+                back_to,
+            };
+        }
+        seen[p as usize] = true;
+        simple.push(p);
+    }
+    shortest_lasso(cs, simple, &free)
+}
+
+/// `path` continued by the shortest way from its last node back to any of its nodes
+/// over nodes `free` allows (or, if none leads back, the first free successors until
+/// a node repeats).
+fn shortest_lasso(
+    cs: &crate::game::CounterStrategy,
+    path: Vec<u32>,
+    free: &dyn Fn(u32) -> bool,
+) -> Walk {
+    let n = cs.nodes.len();
+    let Some(&last) = path.last() else {
+        return Walk {
+            path,
+            back_to: None,
+        };
+    };
+    let on_path: Vec<Option<usize>> = {
+        // Where each node sits on the path.
+        let mut v = vec![None; n];
+        for (i, &p) in path.iter().enumerate() {
+            v[p as usize] = Some(i);
+        }
+        v
+    };
+    let mut parent = vec![u32::MAX; n];
+    let mut queue = std::collections::VecDeque::from([last]);
+    while let Some(node) = queue.pop_front() {
+        for &t in cs.nodes[node as usize].trans.iter().filter(|&&t| free(t)) {
+            if let Some(back_to) = on_path[t as usize] {
+                let mut tail = vec![];
+                let mut at = node;
+                while at != last {
+                    tail.push(at);
+                    at = parent[at as usize];
+                }
+                tail.reverse();
+                let mut path = path;
+                path.extend(tail);
+                return Walk {
+                    path,
+                    back_to: Some(back_to),
+                };
+            }
+            if parent[t as usize] == u32::MAX {
+                parent[t as usize] = node;
+                queue.push_back(t);
+            }
+        }
+    }
+    // No way back: on to a cycle elsewhere, which a finite graph must close.
+    let mut path = path;
+    let mut seen = on_path;
     loop {
-        let at = *path.last().unwrap_or(&first) as usize;
-        let node = &cs.nodes[at];
-        // The reply that keeps the system out of dead ends longest; among those, one
-        // to a node not seen yet (the system tries something new before it repeats).
-        let Some(&t) = node.trans.iter().max_by_key(|&&t| {
-            (
-                forced[t as usize].unwrap_or(u32::MAX),
-                !seen[t as usize],
-                std::cmp::Reverse(t),
-            )
-        }) else {
+        let at = *path.last().unwrap_or(&last);
+        let Some(&t) = cs.nodes[at as usize].trans.iter().find(|&&t| free(t)) else {
             return Walk {
                 path,
                 back_to: None,
             };
         };
-        if seen[t as usize] {
-            let back_to = path.iter().position(|&p| p == t);
-            return Walk { path, back_to };
+        if let Some(back_to) = seen[t as usize] {
+            return Walk {
+                path,
+                back_to: Some(back_to),
+            };
         }
-        if path.len() > MAX_STEPS {
+        seen[t as usize] = Some(path.len());
+        path.push(t);
+    }
+}
+
+/// The play from `first` in which every system reply is the one farthest from a
+/// forced dead end, up to the dead end.
+fn delay_dead_end(cs: &crate::game::CounterStrategy, first: u32, forced: &[Option<u32>]) -> Walk {
+    let mut path = vec![first];
+    loop {
+        let at = *path.last().unwrap_or(&first) as usize;
+        let Some(&t) = cs.nodes[at]
+            .trans
+            .iter()
+            .max_by_key(|&&t| (forced[t as usize].unwrap_or(u32::MAX), std::cmp::Reverse(t)))
+        else {
+            return Walk {
+                path,
+                back_to: None,
+            };
+        };
+        path.push(t);
+        if cs.nodes[t as usize].dead_end || path.len() > MAX_STEPS {
             return Walk {
                 path,
                 back_to: None,
             };
         }
-        seen[t as usize] = true;
-        path.push(t);
     }
 }
 
