@@ -72,7 +72,11 @@ fn check_random(r: &RandomSpec) -> Result<(), TestCaseError> {
         .to_spec()
         .map_err(|e| TestCaseError::fail(format!("{e}\n{}", r.to_structured())))?;
     if let Err(first) = agree(&spec) {
-        let small = r.minimise(300, &mut |c| c.to_spec().is_ok_and(|s| agree(&s).is_err()));
+        let small = r.minimise(
+            300,
+            &mut |c| c.to_spec().is_ok_and(|s| agree(&s).is_err()),
+            &|| false,
+        );
         let why = small
             .to_spec()
             .map_err(|e| e.to_string())

@@ -109,3 +109,77 @@ fn zero_runs_and_a_model_of_another_domain_are_named() {
         "{e}"
     );
 }
+
+/// Runs `args` and returns the output and the seconds it took.
+fn timed(args: &[&str]) -> (Output, f64) {
+    let t = std::time::Instant::now();
+    let o = run(args);
+    (o, t.elapsed().as_secs_f64())
+}
+
+#[test]
+fn fuzz_sizes_past_their_range_are_named_not_a_stack_overflow() {
+    for (flag, value, range) in [
+        ("--max-depth", "100000", "0..=64"),
+        ("--max-lines", "100000", "0..=1000"),
+        ("--max-vars", "0", "1..=64"),
+    ] {
+        let o = run(&["fuzz", "--count", "5", flag, value]);
+        assert_eq!(o.status.code(), Some(1), "{flag} {value}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(&format!("'{value}' is outside {range}")), "{e}");
+    }
+    let o = run(&["fuzz", "--count", "-5"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("is negative"), "{}", stderr(&o));
+}
+
+#[test]
+fn fuzz_at_its_largest_sizes_stops_at_the_time_limit() {
+    let out = std::env::temp_dir().join(format!("hostile-fuzz-{}", std::process::id()));
+    let out = out.to_str().expect("utf-8 temp dir");
+    for size in [["--max-depth", "64"], ["--max-lines", "1000"]] {
+        let (o, secs) = timed(&[
+            "fuzz",
+            "--count",
+            "1000",
+            size[0],
+            size[1],
+            "--time-limit",
+            "1",
+            "--out",
+            out,
+        ]);
+        assert_eq!(o.status.code(), Some(3), "{size:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("time limit reached"), "{}", stderr(&o));
+        assert!(secs < 2.5, "{size:?}: {secs} s");
+    }
+}
+
+#[test]
+fn simulate_stops_inside_a_long_run_at_the_time_limit() {
+    let (o, secs) = timed(&[
+        "simulate",
+        "blocks",
+        "--task",
+        "base",
+        "--runs",
+        "1",
+        "--steps",
+        "100000000",
+        "--time-limit",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(secs < 2.5, "{secs} s");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["last_run_cut"], true);
+    let steps = v["runs"][0]["steps"].as_u64().expect("steps");
+    assert!(steps > 0 && steps < 100_000_000, "{steps}");
+    assert!(
+        stderr(&o).contains("the last one stopped after"),
+        "{}",
+        stderr(&o)
+    );
+}

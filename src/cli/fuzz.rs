@@ -11,29 +11,37 @@ use super::output::write_atomic;
 use super::{semantics_name, CliError};
 use crate::bdd::{self, BddError};
 use crate::game::{self, Deadline, GameError, InitSemantics, SolveOptions};
-use crate::spec::random::{generate, GenConfig, RandomSpec};
+use crate::spec::random::{self, generate, GenConfig, RandomSpec};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// Most state bits of a fuzzed spec (`--max-vars`).
+pub const MAX_VARS: usize = 64;
 
 /// Arguments of `taskrepair fuzz`.
 #[derive(clap::Args, Debug)]
 pub struct FuzzArgs {
     /// How many random specs to check.
-    #[arg(long, value_name = "N", default_value_t = 1000)]
+    #[arg(long, value_name = "N", default_value_t = 1000, allow_hyphen_values = true,
+          value_parser = |s: &str| super::limits::parse_count(s).map(|v| v as u64))]
     pub count: u64,
     /// Seed of the run: spec k is generated from seed + k, so a run is reproducible
     /// and a single spec can be regenerated.
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
-    /// Most boolean state bits per spec (booleans plus integer bits).
-    #[arg(long, value_name = "K", default_value_t = 6)]
+    /// Most boolean state bits per spec (booleans plus integer bits), 1 to 64.
+    #[arg(long, value_name = "K", default_value_t = 6, allow_hyphen_values = true,
+          value_parser = |s: &str| super::limits::parse_count_in(s, 1, MAX_VARS))]
     pub max_vars: usize,
-    /// Most lines per formula section.
-    #[arg(long, value_name = "L", default_value_t = 3)]
+    /// Most lines per formula section, 0 to 1000 (the lines of a spec share a budget of
+    /// 100,000 formula nodes).
+    #[arg(long, value_name = "L", default_value_t = 3, allow_hyphen_values = true,
+          value_parser = |s: &str| super::limits::parse_count_in(s, 0, random::MAX_LINES))]
     pub max_lines: usize,
-    /// Deepest formula nesting.
-    #[arg(long, value_name = "D", default_value_t = 3)]
+    /// Deepest formula nesting, 0 to 64.
+    #[arg(long, value_name = "D", default_value_t = 3, allow_hyphen_values = true,
+          value_parser = |s: &str| super::limits::parse_count_in(s, 0, random::MAX_DEPTH))]
     pub max_depth: usize,
     /// Folder for the shrunk spec of every disagreement.
     #[arg(long, value_name = "DIR", default_value = "fuzz-failures")]
@@ -189,9 +197,8 @@ fn shrink_and_write(
     deadline: Option<Deadline>,
 ) -> Result<PathBuf, CliError> {
     let bad = |c: &RandomSpec| check(c, base).into_iter().find(Answers::bad);
-    let small = r.minimise(500, &mut |c| {
-        !deadline.is_some_and(|d| d.passed()) && bad(c).is_some()
-    });
+    let passed = || deadline.is_some_and(|d| d.passed());
+    let small = r.minimise(500, &mut |c| bad(c).is_some(), &passed);
     let last = bad(&small).unwrap_or_else(|| found.clone());
     let mut text = format!(
         "# fuzz seed {seed} (taskrepair fuzz --seed {} --max-vars {} --max-lines {} --max-depth {}), shrunk\n\

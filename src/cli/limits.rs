@@ -52,6 +52,16 @@ pub fn parse_positive(s: &str) -> Result<usize, String> {
     }
 }
 
+/// Parses a count in `lo..=hi`, naming the range when it is outside.
+pub fn parse_count_in(s: &str, lo: usize, hi: usize) -> Result<usize, String> {
+    let v = parse_count(s)?;
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("'{s}' is outside {lo}..={hi}"))
+    }
+}
+
 /// Parses a count: a whole number, 0 or more.
 pub fn parse_count(s: &str) -> Result<usize, String> {
     match s.trim().parse::<i128>() {

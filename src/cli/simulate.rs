@@ -206,8 +206,17 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         );
     }
     if report.stopped_by_deadline {
+        let last = report.runs.last().map_or(0, |r| r.steps);
+        let cut = if report.last_run_cut {
+            format!(
+                ", the last one stopped after {last} of {} steps",
+                args.steps
+            )
+        } else {
+            String::new()
+        };
         eprintln!(
-            "time limit reached: {} of {} runs done (reported above)",
+            "time limit reached: {} of {} runs done{cut} (reported above)",
             report.runs.len(),
             args.runs
         );

@@ -19,6 +19,7 @@ use crate::skills::grounding::seeded;
 use crate::skills::SkillModel;
 use crate::spec::Spec;
 use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 /// How to simulate.
@@ -35,7 +36,8 @@ pub struct SimOptions {
     pub max_hold: usize,
     /// Keep the run's trace (worlds, skills) for drawing.
     pub trace: bool,
-    /// Stop starting new runs after this (the runs done so far are kept and reported).
+    /// Stop at this time: no new run starts, and the running one ends within a few
+    /// hundred steps (the runs done so far, the last one cut short, are reported).
     pub deadline: Option<Deadline>,
 }
 
@@ -100,6 +102,8 @@ pub struct Report {
     pub total: RunReport,
     /// Whether the deadline stopped the simulation before all runs were done.
     pub stopped_by_deadline: bool,
+    /// Whether the deadline also cut the last run short (its steps are those taken).
+    pub last_run_cut: bool,
 }
 
 /// Why a simulation could not run.
@@ -236,7 +240,247 @@ fn camera(
     Ok(model.sense_image(im.width, im.height, &im.pixels)?)
 }
 
+/// Everything one simulation reads, shared by its runs.
+struct Loop<'a> {
+    domain: &'a dyn Domain,
+    model: &'a SkillModel,
+    s: &'a Strategy,
+    wiring: Wiring,
+    goals: Vec<Program>,
+    opts: &'a SimOptions,
+}
+
+/// Where a run starts: the world, its observation, the user inputs, the strategy's
+/// initial node, and whether sensing found no symbol / several for some factor.
+type Start = (World, Vec<f64>, Vec<u8>, usize, bool, bool);
+
+/// How many steps a run takes between looks at the deadline (a step costs
+/// microseconds, the clock tens of nanoseconds).
+const STEPS_PER_CLOCK: usize = 256;
+
+impl Loop<'_> {
+    /// The environment part of a strategy node's state.
+    fn env_of(&self, node: usize) -> &[u8] {
+        &self.s.nodes[node].state[..self.wiring.n_env]
+    }
+
+    /// A random start the strategy has an initial node for.
+    fn start(&self, rng: &mut ChaCha8Rng) -> Result<Start, SimError> {
+        let (model, wiring) = (self.model, &self.wiring);
+        for _ in 0..10_000 {
+            let world = self.domain.random_world(rng);
+            let x = self.domain.observe(&world, rng);
+            let user: Vec<u8> = wiring
+                .user_pos
+                .iter()
+                .map(|_| rng.gen_range(0..2))
+                .collect();
+            let reading = camera(self.domain, model, &x, rng)?;
+            let (env, none, many) = sense(model, wiring, &reading, &user)?;
+            if let Some(&n) = self
+                .s
+                .initial
+                .iter()
+                .find(|&&n| self.env_of(n as usize) == env.as_slice())
+            {
+                return Ok((world, x, user, n as usize, none, many));
+            }
+        }
+        Err(SimError::NoStart(format!(
+            "10000 random {} configurations matched no initial node of the strategy",
+            self.domain.name()
+        )))
+    }
+
+    /// The successor of `node` the run takes on the sensed input, if the strategy has
+    /// one: the same user inputs while they are held (`since < hold`), else another
+    /// value the strategy allows, at random. A change resets `since` and `hold`.
+    fn choose(
+        &self,
+        node: usize,
+        sensed: &[u8],
+        (since, hold): (&mut usize, &mut usize),
+        rng: &mut ChaCha8Rng,
+    ) -> Option<usize> {
+        let s = self.s;
+        let matches_symbols = |m: usize| {
+            self.wiring
+                .symbol_pos
+                .iter()
+                .all(|&p| s.nodes[m].state[p] == sensed[p])
+        };
+        let options: Vec<usize> = s.nodes[node]
+            .trans
+            .iter()
+            .map(|&m| m as usize)
+            .filter(|&m| matches_symbols(m))
+            .collect();
+        let (keep, change): (Vec<usize>, Vec<usize>) =
+            options.iter().partition(|&&m| self.env_of(m) == sensed);
+        *since += 1;
+        if options.is_empty() {
+            None
+        } else if !keep.is_empty() && (change.is_empty() || *since < *hold) {
+            Some(keep[0])
+        } else {
+            *since = 0;
+            *hold = self.opts.max_hold;
+            let pool = if change.is_empty() { &keep } else { &change };
+            Some(pool[rng.gen_range(0..pool.len())])
+        }
+    }
+
+    /// Counts the goals the step from `node` to `next` fulfils. The goal is reached
+    /// (not only held) when it holds and its truth depends on the world: with the
+    /// symbols unknown (user inputs and skills as they are) it is not already true.
+    /// `!BluePerson -> !blue_set` with BluePerson false depends on blue_set; with
+    /// BluePerson true it holds whatever the plates do. A user who saw the robot
+    /// finish changes its mind soon (not on the step of a change: the goal then was
+    /// the old one), so a reached goal shortens `hold`.
+    fn count_goals(
+        &self,
+        (node, next): (usize, usize),
+        run: &mut RunReport,
+        (since, hold): (usize, &mut usize),
+        scratch: &mut Vec<u8>,
+        rng: &mut ChaCha8Rng,
+    ) {
+        let (s, wiring) = (self.s, &self.wiring);
+        let (a, b) = (
+            pack(&s.nodes[node].state, wiring.words),
+            pack(&s.nodes[next].state, wiring.words),
+        );
+        let mut known = vec![u64::MAX; wiring.words];
+        for &p in &wiring.symbol_pos {
+            set_bit(&mut known, p, false);
+        }
+        for (g, prog) in self.goals.iter().enumerate() {
+            if !prog.eval(&a, &b, scratch) {
+                continue;
+            }
+            run.goals_visited[g] += 1;
+            let cur = Partial {
+                value: &a,
+                known: &known,
+            };
+            let nxt = Partial {
+                value: &b,
+                known: &known,
+            };
+            if prog.eval3(cur, nxt, scratch) != Tri::True {
+                run.goals_reached[g] += 1;
+                if *hold == self.opts.max_hold && since > 0 {
+                    *hold = since + rng.gen_range(2..=6);
+                }
+            }
+        }
+    }
+
+    /// One run of at most `opts.steps` steps; the flag says the deadline cut it short.
+    fn run(
+        &self,
+        rng: &mut ChaCha8Rng,
+        scratch: &mut Vec<u8>,
+    ) -> Result<(RunReport, bool), SimError> {
+        let (domain, wiring, opts) = (self.domain, &self.wiring, self.opts);
+        let mut run = RunReport {
+            goals_visited: vec![0; self.goals.len()],
+            goals_reached: vec![0; self.goals.len()],
+            ..RunReport::default()
+        };
+        // The user's state: steps since the last change, and after how many steps it
+        // changes again (set when a goal is reached).
+        let (mut since, mut hold) = (0usize, opts.max_hold);
+        let (mut world, x, mut user, mut node, none, many) = self.start(rng)?;
+        run.no_symbol_steps += usize::from(none);
+        run.ambiguous_steps += usize::from(many);
+        if opts.trace {
+            run.states.push(x);
+            run.worlds.push(world.clone());
+            run.inputs.push(user.clone());
+        }
+        for step in 0..opts.steps {
+            if step % STEPS_PER_CLOCK == STEPS_PER_CLOCK - 1
+                && opts.deadline.as_ref().is_some_and(Deadline::passed)
+            {
+                return Ok((run, true));
+            }
+            let cur = &self.s.nodes[node].state;
+            let running = wiring
+                .skill_pos
+                .iter()
+                .find(|&&(p, _)| cur[p] == 1)
+                .map(|&(_, k)| k);
+            if let Some(k) = running {
+                if domain.executable(&world).get(k) == Some(&true) {
+                    world = domain.execute(&world, k, rng);
+                } else {
+                    run.refused_skills += 1;
+                }
+            }
+            let x = domain.observe(&world, rng);
+            let reading = camera(domain, self.model, &x, rng)?;
+            let (sensed, none, many) = sense(self.model, wiring, &reading, &user)?;
+            run.no_symbol_steps += usize::from(none);
+            run.ambiguous_steps += usize::from(many);
+            let Some(next) = self.choose(node, &sensed, (&mut since, &mut hold), rng) else {
+                // The world left what the strategy allows: count it and resynchronise
+                // on any node with this input, or stop the run.
+                run.safety_violations += 1;
+                match (0..self.s.nodes.len()).find(|&m| self.env_of(m) == sensed.as_slice()) {
+                    Some(m) => {
+                        node = m;
+                        run.steps += 1;
+                        continue;
+                    }
+                    None => break,
+                }
+            };
+            user = wiring
+                .user_pos
+                .iter()
+                .map(|&p| self.s.nodes[next].state[p])
+                .collect();
+            self.count_goals((node, next), &mut run, (since, &mut hold), scratch, rng);
+            if opts.trace {
+                run.skills.push(match running {
+                    Some(k) => domain.skills()[k].clone(),
+                    None => "-".into(),
+                });
+                run.states.push(x);
+                run.worlds.push(world.clone());
+                run.inputs.push(user.clone());
+            }
+            node = next;
+            run.steps += 1;
+        }
+        Ok((run, false))
+    }
+}
+
+impl Report {
+    /// Adds a finished (or cut short) run to the totals and the list.
+    fn add(&mut self, run: RunReport) {
+        let t = &mut self.total;
+        t.steps += run.steps;
+        t.safety_violations += run.safety_violations;
+        t.no_symbol_steps += run.no_symbol_steps;
+        t.ambiguous_steps += run.ambiguous_steps;
+        t.refused_skills += run.refused_skills;
+        for g in 0..self.goals {
+            t.goals_visited[g] += run.goals_visited[g];
+            t.goals_reached[g] += run.goals_reached[g];
+        }
+        if run.goals_reached.iter().all(|&v| v > 0) {
+            self.runs_all_goals += 1;
+        }
+        self.runs.push(run);
+    }
+}
+
 /// Runs the strategy `s` of `spec` (the encoding of `model` plus a task) on `domain`.
+/// The deadline is looked at before each run and every few hundred steps; a run it
+/// cuts short is reported with the steps it took.
 pub fn simulate(
     domain: &dyn Domain,
     model: &SkillModel,
@@ -250,8 +494,6 @@ pub fn simulate(
         .iter()
         .map(|l| Program::compile(&spec.arena, l.formula))
         .collect();
-    let mut scratch = Vec::new();
-    let mut rng = seeded(opts.seed);
     let mut report = Report {
         goals: goals.len(),
         user_inputs: wiring
@@ -266,187 +508,28 @@ pub fn simulate(
         },
         ..Report::default()
     };
-    let env_of = |node: usize| &s.nodes[node].state[..wiring.n_env];
+    let sim = Loop {
+        domain,
+        model,
+        s,
+        wiring,
+        goals,
+        opts,
+    };
+    let mut scratch = Vec::new();
+    let mut rng = seeded(opts.seed);
     for _ in 0..opts.runs {
         if opts.deadline.as_ref().is_some_and(Deadline::passed) {
             report.stopped_by_deadline = true;
             break;
         }
-        let mut run = RunReport {
-            goals_visited: vec![0; goals.len()],
-            goals_reached: vec![0; goals.len()],
-            ..RunReport::default()
-        };
-        // The user's state: steps since the last change, and after how many steps it
-        // changes again (set when a goal is reached).
-        let mut since = 0usize;
-        let mut hold = opts.max_hold;
-        // A random start the strategy has an initial node for.
-        let mut start = None;
-        for _ in 0..10_000 {
-            let world = domain.random_world(&mut rng);
-            let x = domain.observe(&world, &mut rng);
-            let user: Vec<u8> = wiring
-                .user_pos
-                .iter()
-                .map(|_| rng.gen_range(0..2))
-                .collect();
-            let reading = camera(domain, model, &x, &mut rng)?;
-            let (env, none, many) = sense(model, &wiring, &reading, &user)?;
-            if let Some(&n) = s
-                .initial
-                .iter()
-                .find(|&&n| env_of(n as usize) == env.as_slice())
-            {
-                start = Some((world, x, user, n as usize, none, many));
-                break;
-            }
+        let (run, cut) = sim.run(&mut rng, &mut scratch)?;
+        report.add(run);
+        if cut {
+            report.stopped_by_deadline = true;
+            report.last_run_cut = true;
+            break;
         }
-        let Some((mut world, x, mut user, mut node, none, many)) = start else {
-            return Err(SimError::NoStart(format!(
-                "10000 random {} configurations matched no initial node of the strategy",
-                domain.name()
-            )));
-        };
-        run.no_symbol_steps += usize::from(none);
-        run.ambiguous_steps += usize::from(many);
-        if opts.trace {
-            run.states.push(x);
-            run.worlds.push(world.clone());
-            run.inputs.push(user.clone());
-        }
-        for _ in 0..opts.steps {
-            let cur = &s.nodes[node].state;
-            let running = wiring
-                .skill_pos
-                .iter()
-                .find(|&&(p, _)| cur[p] == 1)
-                .map(|&(_, k)| k);
-            if let Some(k) = running {
-                if domain.executable(&world).get(k) == Some(&true) {
-                    world = domain.execute(&world, k, &mut rng);
-                } else {
-                    run.refused_skills += 1;
-                }
-            }
-            let x = domain.observe(&world, &mut rng);
-            // The user: keep the inputs, or now and then take another value the
-            // strategy allows (so the spec's assumptions on them hold).
-            let reading = camera(domain, model, &x, &mut rng)?;
-            let (sensed, none, many) = sense(model, &wiring, &reading, &user)?;
-            run.no_symbol_steps += usize::from(none);
-            run.ambiguous_steps += usize::from(many);
-            let matches_symbols = |m: usize| {
-                wiring
-                    .symbol_pos
-                    .iter()
-                    .all(|&p| s.nodes[m].state[p] == sensed[p])
-            };
-            let options: Vec<usize> = s.nodes[node]
-                .trans
-                .iter()
-                .map(|&m| m as usize)
-                .filter(|&m| matches_symbols(m))
-                .collect();
-            let keep: Vec<usize> = options
-                .iter()
-                .copied()
-                .filter(|&m| env_of(m) == sensed.as_slice())
-                .collect();
-            let change: Vec<usize> = options
-                .iter()
-                .copied()
-                .filter(|m| !keep.contains(m))
-                .collect();
-            since += 1;
-            let next = if options.is_empty() {
-                None
-            } else if !keep.is_empty() && (change.is_empty() || since < hold) {
-                Some(keep[0])
-            } else {
-                since = 0;
-                hold = opts.max_hold;
-                let pool = if change.is_empty() { &keep } else { &change };
-                Some(pool[rng.gen_range(0..pool.len())])
-            };
-            let Some(next) = next else {
-                // The world left what the strategy allows: count it and resynchronise
-                // on any node with this input, or stop the run.
-                run.safety_violations += 1;
-                match (0..s.nodes.len()).find(|&m| env_of(m) == sensed.as_slice()) {
-                    Some(m) => {
-                        node = m;
-                        run.steps += 1;
-                        continue;
-                    }
-                    None => break,
-                }
-            };
-            user = wiring
-                .user_pos
-                .iter()
-                .map(|&p| s.nodes[next].state[p])
-                .collect();
-            let (a, b) = (
-                pack(&s.nodes[node].state, wiring.words),
-                pack(&s.nodes[next].state, wiring.words),
-            );
-            // The goal is reached (not only held) when it holds and its truth depends
-            // on the world: with the symbols unknown (user inputs and skills as they
-            // are) it is not already true. `!BluePerson -> !blue_set` with BluePerson
-            // false depends on blue_set; with BluePerson true it holds whatever the
-            // plates do.
-            let mut known = vec![u64::MAX; wiring.words];
-            for &p in &wiring.symbol_pos {
-                set_bit(&mut known, p, false);
-            }
-            for (g, prog) in goals.iter().enumerate() {
-                if prog.eval(&a, &b, &mut scratch) {
-                    run.goals_visited[g] += 1;
-                    let cur = Partial {
-                        value: &a,
-                        known: &known,
-                    };
-                    let nxt = Partial {
-                        value: &b,
-                        known: &known,
-                    };
-                    if prog.eval3(cur, nxt, &mut scratch) != Tri::True {
-                        run.goals_reached[g] += 1;
-                        // A user who saw the robot finish changes its mind soon
-                        // (not on the step of a change: the goal then was the old one).
-                        if hold == opts.max_hold && since > 0 {
-                            hold = since + rng.gen_range(2..=6);
-                        }
-                    }
-                }
-            }
-            if opts.trace {
-                run.skills.push(match running {
-                    Some(k) => domain.skills()[k].clone(),
-                    None => "-".into(),
-                });
-                run.states.push(x);
-                run.worlds.push(world.clone());
-                run.inputs.push(user.clone());
-            }
-            node = next;
-            run.steps += 1;
-        }
-        let t = &mut report.total;
-        t.steps += run.steps;
-        t.safety_violations += run.safety_violations;
-        t.no_symbol_steps += run.no_symbol_steps;
-        t.ambiguous_steps += run.ambiguous_steps;
-        t.refused_skills += run.refused_skills;
-        for g in 0..goals.len() {
-            t.goals_visited[g] += run.goals_visited[g];
-            t.goals_reached[g] += run.goals_reached[g];
-        }
-        if run.goals_reached.iter().all(|&v| v > 0) {
-            report.runs_all_goals += 1;
-        }
-        report.runs.push(run);
     }
     Ok(report)
 }

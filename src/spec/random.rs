@@ -15,14 +15,28 @@ use super::{Section, Spec, SpecError};
 use proptest::strategy::{BoxedStrategy, Strategy};
 use std::fmt;
 
+/// Deepest formula nesting [`generate`] builds, whatever [`GenConfig::max_depth`] asks:
+/// every walk over an [`Expr`] (printing, shrinking, dropping) recurses once per level,
+/// and the reader refuses formulas nested deeper than 2000.
+pub const MAX_DEPTH: usize = 64;
+/// Most lines per formula section [`generate`] builds, whatever
+/// [`GenConfig::max_lines`] asks.
+pub const MAX_LINES: usize = 1000;
+/// Most formula nodes of one generated line.
+pub const MAX_LINE_NODES: usize = 1024;
+/// Most formula nodes of one generated spec: the lines share this budget evenly, so
+/// that generating, printing, reading and shrinking a spec stays within milliseconds
+/// (a random tree of growing depth grows exponentially otherwise).
+pub const MAX_SPEC_NODES: usize = 100_000;
+
 /// Sizes of generated specs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GenConfig {
     /// Most boolean state bits in total (booleans plus the bits of integers).
     pub max_bits: usize,
-    /// Most lines per formula section.
+    /// Most lines per formula section (at most [`MAX_LINES`] is used).
     pub max_lines: usize,
-    /// Deepest formula nesting.
+    /// Deepest formula nesting (at most [`MAX_DEPTH`] is used).
     pub max_depth: usize,
     /// Largest upper bound of an integer variable's range.
     pub max_int: i64,
@@ -166,6 +180,10 @@ struct Gen<'a> {
     cfg: &'a GenConfig,
     inputs: &'a [Decl],
     outputs: &'a [Decl],
+    /// Formula nodes the line being generated may still take; at zero every further
+    /// subformula is an atom. Never reached by small configurations, so the budget does
+    /// not change their specs (it draws no random numbers).
+    left: usize,
 }
 
 impl<'a> Gen<'a> {
@@ -220,7 +238,8 @@ impl<'a> Gen<'a> {
     }
 
     fn expr(&mut self, scope: Scope, depth: usize) -> Expr {
-        if depth == 0 || self.rng.chance(0.3) {
+        self.left = self.left.saturating_sub(1);
+        if depth == 0 || self.left == 0 || self.rng.chance(0.3) {
             let a = self.atom(scope);
             return if self.rng.chance(0.3) {
                 Expr::Not(Box::new(a))
@@ -270,11 +289,19 @@ pub fn generate(seed: u64, cfg: &GenConfig) -> RandomSpec {
         k += 1;
     }
     let [inputs, outputs] = decls;
+    let cfg = &GenConfig {
+        max_depth: cfg.max_depth.min(MAX_DEPTH),
+        max_lines: cfg.max_lines.min(MAX_LINES),
+        ..*cfg
+    };
+    let line_nodes =
+        (MAX_SPEC_NODES / (Section::FORMULAS.len() * cfg.max_lines.max(1))).min(MAX_LINE_NODES);
     let mut g = Gen {
         rng,
         cfg,
         inputs: &inputs,
         outputs: &outputs,
+        left: 0,
     };
     let mut lines = Vec::new();
     for s in Section::FORMULAS {
@@ -307,7 +334,12 @@ pub fn generate(seed: u64, cfg: &GenConfig) -> RandomSpec {
         } else {
             g.rng.below(g.cfg.max_lines + 1)
         };
-        let mut sec: Vec<Expr> = (0..n).map(|_| g.expr(scope, g.cfg.max_depth)).collect();
+        let mut sec: Vec<Expr> = (0..n)
+            .map(|_| {
+                g.left = line_nodes;
+                g.expr(scope, g.cfg.max_depth)
+            })
+            .collect();
         // Now and then the corner cases on purpose: unsatisfiable initial conditions,
         // and deadlocks (an impossible move).
         if matches!(s, Section::EnvInit | Section::SysInit) && g.rng.chance(0.05) {
@@ -438,58 +470,72 @@ impl RandomSpec {
     /// Specs one step simpler (a line removed, a subformula replaced by a constant or
     /// a child, an unused variable dropped), simplest changes first.
     pub fn shrink(&self) -> Vec<RandomSpec> {
-        let mut out = Vec::new();
-        for (k, sec) in self.lines.iter().enumerate() {
-            for i in 0..sec.len() {
+        self.simpler().collect()
+    }
+
+    /// [`RandomSpec::shrink`] one candidate at a time: a spec of many lines has as many
+    /// candidates, each a whole copy, so they are made only when asked for.
+    pub fn simpler(&self) -> impl Iterator<Item = RandomSpec> + '_ {
+        let removed = self.lines.iter().enumerate().flat_map(move |(k, sec)| {
+            (0..sec.len()).map(move |i| {
                 let mut c = self.clone();
                 c.lines[k].remove(i);
-                out.push(c);
-            }
-        }
+                c
+            })
+        });
         let mut used: Vec<&str> = Vec::new();
         for l in self.lines.iter().flatten() {
             l.names(&mut used);
         }
-        for side in 0..2 {
-            let decls = if side == 0 {
-                &self.inputs
+        let unused = |d: &&Decl| !used.contains(&d.name.as_str());
+        let dropped: Vec<(usize, usize)> = [&self.inputs, &self.outputs]
+            .iter()
+            .enumerate()
+            .flat_map(|(side, decls)| {
+                decls
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, d)| unused(d))
+                    .map(move |(i, _)| (side, i))
+            })
+            .collect();
+        let dropped = dropped.into_iter().map(move |(side, i)| {
+            let mut c = self.clone();
+            if side == 0 {
+                c.inputs.remove(i);
             } else {
-                &self.outputs
-            };
-            for (i, d) in decls.iter().enumerate() {
-                if !used.contains(&d.name.as_str()) {
-                    let mut c = self.clone();
-                    if side == 0 {
-                        c.inputs.remove(i);
-                    } else {
-                        c.outputs.remove(i);
-                    }
-                    out.push(c);
-                }
+                c.outputs.remove(i);
             }
-        }
-        for (k, sec) in self.lines.iter().enumerate() {
-            for (i, l) in sec.iter().enumerate() {
-                for s in l.smaller() {
+            c
+        });
+        let replaced = self.lines.iter().enumerate().flat_map(move |(k, sec)| {
+            sec.iter().enumerate().flat_map(move |(i, l)| {
+                l.smaller().into_iter().map(move |s| {
                     let mut c = self.clone();
                     c.lines[k][i] = s;
-                    out.push(c);
-                }
-            }
-        }
-        out
+                    c
+                })
+            })
+        });
+        removed.chain(dropped).chain(replaced)
     }
 
     /// Shrinks greedily while `still_fails` holds: takes the first simpler spec that
-    /// still fails, until none does (at most `max_steps` steps).
+    /// still fails, until none does (at most `max_steps` steps) or `stop` says so
+    /// (looked at before each candidate; the smallest failing spec so far is returned).
     pub fn minimise(
         &self,
         max_steps: usize,
         still_fails: &mut dyn FnMut(&RandomSpec) -> bool,
+        stop: &dyn Fn() -> bool,
     ) -> RandomSpec {
         let mut cur = self.clone();
         for _ in 0..max_steps {
-            match cur.shrink().into_iter().find(|c| still_fails(c)) {
+            let next = cur
+                .simpler()
+                .take_while(|_| !stop())
+                .find(|c| still_fails(c));
+            match next {
                 Some(c) => cur = c,
                 None => break,
             }
@@ -533,7 +579,7 @@ mod tests {
             .find(|r| r.lines[sys_trans].len() >= 2 && !r.lines[0].is_empty())
             .expect("some spec has two SYS_TRANS lines");
         // "Fails" while SYS_TRANS is not empty: shrinks to one constant line.
-        let small = r.minimise(1000, &mut |c| !c.lines[sys_trans].is_empty());
+        let small = r.minimise(1000, &mut |c| !c.lines[sys_trans].is_empty(), &|| false);
         let total: usize = small.lines.iter().map(Vec::len).sum();
         assert_eq!(total, 1);
         assert!(matches!(small.lines[sys_trans][0], Expr::Const(_)));
