@@ -14,4 +14,5 @@ pub mod learn;
 pub mod logic;
 pub mod repair;
 pub mod skills;
+pub mod solution;
 pub mod spec;

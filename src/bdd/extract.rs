@@ -7,7 +7,7 @@
 
 use super::manager::Manager;
 use super::{BddError, Game};
-use crate::game::{Strategy, StrategyNode};
+use crate::solution::{Strategy, StrategyNode};
 use hashbrown::HashMap;
 
 /// The phase named in a time-limit error here.

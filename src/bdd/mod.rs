@@ -19,8 +19,8 @@ pub use biodivine::Biodivine;
 pub use manager::{Manager, Quant};
 pub use oxidd_mgr::Oxidd;
 
-use crate::game::{Deadline, InitSemantics, Solution, SolveOptions, SolveStats};
 use crate::logic::{FormulaArena, Node, NodeId, Player};
+use crate::solution::{Deadline, InitSemantics, Solution, SolveOptions, SolveStats};
 use crate::spec::{Section, Spec};
 use std::time::{Duration, Instant};
 

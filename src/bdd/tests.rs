@@ -2,7 +2,7 @@
 //! expected answers), on every manager.
 
 use super::*;
-use crate::game::InitSemantics;
+use crate::solution::InitSemantics;
 use crate::spec::fixtures::small_games;
 use crate::spec::Spec;
 

@@ -3,10 +3,9 @@
 //! allocation-free set of packed keys.
 
 use super::CheckError;
-use crate::game::InitSemantics;
-use crate::logic::enumerate::Workspace;
-use crate::logic::succ::{FastEnumerator, FastWorkspace};
+use crate::logic::enumerate::{Enumerator, Target, Workspace};
 use crate::logic::{get_bit, set_bit, NodeId, Program, VarId, Vocabulary};
+use crate::solution::InitSemantics;
 use crate::spec::Spec;
 
 /// Name of a semantics for messages.
@@ -34,19 +33,15 @@ pub(crate) struct Prepared<'a> {
     pub sys_safety: Vec<Program>,
     pub assumptions: Vec<Program>,
     pub guarantees: Vec<Program>,
-    /// Environment moves x' from a state.
-    pub env_moves: FastEnumerator,
-    /// System replies y' after a state and an environment move.
-    pub sys_replies: FastEnumerator,
+    /// Environment moves x' from a state, by the reference enumerator (never the
+    /// solver's propagating one, so that a bug there cannot fool both).
+    pub env_moves: Enumerator,
+    /// System replies y' after a state and an environment move, likewise.
+    pub sys_replies: Enumerator,
     pub scratch: Vec<u8>,
     pub ws: Workspace,
     /// Scratch of the transition enumerators.
-    pub fast_ws: FastWorkspace,
-    /// ρe with nothing left free: tests one full transition, visiting only the clauses
-    /// the state can falsify (instead of evaluating every conjunct).
-    env_holds: FastEnumerator,
-    /// ρs with nothing left free, likewise.
-    sys_holds: FastEnumerator,
+    pub trans_ws: Workspace,
 }
 
 fn compile(spec: &Spec, fs: &[NodeId]) -> Vec<Program> {
@@ -135,32 +130,23 @@ impl<'a> Prepared<'a> {
             sys_safety: compile(spec, &sys_safety),
             assumptions: compile(spec, &assumptions),
             guarantees: compile(spec, &guarantees),
-            env_moves: FastEnumerator::new(&spec.arena, &env_safety, env_vars, words, n_vars),
-            sys_replies: FastEnumerator::new(&spec.arena, &sys_safety, sys_vars, words, n_vars),
-            env_holds: FastEnumerator::new(&spec.arena, &env_safety, Vec::new(), words, n_vars),
-            sys_holds: FastEnumerator::new(&spec.arena, &sys_safety, Vec::new(), words, n_vars),
+            env_moves: Enumerator::new(&spec.arena, &env_safety, env_vars, Target::Next, words),
+            sys_replies: Enumerator::new(&spec.arena, &sys_safety, sys_vars, Target::Next, words),
             scratch: Vec::new(),
             ws: Workspace::default(),
-            fast_ws: FastWorkspace::default(),
+            trans_ws: Workspace::default(),
         })
     }
 
-    /// The first conjunct of ρe false on the transition (cur, next), if any.
+    /// The first conjunct of ρe false on the transition (cur, next), if any (each
+    /// conjunct evaluated on the full transition).
     pub fn env_violation(&mut self, cur: &[u64], next: &[u64]) -> Option<usize> {
-        if holds(&self.env_holds, &mut self.fast_ws, cur, next) {
-            None
-        } else {
-            first_false(&self.env_safety, cur, next, &mut self.scratch)
-        }
+        first_false(&self.env_safety, cur, next, &mut self.scratch)
     }
 
     /// The first conjunct of ρs false on the transition (cur, next), if any.
     pub fn sys_violation(&mut self, cur: &[u64], next: &[u64]) -> Option<usize> {
-        if holds(&self.sys_holds, &mut self.fast_ws, cur, next) {
-            None
-        } else {
-            first_false(&self.sys_safety, cur, next, &mut self.scratch)
-        }
+        first_false(&self.sys_safety, cur, next, &mut self.scratch)
     }
 
     /// The vocabulary.
@@ -188,17 +174,6 @@ impl<'a> Prepared<'a> {
         out.clear();
         out.extend(words.iter().zip(&self.env_mask).map(|(w, m)| w & m));
     }
-}
-
-/// Whether the full transition (cur, next) satisfies an enumerator built with no free
-/// variables (its one candidate solution is `next` itself).
-fn holds(e: &FastEnumerator, ws: &mut FastWorkspace, cur: &[u64], next: &[u64]) -> bool {
-    let mut found = false;
-    e.for_each(cur, next, ws, &mut |_| {
-        found = true;
-        false
-    });
-    found
 }
 
 /// Index of the first program that is false on (cur, next), if any.

@@ -7,8 +7,8 @@ use super::common::{
 };
 use super::scc::Graph;
 use super::{CheckError, CheckReport};
-use crate::game::{CounterStrategy, InitSemantics};
 use crate::logic::enumerate::{Enumerator, Target};
+use crate::solution::{CounterStrategy, InitSemantics};
 use crate::spec::Spec;
 
 /// Checks that `c` is a winning strategy for the environment in `spec` under
@@ -266,7 +266,7 @@ pub fn check_counter_strategy(
         keys.finish();
         let mut replies = 0usize;
         let mut missing: Option<Vec<u64>> = None;
-        p.sys_replies.for_each(v, x, &mut p.fast_ws, &mut |y| {
+        p.sys_replies.for_each(v, x, &mut p.trans_ws, &mut |y| {
             replies += 1;
             if keys.contains(y) {
                 true

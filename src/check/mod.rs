@@ -4,13 +4,19 @@
 //! enumerate environment moves, system replies and initial states with
 //! [`crate::logic::enumerate::Enumerator`], evaluate every safety and liveness formula
 //! on the edges, and decide the liveness part with strongly connected components
-//! (iterative Tarjan). Nothing here calls the solver in [`crate::game`]; only its data
-//! types are used. Semantics are Slugs': liveness formulas label transitions, an
+//! (iterative Tarjan). It reads the spec through the reference enumerator and plain
+//! (compiled) formula evaluation only, never the solver's propagating successor search
+//! (`logic::succ`), and imports nothing from [`crate::game`]: the strategies are the
+//! neutral [`crate::solution`] types. A bug in the solver's successor search therefore
+//! shows up as a failed check instead of fooling solver and checker alike (see the
+//! test-only mutation switch in `logic::succ`). Semantics are Slugs': liveness formulas label transitions, an
 //! environment without a legal move loses, a system without a legal reply loses.
 
 mod common;
 mod counter;
 mod error;
+#[cfg(test)]
+mod mutation;
 mod scc;
 mod strategy;
 #[cfg(test)]

@@ -6,8 +6,8 @@ use super::common::{
 };
 use super::scc::Graph;
 use super::{CheckError, CheckReport};
-use crate::game::{InitSemantics, Strategy};
 use crate::logic::enumerate::{Enumerator, Target};
+use crate::solution::{InitSemantics, Strategy};
 use crate::spec::Spec;
 
 /// Checks that `s` is a winning strategy for the system in `spec` under `semantics`.
@@ -200,7 +200,7 @@ pub fn check_strategy(
         keys.finish();
         let mut missing: Option<Vec<u64>> = None;
         let mut moves = 0usize;
-        p.env_moves.for_each(v, &zeros, &mut p.fast_ws, &mut |x| {
+        p.env_moves.for_each(v, &zeros, &mut p.trans_ws, &mut |x| {
             moves += 1;
             if keys.contains(x) {
                 true

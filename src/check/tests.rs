@@ -2,8 +2,8 @@
 //! with the matching error.
 
 use super::*;
-use crate::game::{CounterNode, CounterStrategy, InitSemantics, Strategy, StrategyNode};
 use crate::logic::{FormulaArena, NodeId, VarId, Vocabulary};
+use crate::solution::{CounterNode, CounterStrategy, InitSemantics, Strategy, StrategyNode};
 use crate::spec::{Line, Origin, Spec};
 
 /// A spec under construction: the arena and the vocabulary, with shorthands for

@@ -13,10 +13,10 @@
 //! matched more than one, and skills the oracle refused.
 
 use super::{Domain, World};
-use crate::game::{Deadline, Strategy};
 use crate::logic::eval::{set_bit, Partial, Program, Tri};
 use crate::skills::grounding::seeded;
 use crate::skills::SkillModel;
+use crate::solution::{Deadline, Strategy};
 use crate::spec::Spec;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -488,6 +488,18 @@ pub fn simulate(
     s: &Strategy,
     opts: &SimOptions,
 ) -> Result<Report, SimError> {
+    simulate_with_progress(domain, model, spec, s, opts, &|_| {})
+}
+
+/// [`simulate`], calling `progress` with the number of runs finished after each run.
+pub fn simulate_with_progress(
+    domain: &dyn Domain,
+    model: &SkillModel,
+    spec: &Spec,
+    s: &Strategy,
+    opts: &SimOptions,
+    progress: &dyn Fn(usize),
+) -> Result<Report, SimError> {
     let wiring = wire(domain, model, spec, s)?;
     let goals: Vec<Program> = spec
         .sys_liveness
@@ -525,6 +537,7 @@ pub fn simulate(
         }
         let (run, cut) = sim.run(&mut rng, &mut scratch)?;
         report.add(run);
+        progress(report.runs.len());
         if cut {
             report.stopped_by_deadline = true;
             report.last_run_cut = true;

@@ -41,6 +41,29 @@ use std::time::Instant;
 
 pub use split::SplitCache;
 
+/// A seeded bug for mutation-testing the checker, in test builds only: while switched
+/// on for a thread, propagation there skips the binary implications, so the search
+/// yields successors that break binary clauses. `check` must then reject the solver's
+/// answers (it never uses this module).
+#[cfg(test)]
+pub(crate) mod mutation {
+    use std::cell::Cell;
+
+    thread_local! {
+        static DROP_BINARY: Cell<bool> = const { Cell::new(false) };
+    }
+
+    /// Switches the seeded bug on or off for the calling thread.
+    pub(crate) fn set(on: bool) {
+        DROP_BINARY.with(|c| c.set(on));
+    }
+
+    /// Whether the seeded bug is on for the calling thread.
+    pub(crate) fn on() -> bool {
+        DROP_BINARY.with(Cell::get)
+    }
+}
+
 /// Keyed clauses with more remaining fixed literals than this test them with word masks.
 const SMALL_FIXED: usize = 6;
 
@@ -803,6 +826,10 @@ impl FastEnumerator {
 
     /// Unit propagation of the trail from `qhead`. `false` on a conflict.
     fn propagate(&self, fixed: &[u64], ws: &mut FastWorkspace) -> bool {
+        #[cfg(test)]
+        let binary = !mutation::on();
+        #[cfg(not(test))]
+        let binary = true;
         while ws.qhead < ws.trail.len() {
             let l = ws.trail[ws.qhead];
             let nl = (l ^ 1) as usize;
@@ -838,7 +865,7 @@ impl FastEnumerator {
             if !ok {
                 return false;
             }
-            for i in span(&self.bin_start, l as usize) {
+            for i in span(&self.bin_start, l as usize).filter(|_| binary) {
                 let b = self.bin[i];
                 match self.lit_value(ws, b) {
                     UNASSIGNED => self.assign(ws, b),
