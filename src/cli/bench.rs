@@ -5,6 +5,7 @@
 use super::backend::{self, Backend, SolveError};
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
+use super::progress::Progress;
 use super::slugs::{SlugsOutcome, SlugsRun, SlugsRunner};
 use super::{semantics, semantics_name, CliError, EXIT_ERROR};
 use crate::game::{self, GameError, Profile, Solution, SolveOptions, SolveStats};
@@ -38,7 +39,8 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub limits: Limits,
     /// Seconds after which a Slugs run (and Slugs' compiler) is killed.
-    #[arg(long, value_name = "SECS", default_value_t = 120.0)]
+    #[arg(long, value_name = "SECS", default_value_t = 120.0, allow_hyphen_values = true,
+          value_parser = super::limits::parse_seconds)]
     pub timeout: f64,
     /// Our solver: `explicit`, `bdd` or `auto` (the `backend` column says which one
     /// answered).
@@ -46,7 +48,8 @@ pub struct BenchArgs {
     pub backend: Backend,
     /// Worker threads of our solver (a rayon pool of this size; 0: one per core), e.g.
     /// `--threads 1` and `--threads 2` to measure what the second core brings.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = 0, allow_hyphen_values = true,
+          value_parser = super::limits::parse_count)]
     pub threads: usize,
     /// Run each spec of ours in a child process (this program, one spec), so that the
     /// peak memory column (`rss_MiB`) is that spec's alone rather than the run's so far.
@@ -463,19 +466,20 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     }
     let table = Table { widths };
     if !args.json {
-        println!("{}", table.line(&header));
+        say!("{}", table.line(&header))?;
     }
 
     let (mut disagree, mut errors, mut limits) = (0usize, 0usize, 0usize);
     let n = jobs.len();
     let mut done = 0usize;
     let mut out_of_time = false;
-    for (k, job) in jobs.iter().enumerate() {
+    let bar = Progress::bar(n as u64);
+    for job in &jobs {
         if opts.deadline.is_some_and(|d| d.passed()) {
             out_of_time = true;
             break;
         }
-        eprintln!("[{}/{n}] {}", k + 1, job.name);
+        bar.message(&job.name);
         let ((ours, stats, used, seconds, parse_seconds), profile, rss_kib) = if args.isolate {
             run_isolated(&job.path, args, &opts)
         } else {
@@ -484,7 +488,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
             (run, profile, peak_rss_kib())
         };
         if let Ours::Error(msg) = &ours {
-            eprintln!("error: {msg}");
+            bar.note(&format!("error: {msg}"));
         }
         out_of_time |= matches!(ours, Ours::TimeLimit);
         // Slugs gets what is left of the run's time limit, at most --timeout.
@@ -500,7 +504,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
             ..
         }) = &slugs
         {
-            eprintln!("warning: slugs on {}: {msg}", job.path.display());
+            bar.note(&format!("warning: slugs on {}: {msg}", job.path.display()));
         }
 
         let mut refs: Vec<bool> = Vec::new();
@@ -561,8 +565,9 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
             w.write(&doc)?;
         }
         done += 1;
+        bar.inc();
         if args.json {
-            println!("{doc}");
+            bar.suspend(|| say!("{doc}"))?;
         } else {
             let dash = || "-".to_string();
             let mut cells = vec![
@@ -596,9 +601,10 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
                 cells.push(s.outcome.as_str().to_string());
                 cells.push(ratio.map_or_else(dash, |r| format!("{r:.2}")));
             }
-            println!("{}", table.line(&cells));
+            bar.suspend(|| say!("{}", table.line(&cells)))?;
         }
     }
+    bar.finish();
     eprintln!(
         "{done} specs: {} agree or unchecked, {disagree} disagree, {limits} over a limit, {errors} errors",
         done - disagree - errors - limits

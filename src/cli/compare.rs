@@ -7,6 +7,7 @@ use super::backend::Backend;
 use super::bench::{collect, secs, solve_one, Ours, Table};
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
+use super::progress::Progress;
 use super::slugs::{SlugsOutcome, SlugsRunner};
 use super::{semantics, semantics_name, CliError, EXIT_ERROR};
 use crate::game::{Deadline, SolveOptions};
@@ -36,7 +37,8 @@ pub struct CompareArgs {
     pub limits: Limits,
     /// Seconds each backend may take on one spec: ours stop with `time limit`, Slugs
     /// is killed.
-    #[arg(long, value_name = "SECS", default_value_t = 120.0)]
+    #[arg(long, value_name = "SECS", default_value_t = 120.0, allow_hyphen_values = true,
+          value_parser = super::limits::parse_seconds)]
     pub timeout: f64,
     /// Which of our backends to run (comma-separated).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Backend::Explicit, Backend::Bdd, Backend::Auto])]
@@ -122,18 +124,19 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     widths.push(5);
     let table = Table { widths };
     if !args.json {
-        println!("{}", table.line(&header));
+        say!("{}", table.line(&header))?;
     }
     let (mut disagree, mut failed) = (0usize, 0usize);
     let n = jobs.len();
     let mut done = 0usize;
     let mut out_of_time = false;
-    for (k, job) in jobs.iter().enumerate() {
+    let bar = Progress::bar(n as u64);
+    for job in &jobs {
         if run_deadline.is_some_and(|d| d.passed()) {
             out_of_time = true;
             break;
         }
-        eprintln!("[{}/{n}] {}", k + 1, job.name);
+        bar.message(&job.name);
         let mut cells = Vec::new();
         for &b in &backends {
             let o = SolveOptions {
@@ -176,7 +179,11 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
         }
         for c in &cells {
             if let Some(e) = &c.error {
-                eprintln!("error: {} on {}: {e}", c.backend, job.path.display());
+                bar.note(&format!(
+                    "error: {} on {}: {e}",
+                    c.backend,
+                    job.path.display()
+                ));
                 failed += 1;
             }
         }
@@ -237,8 +244,9 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             w.write(&doc)?;
         }
         done += 1;
+        bar.inc();
         if args.json {
-            println!("{doc}");
+            bar.suspend(|| say!("{doc}"))?;
         } else {
             let mut row = vec![job.name.clone()];
             for c in cells.iter().filter(|c| c.backend != "slugs") {
@@ -265,9 +273,10 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                 row.push(ratio(auto_s, best));
             }
             row.push(agree.to_string());
-            println!("{}", table.line(&row));
+            bar.suspend(|| say!("{}", table.line(&row)))?;
         }
     }
+    bar.finish();
     eprintln!("{done} specs: {disagree} disagree, {failed} backend errors");
     if out_of_time {
         let limit = run_deadline.map_or(0.0, |d| d.limit.as_secs_f64());

@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args, Debug)]
 pub struct DatasetsArgs {
     /// The seed of data collection (the bundled data uses 1).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
+          value_parser = super::limits::parse_u64)]
     pub seed: u64,
     /// The folder to write `<domain>/` into.
     #[arg(long, value_name = "DIR", default_value = "datasets")]
@@ -143,7 +144,7 @@ pub fn run(args: &DatasetsArgs) -> Result<i32, CliError> {
         let dir = args.out.join(name);
         std::fs::create_dir_all(&args.out).map_err(|e| CliError::io(&args.out, e))?;
         let (s, changed) = write_domain(d.as_ref(), args.seed, &dir, args.force)?;
-        println!(
+        say!(
             "{name}: {} transitions in {} episodes, {} images, {} files in {}{}",
             s.rows,
             s.episodes,
@@ -151,7 +152,7 @@ pub fn run(args: &DatasetsArgs) -> Result<i32, CliError> {
             s.files,
             dir.display(),
             if changed { "" } else { " (unchanged)" }
-        );
+        )?;
     }
     Ok(0)
 }

@@ -8,11 +8,11 @@
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
 use super::output::write_atomic;
+use super::progress::Progress;
 use super::{semantics_name, CliError};
 use crate::bdd::{self, BddError};
 use crate::game::{self, Deadline, GameError, InitSemantics, SolveOptions};
 use crate::spec::random::{self, generate, GenConfig, RandomSpec};
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -28,7 +28,8 @@ pub struct FuzzArgs {
     pub count: u64,
     /// Seed of the run: spec k is generated from seed + k, so a run is reproducible
     /// and a single spec can be regenerated.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(long, value_name = "S", default_value_t = 0, allow_hyphen_values = true,
+          value_parser = super::limits::parse_u64)]
     pub seed: u64,
     /// Most boolean state bits per spec (booleans plus integer bits), 1 to 64.
     #[arg(long, value_name = "K", default_value_t = 6, allow_hyphen_values = true,
@@ -170,22 +171,6 @@ pub fn disagreement(r: &RandomSpec) -> Option<Answers> {
         .find(Answers::bad)
 }
 
-/// A progress bar on stderr: `[=====>     ] k/n`.
-fn progress(k: u64, n: u64) {
-    let width = 40u64;
-    let done = (k * width).checked_div(n).unwrap_or(width);
-    let bar: String = (0..width)
-        .map(|i| match i.cmp(&done) {
-            std::cmp::Ordering::Less => '=',
-            std::cmp::Ordering::Equal => '>',
-            std::cmp::Ordering::Greater => ' ',
-        })
-        .collect();
-    let mut e = std::io::stderr().lock();
-    let _ = write!(e, "\r[{bar}] {k}/{n}");
-    let _ = e.flush();
-}
-
 /// Shrinks the disagreement `found` on `r` (spec number `seed`) and writes it to
 /// `--out`; returns the file written. Shrinking stops at the deadline.
 fn shrink_and_write(
@@ -231,14 +216,11 @@ pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
     let base = args.limits.solve_options(start);
     let deadline = base.deadline;
     let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
-    let step = (args.count / 200).max(1);
+    let bar = Progress::bar(args.count);
     let (mut checked, mut skipped) = (0u64, 0u64);
     let mut found: Vec<PathBuf> = Vec::new();
     let mut out_of_time = false;
     for k in 0..args.count {
-        if k % step == 0 {
-            progress(k, args.count);
-        }
         if deadline.is_some_and(|d| d.passed()) {
             out_of_time = true;
             break;
@@ -258,14 +240,14 @@ pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
         });
         let written = match &bad {
             Some(b) => {
-                eprintln!(
-                    "\nseed {seed}: explicit says {}, bdd says {} ({} semantics); shrinking",
+                bar.note(&format!(
+                    "seed {seed}: explicit says {}, bdd says {} ({} semantics); shrinking",
                     b.explicit.text(),
                     b.bdd.text(),
                     semantics_name(b.semantics)
-                );
+                ));
                 let p = shrink_and_write(args, seed, &r, b, &base, deadline)?;
-                println!("disagreement written to {}", p.display());
+                bar.suspend(|| say!("disagreement written to {}", p.display()))?;
                 found.push(p.clone());
                 Some(p)
             }
@@ -310,11 +292,9 @@ pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
             skipped += 1;
         }
         checked += 1;
+        bar.inc();
     }
-    if !out_of_time {
-        progress(args.count, args.count);
-    }
-    eprintln!();
+    bar.finish();
     let summary = format!(
         "{checked} of {} random specs checked ({skipped} skipped over a limit): {}",
         args.count,
@@ -328,7 +308,7 @@ pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
             )
         }
     );
-    println!("{summary}");
+    say!("{summary}")?;
     if out_of_time {
         let limit = deadline.map_or(0.0, |d| d.limit.as_secs_f64());
         eprintln!("error: time limit reached (--time-limit {limit}) after {checked} specs");

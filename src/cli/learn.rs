@@ -9,6 +9,7 @@
 //! projection; `--png` then draws the components' pixel rows side by side.
 
 use super::output::{check_output, write_atomic, write_or_stdout};
+use super::progress::Progress as Bar;
 use super::CliError;
 use crate::domains::dataset::{self, read_transitions, Observation};
 use crate::domains::GrayImage;
@@ -22,7 +23,7 @@ use crate::skills::compare::{compare, Comparison};
 use crate::skills::encode::encode_skills;
 use crate::skills::figure::symbols_png;
 use crate::skills::SkillModel;
-use std::io::{IsTerminal, Write};
+
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -38,7 +39,8 @@ pub struct LearnArgs {
     #[arg(long)]
     pub report: bool,
     /// Seed of the learner's random choices.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true,
+          value_parser = super::limits::parse_u64)]
     pub seed: u64,
     /// Learn as if this skill had never been given: its transitions and its oracle
     /// column are dropped first (blocks' spec 4: `--drop-skill c_to_b`). Repeatable.
@@ -50,7 +52,8 @@ pub struct LearnArgs {
     pub truth: Option<PathBuf>,
     /// Camera datasets: the number of components images are reduced to (the first is
     /// the exposure, the others independent components; the paper keeps 5).
-    #[arg(long, value_name = "K", default_value_t = PAPER_COMPONENTS)]
+    #[arg(long, value_name = "K", default_value_t = PAPER_COMPONENTS, allow_hyphen_values = true,
+          value_parser = super::limits::parse_positive)]
     pub components: usize,
     /// Draw the model as a PNG picture: the learned symbols' groundings (the paper's
     /// Figure 4: boxes over the table seen from above, one strip per other variable),
@@ -142,18 +145,13 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         ..LearnOptions::default()
     };
     // Progress only for a person watching: stderr is also where errors go.
-    let show = std::io::stderr().is_terminal();
+    let bar = Bar::bar(0);
     let progress = |p: Progress| {
-        if show {
-            let mut e = std::io::stderr().lock();
-            let _ = write!(e, "\r\x1b[Klearning: {} {}/{}", p.stage, p.done, p.total);
-            let _ = e.flush();
-        }
+        bar.message(format!("learning: {}", p.stage));
+        bar.set(p.done as u64, p.total as u64);
     };
     let learned = learn_dataset(&ds, args.components, &opts, &progress);
-    if show {
-        eprint!("\r\x1b[K");
-    }
+    bar.finish();
     let learned = learned?;
     let model = &learned.model;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;

@@ -62,6 +62,15 @@ pub fn parse_count_in(s: &str, lo: usize, hi: usize) -> Result<usize, String> {
     }
 }
 
+/// Parses a seed or other 64-bit whole number, 0 or more.
+pub fn parse_u64(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if v < 0 => Err(format!("'{s}' is negative; it must be 0 or more")),
+        Ok(v) => u64::try_from(v).map_err(|_| format!("'{s}' is more than {}", u64::MAX)),
+        Err(_) => Err(format!("'{s}' is not a whole number")),
+    }
+}
+
 /// Parses a count: a whole number, 0 or more.
 pub fn parse_count(s: &str) -> Result<usize, String> {
     match s.trim().parse::<i128>() {

@@ -4,7 +4,16 @@
 //! [`compare`], [`fuzz`], [`encode`], [`datasets`], [`simulate`], [`learn`], [`repair`](mod@repair));
 //! shared pieces are the backend choice
 //! ([`backend`]), the atomic file writer ([`output`]), the JSON-lines stream ([`jsonl`]),
-//! the resource limits ([`limits`]) and the Slugs runner ([`slugs`]).
+//! the resource limits ([`limits`]), the progress bar ([`progress`]), the checked
+//! stdout writer (`say!`, [`output::say_line`]) and the Slugs runner ([`slugs`]).
+
+/// `println!` that returns `Err(CliError)` on a closed or full stdout instead of
+/// panicking ([`output::say_line`]).
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::cli::output::say_line(format_args!($($arg)*))
+    };
+}
 
 pub mod backend;
 pub mod bench;
@@ -17,6 +26,7 @@ pub mod jsonl;
 pub mod learn;
 pub mod limits;
 pub mod output;
+pub mod progress;
 pub mod repair;
 pub mod repair_bench;
 pub mod simulate;

@@ -140,6 +140,18 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// Prints one line on standard output, flushed. Every command prints through this
+/// (the `say!` macro of [`crate::cli`]), so a closed or full stdout (`| head`,
+/// `> /dev/full`) ends the command with an error naming standard output, never a panic
+/// as `println!` would.
+pub fn say_line(args: std::fmt::Arguments<'_>) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    out.write_fmt(args)
+        .and_then(|()| out.write_all(b"\n"))
+        .and_then(|()| out.flush())
+        .map_err(|e| CliError::io("<stdout>", e))
+}
+
 /// Writes `contents` to standard output.
 fn write_stdout(contents: &[u8]) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();

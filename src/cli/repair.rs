@@ -6,6 +6,7 @@ use super::encode::TaskInputs;
 use super::jsonl::{self, JsonlWriter};
 use super::limits::{Limits, EXIT_LIMIT};
 use super::output::{check_output, write_or_stdout};
+use super::progress::Progress as Bar;
 use super::{semantics, CliError, EXIT_REALIZABLE};
 use crate::game::GameError;
 use crate::repair::synthesis::{repair_spec, PlainSpec, SynthesisOptions};
@@ -13,9 +14,7 @@ use crate::repair::{
     repair, Event, Method, Outcome, Problem, Progress, RepairError, RepairOptions, Space,
     Suggestion, Summary,
 };
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -50,7 +49,8 @@ pub struct RepairArgs {
     #[arg(long, value_enum, default_value_t = MethodArg::Sat)]
     pub method: MethodArg,
     /// At most this many new skills per suggestion.
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    #[arg(long, value_name = "N", default_value_t = 1, allow_hyphen_values = true,
+          value_parser = super::limits::parse_count)]
     pub max_new: usize,
     /// Only suggestions with a new skill that has the precondition of a skill leading
     /// into a dead end of the counter-strategy (Algorithm 1's restriction; `enumerate`
@@ -59,7 +59,8 @@ pub struct RepairArgs {
     pub not_first: bool,
     /// Extra skills synthesis-based repair adds to a skill model (no precondition, any
     /// outcome the hard constraints allow).
-    #[arg(long, value_name = "K", default_value_t = 2)]
+    #[arg(long, value_name = "K", default_value_t = 2, allow_hyphen_values = true,
+          value_parser = super::limits::parse_count)]
     pub extra_skills: usize,
     /// Slugs' `--sysInitRoboticsSemantics`.
     #[arg(long)]
@@ -69,7 +70,8 @@ pub struct RepairArgs {
     #[arg(long, value_name = "FILE")]
     pub jsonl: Option<PathBuf>,
     /// Write the model with suggestion K (1-based) added to `-o`.
-    #[arg(long, value_name = "K", requires = "output")]
+    #[arg(long, value_name = "K", requires = "output", allow_hyphen_values = true,
+          value_parser = super::limits::parse_count)]
     pub apply: Option<usize>,
     /// Where `--apply` writes the repaired `skills.json` (`-` for stdout).
     #[arg(short = 'o', long = "output", value_name = "FILE", requires = "apply")]
@@ -79,7 +81,8 @@ pub struct RepairArgs {
     pub json: bool,
     /// Stop after this many verified suggestions (the search is then not complete;
     /// exit code 0).
-    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "K", allow_hyphen_values = true,
+          value_parser = |s: &str| super::limits::parse_positive(s).map(|v| v as u64))]
     pub max_suggestions: Option<u64>,
     /// Resource limits (`--time-limit` bounds the whole search).
     #[command(flatten)]
@@ -94,22 +97,13 @@ enum Line<'a> {
     Summary(&'a Summary),
 }
 
-/// The progress bar on stderr (drawn only on a terminal).
-fn progress_bar(method: Method) -> ProgressBar {
-    let target = if std::io::stderr().is_terminal() {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
-    let bar = ProgressBar::with_draw_target(None, target);
-    let style = match method {
-        Method::Sat | Method::Synthesis => "{spinner} {elapsed_precise} {msg}",
-        Method::Enumerate => "{bar:30} {pos}/{len} {elapsed_precise} {msg}",
-    };
-    if let Ok(s) = ProgressStyle::with_template(style) {
-        bar.set_style(s);
+/// The progress on stderr (drawn only on a terminal): a bar over the combinations for
+/// the enumeration, a spinner for the searches of unknown length.
+fn progress_bar(method: Method) -> Bar {
+    match method {
+        Method::Sat | Method::Synthesis => Bar::spinner(),
+        Method::Enumerate => Bar::bar(0),
     }
-    bar
 }
 
 fn progress_message(p: &Progress) -> String {
@@ -273,10 +267,7 @@ fn summary_text(s: &Summary) -> String {
 /// Prints `text` and a newline on stdout, flushed; a closed or full stdout is an error
 /// (the run stops with it), not a panic.
 fn say(text: &str) -> Result<(), RepairError> {
-    let mut out = std::io::stdout().lock();
-    writeln!(out, "{text}")
-        .and_then(|()| out.flush())
-        .map_err(|e| RepairError::Stopped(format!("standard output: {e}")))
+    super::output::say_line(format_args!("{text}")).map_err(|e| RepairError::Stopped(e.to_string()))
 }
 
 /// The `--json` document.
@@ -386,15 +377,15 @@ fn report(
         match event {
             Event::Space(s) => {
                 if let Some(len) = (method == Method::Enumerate).then_some(s.combinations) {
-                    bar.set_length(len);
+                    bar.length(len);
                 }
                 if text && method != Method::Synthesis {
                     bar.suspend(|| say(&space_text(s, args.max_new)))?;
                 }
             }
             Event::Progress(p) => {
-                bar.set_position(p.tried);
-                bar.set_message(progress_message(p));
+                bar.position(p.tried);
+                bar.message(progress_message(p));
             }
             Event::Suggestion(s) => {
                 if let Some(w) = stream.as_mut() {
@@ -409,7 +400,7 @@ fn report(
         }
         Ok(())
     });
-    bar.finish_and_clear();
+    bar.finish();
     if let Err(CliError::Game(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })) =
         &outcome
     {

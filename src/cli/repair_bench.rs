@@ -38,7 +38,8 @@ pub struct RepairBenchArgs {
     #[arg(long)]
     pub verify: bool,
     /// Seconds each run may take; a run stopped by it is a row with `complete: false`.
-    #[arg(long, value_name = "SECS")]
+    #[arg(long, value_name = "SECS", allow_hyphen_values = true,
+          value_parser = super::limits::parse_seconds)]
     pub time_per_run: Option<f64>,
     /// Print one JSON object per row (JSON lines) instead of a table.
     #[arg(long)]
@@ -265,7 +266,7 @@ pub fn run(args: &RepairBenchArgs) -> Result<i32, CliError> {
     }
     let mut file = jsonl::open(args.jsonl.as_deref(), false)?;
     if !args.json {
-        println!("{HEADER}");
+        say!("{HEADER}")?;
     }
     let mut all_complete = true;
     for t in &list {
@@ -284,9 +285,9 @@ pub fn run(args: &RepairBenchArgs) -> Result<i32, CliError> {
             if args.json {
                 let line = serde_json::to_string(&row)
                     .map_err(|e| CliError::Other(format!("JSON: {e}")))?;
-                println!("{line}");
+                say!("{line}")?;
             } else {
-                println!("{}", row_text(&row));
+                say!("{}", row_text(&row))?;
             }
         }
     }

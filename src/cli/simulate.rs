@@ -3,6 +3,7 @@
 
 use super::limits::{Limits, EXIT_LIMIT};
 use super::output::{check_output, write_atomic};
+use super::progress::Progress;
 use super::{semantics, CliError, EXIT_UNREALIZABLE};
 use crate::domains::{self, draw, simulate};
 use crate::game::SolveOptions;
@@ -32,7 +33,8 @@ pub struct SimulateArgs {
           value_parser = super::limits::parse_positive)]
     pub steps: usize,
     /// Seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
+          value_parser = super::limits::parse_u64)]
     pub seed: u64,
     /// Synthesize under the robotics initial-state semantics.
     #[arg(long)]
@@ -157,8 +159,14 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         deadline: args.limits.deadline(start),
         ..simulate::SimOptions::default()
     };
-    let report = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim)
+    let bar = Progress::bar(args.runs as u64);
+    bar.message(format!("runs of {file}"));
+    let report =
+        simulate::simulate_with_progress(d.as_ref(), &model, &spec, &strategy, &sim, &|done| {
+            bar.position(done as u64)
+        })
         .map_err(|e| other(e.to_string()))?;
+    bar.finish();
     if let (Some(p), Some(first)) = (&args.png, report.runs.first()) {
         let bytes = draw::run_png(d.as_ref(), first).map_err(other)?;
         write_atomic(p, &bytes)?;
@@ -171,14 +179,14 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
     if args.json {
         let mut v = serde_json::to_value(&report).map_err(|e| other(e.to_string()))?;
         v["strategy_nodes"] = strategy.nodes.len().into();
-        println!("{v}");
+        say!("{v}")?;
     } else {
         if report.runs.len() <= 20 {
             for (i, r) in report.runs.iter().enumerate() {
-                println!(
+                say!(
                     "run {i}: {} steps, goals reached {:?} (held {:?}), {} violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills",
                     r.steps, r.goals_reached, r.goals_visited, r.safety_violations, r.no_symbol_steps, r.ambiguous_steps, r.refused_skills
-                );
+                )?;
             }
         }
         let least: Vec<usize> = (0..report.goals)
@@ -191,7 +199,7 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
                     .unwrap_or(0)
             })
             .collect();
-        println!(
+        say!(
             "{} runs x {} steps ({} strategy nodes): every goal reached in {} runs (fewest steps reaching each goal in a run {:?}); {} safety violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills (user inputs: {})",
             report.runs.len(),
             args.steps,
@@ -203,7 +211,7 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
             t.ambiguous_steps,
             t.refused_skills,
             report.user_inputs.join(", ")
-        );
+        )?;
     }
     if report.stopped_by_deadline {
         let last = report.runs.last().map_or(0, |r| r.steps);

@@ -131,17 +131,20 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             "seconds": seconds,
             "written": written,
         });
-        println!("{doc}");
+        say!("{doc}")?;
     } else {
-        println!("{answer}");
+        say!("{answer}")?;
         if let Some(r) = &regions {
-            println!(
+            say!(
                 "bdd: the environment wins from {} of {} reachable states ({} of {} valuations)",
-                r.env_winning, r.states, r.env_winning_all, r.all_states
-            );
+                r.env_winning,
+                r.states,
+                r.env_winning_all,
+                r.all_states
+            )?;
         }
         if used == Backend::Bdd {
-            println!(
+            say!(
                 "bdd: {} winning of {} states; {:.3} s (parse {:.3}, build {:.3}, solve {:.3})",
                 st.winning_states,
                 st.states,
@@ -149,9 +152,9 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
                 parse_seconds,
                 st.build_seconds,
                 st.solve_seconds
-            );
+            )?;
         } else {
-            println!(
+            say!(
             "{} states, {} choice nodes, {} edges, {} winning; {:.3} s (parse {:.3}, build {:.3}, solve {:.3})",
             st.states,
             st.choice_nodes,
@@ -161,7 +164,7 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
             parse_seconds,
             st.build_seconds,
             st.solve_seconds
-            );
+            )?;
         }
     }
     if !failed.is_empty() {
