@@ -511,3 +511,35 @@ fn progress_is_never_drawn_into_a_log() {
         assert!(err.lines().count() <= 2, "{args:?}: {err}");
     }
 }
+
+#[test]
+fn an_output_in_proc_is_refused_before_the_work_naming_what_and_where() {
+    let o = synth(&["--json", "--counter-strategy", "/proc/x"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains(
+            "cannot write the counter-strategy to /proc/x: the folder /proc does not take new files"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let blocks = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/blocks");
+    let t = std::time::Instant::now();
+    let o = bin()
+        .arg("learn")
+        .arg(&blocks)
+        .args(["-o", "/proc/x/y"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("cannot write the model to /proc/x/y: there is no folder /proc/x"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        t.elapsed().as_secs_f64() < 1.0,
+        "learned first: {:?}",
+        t.elapsed()
+    );
+}

@@ -35,9 +35,9 @@ pub(crate) struct Prepared<'a> {
     pub guarantees: Vec<Program>,
     /// Environment moves x' from a state, by the reference enumerator (never the
     /// solver's propagating one, so that a bug there cannot fool both).
-    pub env_moves: Enumerator,
+    pub env_moves: Remembered,
     /// System replies y' after a state and an environment move, likewise.
-    pub sys_replies: Enumerator,
+    pub sys_replies: Remembered,
     pub scratch: Vec<u8>,
     pub ws: Workspace,
     /// Scratch of the transition enumerators.
@@ -130,8 +130,8 @@ impl<'a> Prepared<'a> {
             sys_safety: compile(spec, &sys_safety),
             assumptions: compile(spec, &assumptions),
             guarantees: compile(spec, &guarantees),
-            env_moves: Enumerator::new(&spec.arena, &env_safety, env_vars, Target::Next, words),
-            sys_replies: Enumerator::new(&spec.arena, &sys_safety, sys_vars, Target::Next, words),
+            env_moves: Remembered::new(spec, &env_safety, env_vars),
+            sys_replies: Remembered::new(spec, &sys_safety, sys_vars),
             scratch: Vec::new(),
             ws: Workspace::default(),
             trans_ws: Workspace::default(),
@@ -173,6 +173,75 @@ impl<'a> Prepared<'a> {
     pub fn env_part(&self, words: &[u64], out: &mut Vec<u64>) {
         out.clear();
         out.extend(words.iter().zip(&self.env_mask).map(|(w, m)| w & m));
+    }
+}
+
+/// The reference enumerator with its answers remembered. What one call yields depends
+/// only on the current-copy bits its conjuncts read and on the fixed next-copy bits
+/// (`base`), so the answers are kept under exactly those bits and replayed for the
+/// next call with the same ones (a counter-strategy visits the same position with
+/// different memory many times). Bounded: the memory is emptied past 64 MiB.
+pub(crate) struct Remembered {
+    en: Enumerator,
+    /// Current-copy bits the conjuncts read.
+    read: Vec<u64>,
+    words: usize,
+    /// Per key: how many answers, and their words one after the other.
+    answers: hashbrown::HashMap<Vec<u64>, (usize, Vec<u64>)>,
+    bytes: usize,
+}
+
+/// Most bytes [`Remembered`] keeps before starting afresh.
+const REMEMBERED_BYTES: usize = 64 << 20;
+
+impl Remembered {
+    fn new(spec: &Spec, conjuncts: &[NodeId], order: Vec<VarId>) -> Remembered {
+        let words = spec.vocab.words();
+        let mut read = vec![0u64; words];
+        for f in conjuncts {
+            for (v, primed) in spec.arena.support(*f) {
+                if !primed {
+                    set_bit(&mut read, v.index(), true);
+                }
+            }
+        }
+        Remembered {
+            en: Enumerator::new(&spec.arena, conjuncts, order, Target::Next, words),
+            read,
+            words,
+            answers: hashbrown::HashMap::new(),
+            bytes: 0,
+        }
+    }
+
+    /// [`Enumerator::for_each`] over the next copy from the current state `fixed` and
+    /// the fixed next-copy values `base`, through the remembered answers.
+    pub fn for_each(
+        &mut self,
+        fixed: &[u64],
+        base: &[u64],
+        ws: &mut Workspace,
+        f: &mut dyn FnMut(&[u64]) -> bool,
+    ) -> bool {
+        let mut key: Vec<u64> = fixed.iter().zip(&self.read).map(|(a, m)| a & m).collect();
+        key.extend_from_slice(base);
+        if !self.answers.contains_key(&key) {
+            let (mut n, mut all) = (0usize, Vec::new());
+            self.en.for_each(fixed, base, ws, &mut |y| {
+                n += 1;
+                all.extend_from_slice(y);
+                true
+            });
+            self.bytes += (all.len() + key.len()) * 8;
+            if self.bytes > REMEMBERED_BYTES {
+                self.answers.clear();
+                self.bytes = (all.len() + key.len()) * 8;
+            }
+            self.answers.insert(key.clone(), (n, all));
+        }
+        let (n, all) = &self.answers[&key];
+        let w = self.words;
+        (0..*n).all(|i| f(&all[i * w..(i + 1) * w]))
     }
 }
 

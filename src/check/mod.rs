@@ -7,7 +7,8 @@
 //! (iterative Tarjan). It reads the spec through the reference enumerator and plain
 //! (compiled) formula evaluation only, never the solver's propagating successor search
 //! (`logic::succ`), and imports nothing from [`crate::game`]: the strategies are the
-//! neutral [`crate::solution`] types. A bug in the solver's successor search therefore
+//! neutral [`crate::solution`] types. The enumerator's answers are remembered under the
+//! bits they depend on (a counter-strategy meets one position with many memories). A bug in the solver's successor search therefore
 //! shows up as a failed check instead of fooling solver and checker alike (see the
 //! test-only mutation switch in `logic::succ`). Semantics are Slugs': liveness formulas label transitions, an
 //! environment without a legal move loses, a system without a legal reply loses.
