@@ -267,7 +267,10 @@ fn summary_text(s: &Summary) -> String {
 /// Prints `text` and a newline on stdout, flushed; a closed or full stdout is an error
 /// (the run stops with it), not a panic.
 fn say(text: &str) -> Result<(), RepairError> {
-    super::output::say_line(format_args!("{text}")).map_err(|e| RepairError::Stopped(e.to_string()))
+    super::output::say_line(format_args!("{text}")).map_err(|e| match e {
+        CliError::Io { source, .. } => RepairError::Stopped(format!("standard output: {source}")),
+        other => RepairError::Stopped(other.to_string()),
+    })
 }
 
 /// The `--json` document.
