@@ -131,13 +131,11 @@ fn fuzz_regressions_agree() {
 }
 
 /// Found by the differential proptest once `check` stopped using `logic::succ`: the
-/// explicit solver's strategy lets the environment, from en0 = 3 with e4 (or e1, e3)
-/// true, move to en0' ∈ {1, 2} with e1', e3', e4' all false, which ENV_TRANS_HARD
-/// forbids (from en0 = 3 with e1 = e3 = e4 = false it correctly does not). The fast
-/// enumerator alone gives the 18 legal moves from each of these states, so the extra
-/// ones come from exploration or extraction in `game`. Ignored until that is fixed.
+/// explicit solver's strategy let the environment, from en0 = 3 with e4 (or e1, e3)
+/// true, move to en0' in {1, 2} with e1', e3', e4' all false, which ENV_TRANS_HARD
+/// forbids. `SplitCache` had split the clause (e1' | e3' | e4') off the component of
+/// en0' and e3' (a union-find link was overwritten), so replayed products broke it.
 #[test]
-#[ignore = "known bug: explicit strategy has illegal environment moves on this spec"]
 fn explicit_strategy_keeps_to_env_safety_on_a_comparison_spec() {
     let spec = taskrepair::spec::structured::parse(
         "[INPUT]\nen0: 1...3\ne1\ne3\ne4\n\n[OUTPUT]\n\n[ENV_TRANS_HARD]\n(((en0 > en0') & (e4' | e1')) | e3')\n",

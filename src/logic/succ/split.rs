@@ -97,13 +97,17 @@ impl Split {
         let mut parent: Vec<u32> = (0..n as u32).collect();
         for (free, _) in constraints.iter() {
             if let Some((&first, rest)) = free.split_first() {
-                let a = root(&mut parent, first);
+                // `a` stays the root of everything joined so far: each union links two
+                // roots, the smaller one winning, so component numbering is by first
+                // position.
+                let mut a = root(&mut parent, first);
                 for &p in rest {
                     let b = root(&mut parent, p);
-                    // The smaller root wins, so component numbering is by first position.
-                    let (lo, hi) = (a.min(b), a.max(b));
-                    parent[hi as usize] = lo;
-                    parent[a as usize] = lo;
+                    if a != b {
+                        let (lo, hi) = (a.min(b), a.max(b));
+                        parent[hi as usize] = lo;
+                        a = lo;
+                    }
                 }
             }
         }

@@ -716,3 +716,20 @@ fn split_cache_on_a_skill_game() {
     let (lookups, hits) = cache.hit_rate();
     assert!(hits * 2 >= lookups, "{hits} hits in {lookups} lookups");
 }
+
+/// A constraint whose positions reach an existing component through its second
+/// position and a new one through its third joins all three (the union once lost the
+/// first link: {0, 1, 3} and {2, 3, 4} split into two components).
+#[test]
+fn components_join_through_any_position_of_a_constraint() {
+    let mut c = split::Constraints::default();
+    c.push([0, 1, 3], []);
+    c.push([2, 3, 4], []);
+    let s = split::Split::new(1, &[0, 1, 2, 3, 4], &c);
+    assert_eq!(s.components(), 1);
+    let mut c = split::Constraints::default();
+    c.push([0, 1], []);
+    c.push([3, 4], []);
+    c.push([2], []);
+    assert_eq!(split::Split::new(1, &[0, 1, 2, 3, 4], &c).components(), 3);
+}
