@@ -15,4 +15,5 @@ pub mod learn;
 pub mod logic;
 pub mod repair;
 pub mod skills;
+pub mod solution;
 pub mod spec;

@@ -72,7 +72,11 @@ fn check_random(r: &RandomSpec) -> Result<(), TestCaseError> {
         .to_spec()
         .map_err(|e| TestCaseError::fail(format!("{e}\n{}", r.to_structured())))?;
     if let Err(first) = agree(&spec) {
-        let small = r.minimise(300, &mut |c| c.to_spec().is_ok_and(|s| agree(&s).is_err()));
+        let small = r.minimise(
+            300,
+            &mut |c| c.to_spec().is_ok_and(|s| agree(&s).is_err()),
+            &|| false,
+        );
         let why = small
             .to_spec()
             .map_err(|e| e.to_string())
@@ -124,4 +128,19 @@ fn fuzz_regressions_agree() {
         n += 1;
     }
     eprintln!("{n} fuzz regressions agree");
+}
+
+/// Found by the differential proptest once `check` stopped using `logic::succ`: the
+/// explicit solver's strategy let the environment, from en0 = 3 with e4 (or e1, e3)
+/// true, move to en0' in {1, 2} with e1', e3', e4' all false, which ENV_TRANS_HARD
+/// forbids. `SplitCache` had split the clause (e1' | e3' | e4') off the component of
+/// en0' and e3' (a union-find link was overwritten), so replayed products broke it.
+#[test]
+fn explicit_strategy_keeps_to_env_safety_on_a_comparison_spec() {
+    let spec = taskrepair::spec::structured::parse(
+        "[INPUT]\nen0: 1...3\ne1\ne3\ne4\n\n[OUTPUT]\n\n[ENV_TRANS_HARD]\n(((en0 > en0') & (e4' | e1')) | e3')\n",
+        "<regression>",
+    )
+    .expect("parses");
+    agree(&spec).expect("explicit and bdd agree and their strategies pass the check");
 }

@@ -3,10 +3,9 @@
 //! allocation-free set of packed keys.
 
 use super::CheckError;
-use crate::game::InitSemantics;
-use crate::logic::enumerate::Workspace;
-use crate::logic::succ::{FastEnumerator, FastWorkspace};
+use crate::logic::enumerate::{Enumerator, Target, Workspace};
 use crate::logic::{get_bit, set_bit, NodeId, Program, VarId, Vocabulary};
+use crate::solution::InitSemantics;
 use crate::spec::Spec;
 
 /// Name of a semantics for messages.
@@ -34,19 +33,15 @@ pub(crate) struct Prepared<'a> {
     pub sys_safety: Vec<Program>,
     pub assumptions: Vec<Program>,
     pub guarantees: Vec<Program>,
-    /// Environment moves x' from a state.
-    pub env_moves: FastEnumerator,
-    /// System replies y' after a state and an environment move.
-    pub sys_replies: FastEnumerator,
+    /// Environment moves x' from a state, by the reference enumerator (never the
+    /// solver's propagating one, so that a bug there cannot fool both).
+    pub env_moves: Remembered,
+    /// System replies y' after a state and an environment move, likewise.
+    pub sys_replies: Remembered,
     pub scratch: Vec<u8>,
     pub ws: Workspace,
     /// Scratch of the transition enumerators.
-    pub fast_ws: FastWorkspace,
-    /// ρe with nothing left free: tests one full transition, visiting only the clauses
-    /// the state can falsify (instead of evaluating every conjunct).
-    env_holds: FastEnumerator,
-    /// ρs with nothing left free, likewise.
-    sys_holds: FastEnumerator,
+    pub trans_ws: Workspace,
 }
 
 fn compile(spec: &Spec, fs: &[NodeId]) -> Vec<Program> {
@@ -135,32 +130,23 @@ impl<'a> Prepared<'a> {
             sys_safety: compile(spec, &sys_safety),
             assumptions: compile(spec, &assumptions),
             guarantees: compile(spec, &guarantees),
-            env_moves: FastEnumerator::new(&spec.arena, &env_safety, env_vars, words, n_vars),
-            sys_replies: FastEnumerator::new(&spec.arena, &sys_safety, sys_vars, words, n_vars),
-            env_holds: FastEnumerator::new(&spec.arena, &env_safety, Vec::new(), words, n_vars),
-            sys_holds: FastEnumerator::new(&spec.arena, &sys_safety, Vec::new(), words, n_vars),
+            env_moves: Remembered::new(spec, &env_safety, env_vars),
+            sys_replies: Remembered::new(spec, &sys_safety, sys_vars),
             scratch: Vec::new(),
             ws: Workspace::default(),
-            fast_ws: FastWorkspace::default(),
+            trans_ws: Workspace::default(),
         })
     }
 
-    /// The first conjunct of ρe false on the transition (cur, next), if any.
+    /// The first conjunct of ρe false on the transition (cur, next), if any (each
+    /// conjunct evaluated on the full transition).
     pub fn env_violation(&mut self, cur: &[u64], next: &[u64]) -> Option<usize> {
-        if holds(&self.env_holds, &mut self.fast_ws, cur, next) {
-            None
-        } else {
-            first_false(&self.env_safety, cur, next, &mut self.scratch)
-        }
+        first_false(&self.env_safety, cur, next, &mut self.scratch)
     }
 
     /// The first conjunct of ρs false on the transition (cur, next), if any.
     pub fn sys_violation(&mut self, cur: &[u64], next: &[u64]) -> Option<usize> {
-        if holds(&self.sys_holds, &mut self.fast_ws, cur, next) {
-            None
-        } else {
-            first_false(&self.sys_safety, cur, next, &mut self.scratch)
-        }
+        first_false(&self.sys_safety, cur, next, &mut self.scratch)
     }
 
     /// The vocabulary.
@@ -190,15 +176,73 @@ impl<'a> Prepared<'a> {
     }
 }
 
-/// Whether the full transition (cur, next) satisfies an enumerator built with no free
-/// variables (its one candidate solution is `next` itself).
-fn holds(e: &FastEnumerator, ws: &mut FastWorkspace, cur: &[u64], next: &[u64]) -> bool {
-    let mut found = false;
-    e.for_each(cur, next, ws, &mut |_| {
-        found = true;
-        false
-    });
-    found
+/// The reference enumerator with its answers remembered. What one call yields depends
+/// only on the current-copy bits its conjuncts read and on the fixed next-copy bits
+/// (`base`), so the answers are kept under exactly those bits and replayed for the
+/// next call with the same ones (a counter-strategy visits the same position with
+/// different memory many times). Bounded: the memory is emptied past 64 MiB.
+pub(crate) struct Remembered {
+    en: Enumerator,
+    /// Current-copy bits the conjuncts read.
+    read: Vec<u64>,
+    words: usize,
+    /// Per key: how many answers, and their words one after the other.
+    answers: hashbrown::HashMap<Vec<u64>, (usize, Vec<u64>)>,
+    bytes: usize,
+}
+
+/// Most bytes [`Remembered`] keeps before starting afresh.
+const REMEMBERED_BYTES: usize = 64 << 20;
+
+impl Remembered {
+    fn new(spec: &Spec, conjuncts: &[NodeId], order: Vec<VarId>) -> Remembered {
+        let words = spec.vocab.words();
+        let mut read = vec![0u64; words];
+        for f in conjuncts {
+            for (v, primed) in spec.arena.support(*f) {
+                if !primed {
+                    set_bit(&mut read, v.index(), true);
+                }
+            }
+        }
+        Remembered {
+            en: Enumerator::new(&spec.arena, conjuncts, order, Target::Next, words),
+            read,
+            words,
+            answers: hashbrown::HashMap::new(),
+            bytes: 0,
+        }
+    }
+
+    /// [`Enumerator::for_each`] over the next copy from the current state `fixed` and
+    /// the fixed next-copy values `base`, through the remembered answers.
+    pub fn for_each(
+        &mut self,
+        fixed: &[u64],
+        base: &[u64],
+        ws: &mut Workspace,
+        f: &mut dyn FnMut(&[u64]) -> bool,
+    ) -> bool {
+        let mut key: Vec<u64> = fixed.iter().zip(&self.read).map(|(a, m)| a & m).collect();
+        key.extend_from_slice(base);
+        if !self.answers.contains_key(&key) {
+            let (mut n, mut all) = (0usize, Vec::new());
+            self.en.for_each(fixed, base, ws, &mut |y| {
+                n += 1;
+                all.extend_from_slice(y);
+                true
+            });
+            self.bytes += (all.len() + key.len()) * 8;
+            if self.bytes > REMEMBERED_BYTES {
+                self.answers.clear();
+                self.bytes = (all.len() + key.len()) * 8;
+            }
+            self.answers.insert(key.clone(), (n, all));
+        }
+        let (n, all) = &self.answers[&key];
+        let w = self.words;
+        (0..*n).all(|i| f(&all[i * w..(i + 1) * w]))
+    }
 }
 
 /// Index of the first program that is false on (cur, next), if any.
