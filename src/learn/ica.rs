@@ -72,8 +72,11 @@ pub struct IcaFit {
     pub difference_spectrum: Vec<f64>,
     /// Negentropy (log-cosh contrast) of each independent component on the images.
     pub negentropy: Vec<f64>,
-    /// Jacobi sweeps until no rotation improved the contrast.
+    /// Jacobi sweeps until no rotation improved the contrast (both steps, every group).
     pub sweeps: usize,
+    /// The groups of independent components (indices among `ic0`, `ic1`, …) that some
+    /// skill moves together: on the plates, one per plate.
+    pub groups: Vec<Vec<usize>>,
 }
 
 /// The names of `components` components: `exposure`, then `ic0`, `ic1`, ….
@@ -199,19 +202,20 @@ fn rotate(a: &[f64], b: &[f64], theta: f64) -> (Vec<f64>, Vec<f64>) {
     (ra, rb)
 }
 
-/// The best angle of a plane rotation of `(a, b)`: a coarse grid over a quarter turn,
-/// then a finer one around its best point. Returns (angle, contrast gain).
-fn best_rotation(a: &[f64], b: &[f64]) -> (f64, f64) {
-    let base = negentropy(a) + negentropy(b);
-    let score = |t: f64| {
+/// The best angle of a plane rotation of `(a, b)` for the pair contrast `score` (to be
+/// maximised): a coarse grid over a quarter turn, then a finer one around its best
+/// point. Returns (angle, contrast gain).
+fn best_rotation(a: &[f64], b: &[f64], score: &dyn Fn(&[f64], &[f64]) -> f64) -> (f64, f64) {
+    let base = score(a, b);
+    let at = |t: f64| {
         let (ra, rb) = rotate(a, b, t);
-        negentropy(&ra) + negentropy(&rb)
+        score(&ra, &rb)
     };
     let step = std::f64::consts::FRAC_PI_2 / ANGLE_STEPS as f64;
     let mut best = (0.0, base);
     for k in 1..ANGLE_STEPS {
         let t = k as f64 * step;
-        let v = score(t);
+        let v = at(t);
         if v > best.1 {
             best = (t, v);
         }
@@ -222,7 +226,7 @@ fn best_rotation(a: &[f64], b: &[f64]) -> (f64, f64) {
         if t == 0.0 {
             continue;
         }
-        let v = score(t);
+        let v = at(t);
         if v > best.1 {
             best = (t, v);
         }
@@ -230,16 +234,267 @@ fn best_rotation(a: &[f64], b: &[f64]) -> (f64, f64) {
     (best.0, best.1 - base)
 }
 
-/// Fits `components` components to `images` (distinct training images, each
-/// `width · height` grey levels) with the whitening taken from `differences` (post −
-/// pre of the transitions, same length). Deterministic.
-pub fn fit(
+/// Sparsity of a pair of whitened difference components: Σ z⁴ over the differences.
+/// A transition moves one object, so each difference lies in one object's subspace
+/// (orthogonal to the others' after whitening); a rotation mixing two objects'
+/// subspaces spreads every difference over more components and lowers the sum.
+fn sparsity(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().chain(b).map(|v| v.powi(4)).sum()
+}
+
+/// How evenly the mean moves of a group's skills spread over two of its components:
+/// Σ_k n_k (ln(a_k² / e_k) + ln(b_k² / e_k)), `e_k` the move's squared length in the
+/// group (`weights` holds n_k and e_k per skill). A move along one component alone
+/// gives −∞ (floored at 1e-12 of its length), so the optimum keeps every move off
+/// every axis: each move changes every component of its object by a clear margin.
+fn spread(a: &[f64], b: &[f64], weights: &[(f64, f64)]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(weights)
+        .map(|((x, y), &(n, e))| {
+            let share = |v: f64| (v * v / e).max(1e-12).ln();
+            n * (share(*x) + share(*y))
+        })
+        .sum()
+}
+
+/// Jacobi sweeps of plane rotations over the pairs of `pairs`, each maximising
+/// `contrast` on the rows of `y` (component × sample); every accepted rotation is
+/// applied to `y`, to the rows of `also` and to `rot`. Returns the sweeps made.
+fn jacobi(
+    y: &mut [Vec<f64>],
+    also: &mut [Vec<f64>],
+    rot: &mut DMatrix<f64>,
+    pairs: &[(usize, usize)],
+    contrast: &dyn Fn(&[f64], &[f64]) -> f64,
+) -> usize {
+    let n = rot.ncols();
+    let mut sweeps = 0;
+    while sweeps < MAX_SWEEPS {
+        sweeps += 1;
+        let mut improved = false;
+        for &(a, b) in pairs {
+            let (t, gain) = best_rotation(&y[a], &y[b], contrast);
+            if gain <= 1e-12 * contrast(&y[a], &y[b]).abs().max(1e-300) {
+                continue;
+            }
+            improved = true;
+            for rows in [&mut *y, &mut *also] {
+                if rows.is_empty() {
+                    continue;
+                }
+                let (ra, rb) = rotate(&rows[a], &rows[b], t);
+                rows[a] = ra;
+                rows[b] = rb;
+            }
+            let (c, s) = (t.cos(), t.sin());
+            for j in 0..n {
+                let (p, q) = (rot[(a, j)], rot[(b, j)]);
+                rot[(a, j)] = c * p + s * q;
+                rot[(b, j)] = -s * p + c * q;
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    sweeps
+}
+
+/// Per skill (of the differences' `skills`) with at least [`MIN_GROUP_ROWS`] rows: its
+/// row count and its mean per component of `z` (component × difference), with whether
+/// that mean is significant: above `k` standard errors of the skill's own spread (a
+/// t-test per skill and component, so that a region where the objects' images are
+/// noisier does not make noise look like a move).
+struct SkillMeans {
+    rows: Vec<f64>,
+    /// `mean[c][k]`: component c, skill k.
+    mean: Vec<Vec<f64>>,
+    moved: Vec<Vec<bool>>,
+}
+
+/// Fewer rows than this give no standard error worth testing against.
+pub const MIN_GROUP_ROWS: usize = 3;
+
+fn skill_means(z: &[Vec<f64>], skills: &[usize], k: f64) -> SkillMeans {
+    let n_skills = skills.iter().copied().max().map_or(0, |m| m + 1);
+    let members: Vec<Vec<usize>> = (0..n_skills)
+        .map(|a| (0..skills.len()).filter(|&t| skills[t] == a).collect())
+        .filter(|m: &Vec<usize>| m.len() >= MIN_GROUP_ROWS)
+        .collect();
+    let mut out = SkillMeans {
+        rows: members.iter().map(|m| m.len() as f64).collect(),
+        mean: Vec::with_capacity(z.len()),
+        moved: Vec::with_capacity(z.len()),
+    };
+    for zc in z {
+        let (mut means, mut moved) = (Vec::new(), Vec::new());
+        for m in &members {
+            let n = m.len() as f64;
+            let mu = m.iter().map(|&t| zc[t]).sum::<f64>() / n;
+            let var = m.iter().map(|&t| (zc[t] - mu).powi(2)).sum::<f64>() / (n - 1.0);
+            means.push(mu);
+            moved.push(mu.abs() > k * (var / n).sqrt());
+        }
+        out.mean.push(means);
+        out.moved.push(moved);
+    }
+    out
+}
+
+/// The groups of components that some skill moves together (union–find over the
+/// components each skill's mean moves significantly), each listed ascending; a
+/// component no skill moves is a group of its own.
+fn groups(means: &SkillMeans, components: usize) -> Vec<Vec<usize>> {
+    let mut parent: Vec<usize> = (0..components).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for k in 0..means.rows.len() {
+        let moved: Vec<usize> = (0..components).filter(|&c| means.moved[c][k]).collect();
+        for w in moved.windows(2) {
+            let (a, b) = (root(&mut parent, w[0]), root(&mut parent, w[1]));
+            parent[a.max(b)] = a.min(b);
+        }
+    }
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for c in 0..components {
+        let r = root(&mut parent, c);
+        match out.iter_mut().find(|g| g[0] == r) {
+            Some(g) => g.push(c),
+            None => out.push(vec![c]),
+        }
+    }
+    out
+}
+
+/// The differences' whitening: `ics` pixel directions along which the (blurred,
+/// mean-free) differences have unit mean square and no correlation, with the
+/// largest eigenvalues of their second moments (one more than kept) and the kept ones.
+struct Whitening {
+    white: Vec<Vec<f64>>,
+    spectrum: Vec<f64>,
+    kept: Vec<f64>,
+}
+
+/// Whitening from the differences' second moments, through their m × m Gram matrix:
+/// eigenvector u with eigenvalue λ gives the pixel direction Dᵀu / √λ, along which the
+/// differences have mean square λ / m.
+fn whiten(diffs: &[Vec<f64>], d: usize, ics: usize) -> Result<Whitening, LearnError> {
+    let m = diffs.len();
+    let gram = DMatrix::from_fn(m, m, |i, j| dot(&diffs[i], &diffs[j]));
+    let eig = SymmetricEigen::new(gram);
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let spectrum: Vec<f64> = order
+        .iter()
+        .take(ics + 1)
+        .map(|&k| eig.eigenvalues[k].max(0.0))
+        .collect();
+    let top = spectrum.first().copied().unwrap_or(0.0);
+    let mut white: Vec<Vec<f64>> = Vec::with_capacity(ics);
+    let mut kept = Vec::with_capacity(ics);
+    for &k in order.iter().take(ics) {
+        let lambda = eig.eigenvalues[k];
+        if !lambda.is_finite() || lambda <= 1e-9 * top {
+            return Err(LearnError::Input(format!(
+                "the transitions' differences span only {} directions; {ics} independent \
+                 components were asked",
+                white.len()
+            )));
+        }
+        let mut v = vec![0.0; d];
+        for (r, diff) in diffs.iter().enumerate() {
+            let u = eig.eigenvectors[(r, k)];
+            for (vj, dj) in v.iter_mut().zip(diff) {
+                *vj += u * dj;
+            }
+        }
+        let f = 1.0 / (lambda.sqrt() * (lambda / m as f64).sqrt());
+        v.iter_mut().for_each(|x| *x *= f);
+        white.push(v);
+        kept.push(lambda);
+    }
+    Ok(Whitening {
+        white,
+        spectrum,
+        kept,
+    })
+}
+
+/// The rotation of the whitened space (rows: components over whitened coordinates),
+/// the groups of components some skill moves together, and the sweeps made.
+struct Rotation {
+    rot: DMatrix<f64>,
+    groups: Vec<Vec<usize>>,
+    sweeps: usize,
+}
+
+/// Rotates the whitened differences `z` (component × difference; `skills` the skill of
+/// each difference) in two steps. First, over all pairs, towards sparse differences
+/// ([`sparsity`]): each object's subspace onto components of its own. Then the
+/// components are grouped by the skills that move them together ([`groups`], a t-test
+/// at `k` standard errors, the mask tolerance's multiple), and inside each group the
+/// skills' mean moves are spread over the group's components ([`spread`]): the first
+/// step lines one move of each object up with one component, which the other
+/// components of its object then barely see (on the plates, a plate's component moved
+/// by 1 of the mask tolerance when that plate went from dirty to clean), and the
+/// effect masks would split the object into factors.
+fn rotation(z: &[Vec<f64>], skills: &[usize], k: f64) -> Rotation {
+    let ics = z.len();
+    let mut y = z.to_vec();
+    let mut rot = DMatrix::<f64>::identity(ics, ics);
+    let all: Vec<(usize, usize)> = (0..ics)
+        .flat_map(|a| (a + 1..ics).map(move |b| (a, b)))
+        .collect();
+    let mut sweeps = jacobi(&mut y, &mut [], &mut rot, &all, &sparsity);
+    let means = skill_means(&y, skills, k);
+    let groups = groups(&means, ics);
+    let mut mu = means.mean.clone();
+    for g in &groups {
+        // Each skill whose mean moves this group, weighted by its rows, with its
+        // move's squared length in the group (constant under rotations inside it).
+        let movers: Vec<usize> = (0..means.rows.len())
+            .filter(|&s| g.iter().any(|&c| means.moved[c][s]))
+            .collect();
+        if g.len() < 2 || movers.is_empty() {
+            continue;
+        }
+        let weights: Vec<(f64, f64)> = movers
+            .iter()
+            .map(|&s| (means.rows[s], g.iter().map(|&c| mu[c][s].powi(2)).sum()))
+            .collect();
+        let mut sub: Vec<Vec<f64>> = (0..ics)
+            .map(|c| movers.iter().map(|&s| mu[c][s]).collect())
+            .collect();
+        let pairs: Vec<(usize, usize)> = g
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &a)| g[i + 1..].iter().map(move |&b| (a, b)))
+            .collect();
+        let score = |a: &[f64], b: &[f64]| spread(a, b, &weights);
+        sweeps += jacobi(&mut sub, &mut mu, &mut rot, &pairs, &score);
+    }
+    Rotation {
+        rot,
+        groups,
+        sweeps,
+    }
+}
+
+/// Checks the inputs of [`fit`]; returns the number of pixels.
+fn check_inputs(
     images: &[Vec<f64>],
     differences: &[Vec<f64>],
+    skills: &[usize],
     width: usize,
     height: usize,
     components: usize,
-) -> Result<(Projection, IcaFit), LearnError> {
+) -> Result<usize, LearnError> {
     let d = width.checked_mul(height).unwrap_or(0);
     if d == 0 || d > crate::skills::projection::MAX_PIXELS {
         return Err(LearnError::Input(format!(
@@ -248,6 +503,13 @@ pub fn fit(
     }
     if images.is_empty() || differences.is_empty() {
         return Err(LearnError::Input("no images to reduce".into()));
+    }
+    if skills.len() != differences.len() {
+        return Err(LearnError::Input(format!(
+            "{} skills for {} differences",
+            skills.len(),
+            differences.len()
+        )));
     }
     for (i, v) in images.iter().chain(differences).enumerate() {
         if v.len() != d {
@@ -270,115 +532,63 @@ pub fn fit(
             differences.len()
         )));
     }
+    Ok(d)
+}
+
+/// Fits `components` components to `images` (distinct training images, each
+/// `width · height` grey levels) with the whitening taken from `differences` (post −
+/// pre of the transitions, same length; `skills[t]` the skill of difference t), and
+/// components grouped by a t-test at `k` standard errors ([`rotation`]).
+/// Deterministic.
+pub fn fit(
+    images: &[Vec<f64>],
+    differences: &[Vec<f64>],
+    skills: &[usize],
+    size: (usize, usize),
+    components: usize,
+    k: f64,
+) -> Result<(Projection, IcaFit), LearnError> {
+    let (width, height) = size;
+    let d = check_inputs(images, differences, skills, width, height, components)?;
+    let ics = components - 1;
     let n = images.len();
     let raw_mean: Vec<f64> = (0..d)
         .map(|j| images.iter().map(|im| im[j]).sum::<f64>() / n as f64)
         .collect();
     let sd = BLUR_SD;
-    let free: Vec<Vec<f64>> = images
-        .iter()
-        .map(|im| blur(&mean_free(im), width, height, sd, false))
-        .collect();
-    let free_mean: Vec<f64> = (0..d)
-        .map(|j| free.iter().map(|im| im[j]).sum::<f64>() / n as f64)
-        .collect();
     let stride = differences.len().div_ceil(MAX_DIFFERENCES).max(1);
     let diffs: Vec<Vec<f64>> = differences
         .iter()
         .step_by(stride)
         .map(|v| blur(&mean_free(v), width, height, sd, false))
         .collect();
+    let diff_skills: Vec<usize> = skills.iter().copied().step_by(stride).collect();
     let m = diffs.len();
-
-    // Whitening from the differences' second moments, through their m × m Gram matrix:
-    // eigenvector u with eigenvalue λ gives the pixel direction Dᵀu / √λ, along which
-    // the differences have mean square λ / m.
-    let gram = DMatrix::from_fn(m, m, |i, j| dot(&diffs[i], &diffs[j]));
-    let eig = SymmetricEigen::new(gram);
-    let mut order: Vec<usize> = (0..m).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
-    let spectrum: Vec<f64> = order
+    let w = whiten(&diffs, d, ics)?;
+    let z: Vec<Vec<f64>> = w
+        .white
         .iter()
-        .take(ics + 1)
-        .map(|&k| eig.eigenvalues[k].max(0.0))
+        .map(|wv| diffs.iter().map(|df| dot(wv, df)).collect())
         .collect();
-    let top = spectrum.first().copied().unwrap_or(0.0);
-    let mut white: Vec<Vec<f64>> = Vec::with_capacity(ics);
-    for &k in order.iter().take(ics) {
-        let lambda = eig.eigenvalues[k];
-        if !lambda.is_finite() || lambda <= 1e-9 * top {
-            return Err(LearnError::Input(format!(
-                "the transitions' differences span only {} directions; {ics} independent \
-                 components were asked",
-                white.len()
-            )));
-        }
-        let mut v = vec![0.0; d];
-        for (r, diff) in diffs.iter().enumerate() {
-            let u = eig.eigenvectors[(r, k)];
-            for (vj, dj) in v.iter_mut().zip(diff) {
-                *vj += u * dj;
-            }
-        }
-        let f = 1.0 / (lambda.sqrt() * (lambda / m as f64).sqrt());
-        v.iter_mut().for_each(|x| *x *= f);
-        white.push(v);
-    }
-
-    // The images in the whitened coordinates, then Jacobi sweeps.
-    let centred: Vec<Vec<f64>> = free
-        .iter()
-        .map(|im| im.iter().zip(&free_mean).map(|(x, mu)| x - mu).collect())
-        .collect();
-    let mut y: Vec<Vec<f64>> = white
-        .iter()
-        .map(|w| centred.iter().map(|im| dot(w, im)).collect())
-        .collect();
-    let mut rot = DMatrix::<f64>::identity(ics, ics);
-    let mut sweeps = 0;
-    while sweeps < MAX_SWEEPS {
-        sweeps += 1;
-        let mut improved = false;
-        for a in 0..ics {
-            for b in a + 1..ics {
-                let (t, gain) = best_rotation(&y[a], &y[b]);
-                if gain > 1e-12 {
-                    improved = true;
-                    let (ra, rb) = rotate(&y[a], &y[b], t);
-                    y[a] = ra;
-                    y[b] = rb;
-                    let (c, s) = (t.cos(), t.sin());
-                    for j in 0..ics {
-                        let (p, q) = (rot[(a, j)], rot[(b, j)]);
-                        rot[(a, j)] = c * p + s * q;
-                        rot[(b, j)] = -s * p + c * q;
-                    }
-                }
-            }
-        }
-        if !improved {
-            break;
-        }
-    }
+    let r = rotation(&z, &diff_skills, k);
+    let rot = &r.rot;
 
     // Pixel rows of the components, made orthogonal to the constant image (so that they
     // read the mean-free image from the raw one), ordered by the share of the
     // differences they carry, each signed so that its largest weight is positive.
-    let mut ic_rows: Vec<(f64, Vec<f64>)> = (0..ics)
+    let mut ic_rows: Vec<(f64, usize, Vec<f64>)> = (0..ics)
         .map(|c| {
             let mut row = vec![0.0; d];
-            for (a, w) in white.iter().enumerate() {
+            for (a, wv) in w.white.iter().enumerate() {
                 let r = rot[(c, a)];
-                for (x, wj) in row.iter_mut().zip(w) {
+                for (x, wj) in row.iter_mut().zip(wv) {
                     *x += r * wj;
                 }
             }
             let mut row = blur(&row, width, height, sd, true);
             let rm = mean(&row);
             row.iter_mut().for_each(|x| *x -= rm);
-            let energy: f64 = (0..ics)
-                .map(|a| rot[(c, a)].powi(2) * eig.eigenvalues[order[a]])
-                .sum();
+            let energy: f64 = (0..ics).map(|a| rot[(c, a)].powi(2) * w.kept[a]).sum();
             let peak = row
                 .iter()
                 .copied()
@@ -387,12 +597,30 @@ pub fn fit(
             if peak < 0.0 {
                 row.iter_mut().for_each(|x| *x = -*x);
             }
-            (energy, row)
+            (energy, c, row)
         })
         .collect();
     ic_rows.sort_by(|p, q| q.0.total_cmp(&p.0));
+    // Groups in the order of the sorted components.
+    let position: Vec<usize> = {
+        let mut pos = vec![0; ics];
+        for (i, (_, c, _)) in ic_rows.iter().enumerate() {
+            pos[*c] = i;
+        }
+        pos
+    };
+    let mut groups: Vec<Vec<usize>> = r
+        .groups
+        .iter()
+        .map(|g| {
+            let mut v: Vec<usize> = g.iter().map(|&c| position[c]).collect();
+            v.sort_unstable();
+            v
+        })
+        .collect();
+    groups.sort();
     let mut rows = vec![vec![1.0 / d as f64; d]];
-    rows.extend(ic_rows.into_iter().map(|(_, r)| r));
+    rows.extend(ic_rows.into_iter().map(|(_, _, r)| r));
     let mut p = Projection {
         width,
         height,
@@ -418,22 +646,25 @@ pub fn fit(
         IcaFit {
             images: n,
             differences: m,
-            difference_spectrum: spectrum,
+            difference_spectrum: w.spectrum,
             negentropy,
-            sweeps,
+            sweeps: r.sweeps,
+            groups,
         },
     ))
 }
 
 /// Reduces transitions whose states are images (`width · height` grey levels each) to
 /// transitions over `components` components ([`component_names`]), fitted on the
-/// distinct pre- and post-images and the rows' differences; returns them with the
-/// projection and what the fit found.
+/// distinct pre- and post-images and the rows' differences (components grouped by a
+/// t-test at `k` standard errors, see [`fit`]); returns them with the projection and
+/// what the fit found.
 pub fn reduce(
     data: &Transitions,
     width: usize,
     height: usize,
     components: usize,
+    k: f64,
 ) -> Result<(Transitions, Projection, IcaFit), LearnError> {
     let mut seen: HashMap<Vec<u64>, ()> = HashMap::new();
     let mut images: Vec<Vec<f64>> = Vec::new();
@@ -450,7 +681,15 @@ pub fn reduce(
         .iter()
         .map(|r| r.post.iter().zip(&r.pre).map(|(a, b)| a - b).collect())
         .collect();
-    let (p, fit) = fit(&images, &differences, width, height, components)?;
+    let skills: Vec<usize> = data.rows.iter().map(|r| r.skill).collect();
+    let (p, fit) = fit(
+        &images,
+        &differences,
+        &skills,
+        (width, height),
+        components,
+        k,
+    )?;
     let mut rows = Vec::with_capacity(data.rows.len());
     for r in &data.rows {
         rows.push(Row {

@@ -181,11 +181,15 @@ pub enum Score {
     Platt,
 }
 
+/// The default effect-mask tolerance, in estimated noise sds of a difference (also the
+/// t-test level at which the image reduction calls a component moved by a skill).
+pub const DEFAULT_MASK_K: f64 = 5.0;
+
 impl Default for LearnOptions {
     fn default() -> LearnOptions {
         LearnOptions {
             seed: 0,
-            mask: MaskTolerance::Auto { k: 5.0 },
+            mask: MaskTolerance::Auto { k: DEFAULT_MASK_K },
             dbscan_eps: 5.0,
             dbscan_min_points: 3,
             start_separation: 0.5,
@@ -430,7 +434,11 @@ pub fn learn_images(
         done: 0,
         total: 1,
     });
-    let (reduced, projection, fit) = ica::reduce(data, width, height, components)?;
+    let k = match opts.mask {
+        MaskTolerance::Auto { k } => k,
+        MaskTolerance::Absolute(_) => DEFAULT_MASK_K,
+    };
+    let (reduced, projection, fit) = ica::reduce(data, width, height, components, k)?;
     let ica_time = start.elapsed();
     let (mut model, mut report) = learn_with_progress(&reduced, opts, progress)?;
     model.projection = Some(projection);

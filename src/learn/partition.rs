@@ -11,8 +11,12 @@ use linfa::ParamGuard;
 use linfa_clustering::Dbscan;
 use ndarray::Array2;
 
-/// Rows that make "nothing moves" an outcome of a skill (see [`partition`]).
-pub const MIN_NOTHING_MOVES: usize = 2;
+/// Rows that make "nothing moves" an outcome of a skill (see [`partition`]): one. A
+/// row whose every variable stayed within the noise is an observed effect that needs
+/// no density; leaving it out makes a model whose skill never fails, and a strategy
+/// on it meets the failure as a safety violation (plates, other seeds: the green
+/// clean → set skill failed once in 10 rows, 239 violations in 300 runs).
+pub const MIN_NOTHING_MOVES: usize = 1;
 
 /// One outcome j of a partition.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,9 +93,8 @@ pub fn partition(
         let mut clusters = Vec::new();
         for (mask, rows) in groups {
             // A group that changes nothing has no post-states to cluster (its effect is
-            // "nothing moves"), so DBSCAN's density rule does not apply to it; two rows
-            // make it an outcome (one could be a glitch). On the plates data the green
-            // clean → set skill failed in 2 of its 10 rows.
+            // "nothing moves"), so DBSCAN's density rule does not apply to it: one row
+            // makes it an outcome.
             let needed = if mask.iter().any(|&m| m) {
                 opts.dbscan_min_points
             } else {

@@ -371,7 +371,7 @@ mod images {
     #[test]
     fn learn_ica_projection_is_kept_and_deterministic() {
         let data = collect(60, 4);
-        let (reduced, p, fit) = reduce(&data, W, H, PAPER_COMPONENTS).expect("reduces");
+        let (reduced, p, fit) = reduce(&data, W, H, PAPER_COMPONENTS, 5.0).expect("reduces");
         assert_eq!(reduced.state_variables.len(), 5);
         assert_eq!(reduced.state_variables[0], "exposure");
         assert_eq!(p.rows.len(), 5);
@@ -388,11 +388,11 @@ mod images {
         let a = back.project(&data.rows[3].pre).expect("projects");
         let b = p.project(&data.rows[3].pre).expect("projects");
         assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9));
-        let (_, q, _) = reduce(&data, W, H, PAPER_COMPONENTS).expect("reduces");
+        let (_, q, _) = reduce(&data, W, H, PAPER_COMPONENTS, 5.0).expect("reduces");
         assert!(p == q, "the same data gave another projection");
         assert!(p.project(&[0.0; 3]).is_err());
         // Two plates in three regions: the differences span four directions.
-        assert!(reduce(&data, W, H, 200).is_err());
+        assert!(reduce(&data, W, H, 200, 5.0).is_err());
     }
 
     #[test]
