@@ -77,6 +77,9 @@ pub struct IcaFit {
     /// The groups of independent components (indices among `ic0`, `ic1`, …) that some
     /// skill moves together: on the plates, one per plate.
     pub groups: Vec<Vec<usize>>,
+    /// Folds whose fit read the held-out images ([`HELD_OUT_FOLDS`] unless the data
+    /// were too few).
+    pub held_out_folds: usize,
 }
 
 /// The names of `components` components: `exposure`, then `ic0`, `ic1`, ….
@@ -307,6 +310,8 @@ fn jacobi(
 /// t-test per skill and component, so that a region where the objects' images are
 /// noisier does not make noise look like a move).
 struct SkillMeans {
+    /// Per tested skill: the differences (indices) of its rows.
+    members: Vec<Vec<usize>>,
     rows: Vec<f64>,
     /// `mean[c][k]`: component c, skill k.
     mean: Vec<Vec<f64>>,
@@ -324,6 +329,7 @@ fn skill_means(z: &[Vec<f64>], skills: &[usize], k: f64) -> SkillMeans {
         .collect();
     let mut out = SkillMeans {
         rows: members.iter().map(|m| m.len() as f64).collect(),
+        members: Vec::new(),
         mean: Vec::with_capacity(z.len()),
         moved: Vec::with_capacity(z.len()),
     };
@@ -339,7 +345,41 @@ fn skill_means(z: &[Vec<f64>], skills: &[usize], k: f64) -> SkillMeans {
         out.mean.push(means);
         out.moved.push(moved);
     }
+    out.members = members;
     out
+}
+
+/// The inverse Cholesky factor of the noise covariance of group `g`'s components: their
+/// second moments over the differences of the tested skills that move none of them
+/// (there the group's object stayed, so its components show only noise and jitter).
+/// `None` with fewer such differences than components, or a singular covariance.
+fn noise_unwhitening(z: &[Vec<f64>], means: &SkillMeans, g: &[usize]) -> Option<DMatrix<f64>> {
+    let quiet: Vec<usize> = (0..means.rows.len())
+        .filter(|&s| g.iter().all(|&c| !means.moved[c][s]))
+        .flat_map(|s| means.members[s].iter().copied())
+        .collect();
+    if quiet.len() <= g.len() {
+        return None;
+    }
+    let n = quiet.len() as f64;
+    let cov = DMatrix::from_fn(g.len(), g.len(), |i, j| {
+        quiet.iter().map(|&t| z[g[i]][t] * z[g[j]][t]).sum::<f64>() / n
+    });
+    let l = cov.cholesky()?.l();
+    l.try_inverse()
+}
+
+/// Replaces rows `g` of `rows` by `m` times them (row i of the result: Σ_j m_ij row g_j).
+fn map_rows(rows: &mut [Vec<f64>], g: &[usize], m: &DMatrix<f64>) {
+    if rows.is_empty() {
+        return;
+    }
+    let old: Vec<Vec<f64>> = g.iter().map(|&c| rows[c].clone()).collect();
+    for (i, &c) in g.iter().enumerate() {
+        rows[c] = (0..old[0].len())
+            .map(|t| (0..g.len()).map(|j| m[(i, j)] * old[j][t]).sum())
+            .collect();
+    }
 }
 
 /// The groups of components that some skill moves together (union–find over the
@@ -456,14 +496,29 @@ fn rotation(z: &[Vec<f64>], skills: &[usize], k: f64) -> Rotation {
     let groups = groups(&means, ics);
     let mut mu = means.mean.clone();
     for g in &groups {
-        // Each skill whose mean moves this group, weighted by its rows, with its
-        // move's squared length in the group (constant under rotations inside it).
+        // Each skill whose mean moves this group, weighted by its rows.
         let movers: Vec<usize> = (0..means.rows.len())
             .filter(|&s| g.iter().any(|&c| means.moved[c][s]))
             .collect();
         if g.len() < 2 || movers.is_empty() {
             continue;
         }
+        // In units of the group's noise, so that spreading a move over the components
+        // spreads its signal-to-noise ratio (the mask tests |Δ| against the noise).
+        if let Some(m) = noise_unwhitening(&y, &means, g) {
+            let mut rows: Vec<Vec<f64>> = (0..ics)
+                .map(|c| (0..ics).map(|j| rot[(c, j)]).collect())
+                .collect();
+            map_rows(&mut rows, g, &m);
+            map_rows(&mut mu, g, &m);
+            map_rows(&mut y, g, &m);
+            for (c, row) in rows.iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    rot[(c, j)] = *v;
+                }
+            }
+        }
+        // The move's squared length in the group is constant under rotations inside it.
         let weights: Vec<(f64, f64)> = movers
             .iter()
             .map(|&s| (means.rows[s], g.iter().map(|&c| mu[c][s].powi(2)).sum()))
@@ -650,15 +705,138 @@ pub fn fit(
             negentropy,
             sweeps: r.sweeps,
             groups,
+            held_out_folds: 0,
         },
     ))
+}
+
+/// Folds of the held-out reading of the training images ([`reduce`]).
+pub const HELD_OUT_FOLDS: usize = 5;
+
+/// Each distinct image's components as a fresh image would read them: for each of
+/// [`HELD_OUT_FOLDS`] contiguous chunks of rows, the components are fitted again on the
+/// rows that share no image with the chunk, mapped affinely onto `full`'s (least
+/// squares over that fit's own images, which both fits saw), and the chunk's images
+/// are read through that fit. An image read by the projection it was fitted on reads
+/// tighter and shifted, since every component is a sum of training differences that
+/// hold the image's own noise and jitter (on the plates a symbol's sd was a third of
+/// fresh images'); boxes drawn from held-out readings hold fresh images. An image no
+/// fold could read (a fold too small to fit) keeps `full`'s reading. Returns the
+/// readings and the folds that fitted.
+fn held_out(
+    images: &[Vec<f64>],
+    rows: &[(usize, usize, usize)],
+    full: &Projection,
+    components: usize,
+    k: f64,
+) -> Result<(Vec<Vec<f64>>, usize), LearnError> {
+    let mut values: Vec<Option<Vec<f64>>> = vec![None; images.len()];
+    let mut fitted = 0;
+    let n = rows.len();
+    for f in 0..HELD_OUT_FOLDS {
+        let chunk = &rows[f * n / HELD_OUT_FOLDS..(f + 1) * n / HELD_OUT_FOLDS];
+        let mut held = vec![false; images.len()];
+        for &(pre, _, post) in chunk {
+            held[pre] = true;
+            held[post] = true;
+        }
+        let train: Vec<&(usize, usize, usize)> = rows
+            .iter()
+            .filter(|&&(pre, _, post)| !held[pre] && !held[post])
+            .collect();
+        let mut seen = vec![false; images.len()];
+        let mut own: Vec<usize> = Vec::new();
+        for &&(pre, _, post) in &train {
+            for i in [pre, post] {
+                if !seen[i] {
+                    seen[i] = true;
+                    own.push(i);
+                }
+            }
+        }
+        let diffs: Vec<Vec<f64>> = train
+            .iter()
+            .map(|&&(pre, _, post)| {
+                images[post]
+                    .iter()
+                    .zip(&images[pre])
+                    .map(|(a, b)| a - b)
+                    .collect()
+            })
+            .collect();
+        let skills: Vec<usize> = train.iter().map(|r| r.1).collect();
+        let own_images: Vec<Vec<f64>> = own.iter().map(|&i| images[i].clone()).collect();
+        let size = (full.width, full.height);
+        let Ok((pf, _)) = fit(&own_images, &diffs, &skills, size, components, k) else {
+            continue;
+        };
+        let Some(map) = affine_map(&pf, full, &own_images)? else {
+            continue;
+        };
+        fitted += 1;
+        for (i, v) in values.iter_mut().enumerate() {
+            if held[i] && v.is_none() {
+                let x = pf.project(&images[i])?;
+                *v = Some(apply_affine(&map, &x));
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(images.len());
+    for (i, v) in values.into_iter().enumerate() {
+        out.push(match v {
+            Some(v) => v,
+            None => full.project(&images[i])?,
+        });
+    }
+    Ok((out, fitted))
+}
+
+/// The affine map (rows: intercept, then one per component of `from`) taking `from`'s
+/// readings of `images` to `to`'s by least squares; `None` when the readings do not
+/// determine it.
+fn affine_map(
+    from: &Projection,
+    to: &Projection,
+    images: &[Vec<f64>],
+) -> Result<Option<DMatrix<f64>>, LearnError> {
+    let c = to.rows.len();
+    let x: Vec<Vec<f64>> = images
+        .iter()
+        .map(|im| from.project(im))
+        .collect::<Result<_, _>>()?;
+    let y: Vec<Vec<f64>> = images
+        .iter()
+        .map(|im| to.project(im))
+        .collect::<Result<_, _>>()?;
+    let n = images.len();
+    let cols = x.first().map_or(0, Vec::len) + 1;
+    if n < cols {
+        return Ok(None);
+    }
+    let xm = DMatrix::from_fn(n, cols, |i, j| if j == 0 { 1.0 } else { x[i][j - 1] });
+    let ym = DMatrix::from_fn(n, c, |i, j| y[i][j]);
+    Ok(xm.svd(true, true).solve(&ym, 1e-10).ok())
+}
+
+fn apply_affine(map: &DMatrix<f64>, x: &[f64]) -> Vec<f64> {
+    (0..map.ncols())
+        .map(|j| {
+            map[(0, j)]
+                + x.iter()
+                    .enumerate()
+                    .map(|(i, v)| v * map[(i + 1, j)])
+                    .sum::<f64>()
+        })
+        .collect()
 }
 
 /// Reduces transitions whose states are images (`width · height` grey levels each) to
 /// transitions over `components` components ([`component_names`]), fitted on the
 /// distinct pre- and post-images and the rows' differences (components grouped by a
 /// t-test at `k` standard errors, see [`fit`]); returns them with the projection and
-/// what the fit found.
+/// what the fit found. The rows hold each image's held-out reading ([`held_out`]), so
+/// that what the learner fits to them (noise, symbols, boxes) is what sensing a fresh
+/// image through the projection gives.
 pub fn reduce(
     data: &Transitions,
     width: usize,
@@ -666,23 +844,27 @@ pub fn reduce(
     components: usize,
     k: f64,
 ) -> Result<(Transitions, Projection, IcaFit), LearnError> {
-    let mut seen: HashMap<Vec<u64>, ()> = HashMap::new();
+    let mut seen: HashMap<Vec<u64>, usize> = HashMap::new();
     let mut images: Vec<Vec<f64>> = Vec::new();
-    for r in &data.rows {
-        for x in [&r.pre, &r.post] {
-            let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
-            if seen.insert(key, ()).is_none() {
-                images.push(x.clone());
-            }
-        }
-    }
+    let mut index = |x: &Vec<f64>| -> usize {
+        let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+        *seen.entry(key).or_insert_with(|| {
+            images.push(x.clone());
+            images.len() - 1
+        })
+    };
+    let by_row: Vec<(usize, usize, usize)> = data
+        .rows
+        .iter()
+        .map(|r| (index(&r.pre), r.skill, index(&r.post)))
+        .collect();
     let differences: Vec<Vec<f64>> = data
         .rows
         .iter()
         .map(|r| r.post.iter().zip(&r.pre).map(|(a, b)| a - b).collect())
         .collect();
     let skills: Vec<usize> = data.rows.iter().map(|r| r.skill).collect();
-    let (p, fit) = fit(
+    let (p, mut fit) = fit(
         &images,
         &differences,
         &skills,
@@ -690,15 +872,19 @@ pub fn reduce(
         components,
         k,
     )?;
-    let mut rows = Vec::with_capacity(data.rows.len());
-    for r in &data.rows {
-        rows.push(Row {
-            pre: p.project(&r.pre)?,
+    let (values, folds) = held_out(&images, &by_row, &p, components, k)?;
+    fit.held_out_folds = folds;
+    let rows = data
+        .rows
+        .iter()
+        .zip(&by_row)
+        .map(|(r, &(pre, _, post))| Row {
+            pre: values[pre].clone(),
             skill: r.skill,
-            post: p.project(&r.post)?,
+            post: values[post].clone(),
             executable: r.executable.clone(),
-        });
-    }
+        })
+        .collect();
     Ok((
         Transitions {
             state_variables: component_names(components),

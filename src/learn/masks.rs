@@ -69,7 +69,9 @@ impl Noise {
                 .iter()
                 .map(|r| r.pre[i].abs().max(r.post[i].abs()))
                 .fold(1.0f64, f64::max);
-            let diff_sd = (med / MAD_TO_SD).max(SD_FLOOR * scale);
+            let start = (med / MAD_TO_SD).max(SD_FLOOR * scale);
+            let all: Vec<f64> = diffs_of(None);
+            let diff_sd = refine(&all, start, REFINE_K).max(SD_FLOOR * scale);
             obs_sd.push(diff_sd / std::f64::consts::SQRT_2);
             tolerance.push(match mode {
                 MaskTolerance::Auto { k } => {
@@ -92,6 +94,37 @@ impl Noise {
         }
         Ok(Noise { obs_sd, tolerance })
     }
+}
+
+/// The cut of [`refine`], in sds: a difference above it counts as a move.
+const REFINE_K: f64 = 5.0;
+
+/// Refines a noise sd estimate `sd` of differences `d` (absolute values): the root mean
+/// square of the differences within `k` sds, again with the new sd, until it settles.
+/// The starting estimate is the smallest per-skill median, which a skill with a few
+/// rows (the plates' 8-10 per green skill) and a variable whose noise depends on where
+/// its object is (an image component reading a plate in one region more than in
+/// another) make low: on the plates it was a third of the noise of the rows where the
+/// plate stayed, and a failed skill's jitter then passed for a move. Every row where
+/// the variable did not change contributes, so the estimate is the pooled noise; a cut
+/// at 5 sds leaves out moves and keeps all but 6e-7 of the noise.
+fn refine(d: &[f64], mut sd: f64, k: f64) -> f64 {
+    for _ in 0..100 {
+        let inside: Vec<f64> = d.iter().copied().filter(|v| *v <= k * sd).collect();
+        if inside.is_empty() {
+            return sd;
+        }
+        let next = (inside.iter().map(|v| v * v).sum::<f64>() / inside.len() as f64).sqrt();
+        if !(next.is_finite() && next > 0.0) || (next - sd).abs() <= 1e-9 * sd {
+            return if next.is_finite() && next > 0.0 {
+                next
+            } else {
+                sd
+            };
+        }
+        sd = next;
+    }
+    sd
 }
 
 /// The effect mask of every row: which variables changed beyond their tolerance.

@@ -8,6 +8,7 @@
 
 use super::partition::LearnedPartition;
 use super::{DensityKind, LearnError, LearnOptions, Transitions};
+use crate::skills::grounding::SD_SPAN;
 use crate::skills::{Bounds, Grounding, Symbol};
 use statrs::stats_tests::ks_test::{ks_twosample, KSTwoSampleAlternativeMethod};
 use statrs::stats_tests::NaNPolicy;
@@ -96,7 +97,7 @@ pub fn symbols(
         merge(&mut groups, &floor[f], opts, &mut out.overlap_merges);
         // Index by the mean's first component so names read in spatial order.
         groups.sort_by(|a, b| a.mean[0].total_cmp(&b.mean[0]));
-        widen_boxes(&mut groups);
+        widen_boxes(&mut groups, &readings(data, vars));
         for (k, g) in groups.into_iter().enumerate() {
             let id = out.symbols.len();
             for &(p, o) in &g.sources {
@@ -315,20 +316,70 @@ fn sd_upper_factor(n: usize) -> f64 {
     (k / q).sqrt().clamp(1.0, 3.0)
 }
 
-/// Widens each symbol's box from 5 sample sds to 5 upper-bound sds around its mean,
-/// except where two widened boxes of the factor would then overlap: those keep the
-/// plain box (sensing must stay unambiguous).
-fn widen_boxes(groups: &mut [Group]) {
+/// Every distinct reading of the data (pre- and post-states of all rows) projected on
+/// a factor's variables.
+fn readings(data: &Transitions, vars: &[usize]) -> Vec<Vec<f64>> {
+    let mut seen = hashbrown::HashSet::new();
+    let mut out = Vec::new();
+    for r in &data.rows {
+        for x in [&r.pre, &r.post] {
+            let v: Vec<f64> = vars.iter().map(|&i| x[i]).collect();
+            if seen.insert(v.iter().map(|a| a.to_bits()).collect::<Vec<u64>>()) {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// How far around a symbol's mean, in multiples of its plain 5-sd box, readings count
+/// as its own when its box is drawn: twice the box, well inside the distance to
+/// another symbol (whose box would then overlap).
+const READING_REACH: f64 = 2.0;
+
+/// Widens each symbol's box to 5 upper-bound sds (see [`sd_upper_factor`]), the sd and
+/// centre taken from every reading of the factor near the symbol (within
+/// [`READING_REACH`] plain boxes), not only from the post-states of the outcomes that
+/// make it true: the states the data saw it in before a skill ran are readings of it
+/// too, not used to fit it (on the plates, a symbol's 9 post-states spread a third as
+/// much as fresh images of it, while with its pre-states it had 40 readings). The sd
+/// is never below the density's own. Where two widened boxes of the factor would
+/// overlap, both keep the plain box (sensing must stay unambiguous).
+fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
     let wide: Vec<Bounds> = groups
         .iter()
         .map(|g| {
-            let f = sd_upper_factor(g.data.len());
-            let half = |i: usize| (g.bounds.high[i] - g.bounds.low[i]) / 2.0 * f;
-            let centre = |i: usize| (g.bounds.high[i] + g.bounds.low[i]) / 2.0;
             let d = g.bounds.low.len();
+            let centre: Vec<f64> = (0..d)
+                .map(|i| (g.bounds.high[i] + g.bounds.low[i]) / 2.0)
+                .collect();
+            let half: Vec<f64> = (0..d)
+                .map(|i| (g.bounds.high[i] - g.bounds.low[i]) / 2.0)
+                .collect();
+            let near: Vec<&Vec<f64>> = readings
+                .iter()
+                .filter(|x| (0..d).all(|i| (x[i] - centre[i]).abs() < READING_REACH * half[i]))
+                .collect();
+            let n = near.len().max(g.data.len());
+            let f = sd_upper_factor(n);
+            let (c, sd) = if near.len() >= g.data.len() && near.len() >= 2 {
+                let m = near.len() as f64;
+                let mu: Vec<f64> = (0..d)
+                    .map(|i| near.iter().map(|x| x[i]).sum::<f64>() / m)
+                    .collect();
+                let sd: Vec<f64> = (0..d)
+                    .map(|i| {
+                        let v = near.iter().map(|x| (x[i] - mu[i]).powi(2)).sum::<f64>();
+                        (v / (m - 1.0)).sqrt().max(g.sd[i])
+                    })
+                    .collect();
+                (mu, sd)
+            } else {
+                (centre, g.sd.clone())
+            };
             Bounds {
-                low: (0..d).map(|i| centre(i) - half(i)).collect(),
-                high: (0..d).map(|i| centre(i) + half(i)).collect(),
+                low: (0..d).map(|i| c[i] - SD_SPAN * f * sd[i]).collect(),
+                high: (0..d).map(|i| c[i] + SD_SPAN * f * sd[i]).collect(),
             }
         })
         .collect();
