@@ -176,8 +176,9 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         if report.runs.len() <= 20 {
             for (i, r) in report.runs.iter().enumerate() {
                 println!(
-                    "run {i}: {} steps, goals reached {:?} (held {:?}), {} violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills",
-                    r.steps, r.goals_reached, r.goals_visited, r.safety_violations, r.no_symbol_steps, r.ambiguous_steps, r.refused_skills
+                    "run {i}: {} steps, goals reached {:?} (held {:?}), {} violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills{}",
+                    r.steps, r.goals_reached, r.goals_visited, r.safety_violations, r.no_symbol_steps, r.ambiguous_steps, r.refused_skills,
+                    if r.stopped_unknown > 0 { "; stopped: the model names no state here (no symbol or two)" } else { "" }
                 );
             }
         }
@@ -192,7 +193,7 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
             })
             .collect();
         println!(
-            "{} runs x {} steps ({} strategy nodes): every goal reached in {} runs (fewest steps reaching each goal in a run {:?}); {} safety violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills (user inputs: {})",
+            "{} runs x {} steps ({} strategy nodes): every goal reached in {} runs (fewest steps reaching each goal in a run {:?}); {} safety violations, {} no-symbol and {} ambiguous sensing steps ({} runs stopped there), {} refused skills (user inputs: {})",
             report.runs.len(),
             args.steps,
             strategy.nodes.len(),
@@ -201,6 +202,7 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
             t.safety_violations,
             t.no_symbol_steps,
             t.ambiguous_steps,
+            t.stopped_unknown,
             t.refused_skills,
             report.user_inputs.join(", ")
         );

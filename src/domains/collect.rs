@@ -7,7 +7,7 @@
 //! The sensor is read once per step, as a real robot's log: the post-state of step k is
 //! the pre-state of step k + 1 of the same episode (the same numbers, or the same image).
 
-use super::{Domain, GrayImage};
+use super::{Domain, GrayImage, World};
 use crate::skills::grounding::seeded;
 use std::fmt::Write as _;
 
@@ -38,6 +38,11 @@ pub struct Row {
     pub post: Reading,
     /// The skills the oracle allowed before it.
     pub executable: Vec<usize>,
+    /// The configuration before the skill (the simulator's truth; not written to the
+    /// CSV, which holds what a robot records).
+    pub pre_world: World,
+    /// The configuration after it.
+    pub post_world: World,
 }
 
 /// A collected data set.
@@ -75,6 +80,7 @@ pub fn collect(domain: &dyn Domain, n: usize, seed: u64) -> Collected {
                 break;
             }
             let skill = executable[rand::Rng::gen_range(&mut rng, 0..executable.len())];
+            let pre_world = world.clone();
             world = domain.execute(&world, skill, &mut rng);
             let post = read(domain, &world, &mut rng, &mut out.images);
             out.rows.push(Row {
@@ -84,6 +90,8 @@ pub fn collect(domain: &dyn Domain, n: usize, seed: u64) -> Collected {
                 skill,
                 post: post.clone(),
                 executable,
+                pre_world,
+                post_world: world.clone(),
             });
             reading = post;
         }

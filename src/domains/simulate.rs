@@ -71,6 +71,11 @@ pub struct RunReport {
     pub ambiguous_steps: usize,
     /// Skills the strategy chose that the oracle refused.
     pub refused_skills: usize,
+    /// Whether the run stopped because the model could not be trusted: a sensing step
+    /// matched no symbol of some factor, or several. The strategy then stops there
+    /// (no skill runs on a state the model cannot name); in the total, the runs that
+    /// stopped so.
+    pub stopped_unknown: usize,
     /// Skills run, one per step (`-` when none).
     #[serde(skip)]
     pub skills: Vec<String>,
@@ -315,7 +320,13 @@ pub fn simulate(
             run.worlds.push(world.clone());
             run.inputs.push(user.clone());
         }
+        // A state the model cannot name (no symbol of a factor, or two) is not one the
+        // strategy can act on: the run stops before any skill runs there.
+        run.stopped_unknown = usize::from(none || many);
         for _ in 0..opts.steps {
+            if run.stopped_unknown > 0 {
+                break;
+            }
             let cur = &s.nodes[node].state;
             let running = wiring
                 .skill_pos
@@ -336,6 +347,21 @@ pub fn simulate(
             let (sensed, none, many) = sense(model, &wiring, &reading, &user)?;
             run.no_symbol_steps += usize::from(none);
             run.ambiguous_steps += usize::from(many);
+            if none || many {
+                // Counted, and the run stops here.
+                run.stopped_unknown = 1;
+                run.steps += 1;
+                if opts.trace {
+                    run.skills.push(match running {
+                        Some(k) => domain.skills()[k].clone(),
+                        None => "-".into(),
+                    });
+                    run.states.push(x);
+                    run.worlds.push(world.clone());
+                    run.inputs.push(user.clone());
+                }
+                continue;
+            }
             let matches_symbols = |m: usize| {
                 wiring
                     .symbol_pos
@@ -439,6 +465,7 @@ pub fn simulate(
         t.no_symbol_steps += run.no_symbol_steps;
         t.ambiguous_steps += run.ambiguous_steps;
         t.refused_skills += run.refused_skills;
+        t.stopped_unknown += run.stopped_unknown;
         for g in 0..goals.len() {
             t.goals_visited[g] += run.goals_visited[g];
             t.goals_reached[g] += run.goals_reached[g];

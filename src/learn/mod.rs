@@ -123,8 +123,9 @@ pub struct LearnOptions {
     /// DBSCAN's minimum number of points of a core point's neighbourhood.
     pub dbscan_min_points: usize,
     /// Two effect clusters of one skill are outcomes of one partition when their start
-    /// states mix: for the less-mixed of the two, the share of start states whose
-    /// nearest start state belongs to the same cluster is below this.
+    /// states are shared: the share of the smaller cluster's starts that equal, up to
+    /// the effect-mask tolerance in every variable, a start of the other is at least
+    /// this.
     pub start_separation: f64,
     /// Density of the symbols.
     pub density: DensityKind,

@@ -173,38 +173,30 @@ fn dist2(a: &[f64], b: &[f64], sd: &[f64]) -> f64 {
         .sum()
 }
 
-/// For two clusters: the smaller of the two shares of start states whose nearest other
-/// start state (over both clusters) is in their own cluster. Near 1 when the starts are
-/// apart; near the other cluster's frequency or below when they mix.
-fn own_neighbour_share(data: &Transitions, a: &[usize], b: &[usize], sd: &[f64]) -> f64 {
-    let all: Vec<(usize, bool)> = a
+/// For two clusters: the share of the smaller one's start states that some start state
+/// of the other one equals up to noise (no variable apart by more than its effect-mask
+/// tolerance: the two readings could be of one state). Near 1 when the same starts
+/// lead to either effect; near 0 when different starts give different effects. Whether
+/// the nearest start is in the cluster's own would say "apart" for a skill that failed
+/// and was run again from the same state (the retries are each other's nearest starts:
+/// blocks' g → c, which fails with p 0.4, became two partitions with no precondition).
+fn shared_start_share(data: &Transitions, a: &[usize], b: &[usize], tol: &[f64]) -> f64 {
+    let (small, other) = if a.len() <= b.len() { (a, b) } else { (b, a) };
+    let same = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .zip(tol)
+            .all(|((p, q), t)| (p - q).abs() <= *t)
+    };
+    let shared = small
         .iter()
-        .map(|&r| (r, true))
-        .chain(b.iter().map(|&r| (r, false)))
-        .collect();
-    let (mut same_a, mut same_b) = (0usize, 0usize);
-    for (i, &(ri, side)) in all.iter().enumerate() {
-        let mut best = (f64::INFINITY, side);
-        for (j, &(rj, s)) in all.iter().enumerate() {
-            if i == j {
-                continue;
-            }
-            let d = dist2(&data.rows[ri].pre, &data.rows[rj].pre, sd);
-            if d < best.0 {
-                best = (d, s);
-            }
-        }
-        if best.1 == side {
-            if side {
-                same_a += 1;
-            } else {
-                same_b += 1;
-            }
-        }
-    }
-    let sa = same_a as f64 / a.len().max(1) as f64;
-    let sb = same_b as f64 / b.len().max(1) as f64;
-    sa.min(sb)
+        .filter(|&&r| {
+            other
+                .iter()
+                .any(|&o| same(&data.rows[r].pre, &data.rows[o].pre))
+        })
+        .count();
+    shared as f64 / small.len().max(1) as f64
 }
 
 /// Mean over the starts of `a` of the squared distance to the nearest start of `b`.
@@ -252,8 +244,8 @@ fn group_by_start(
                 continue;
             }
             let share =
-                own_neighbour_share(data, &clusters[i].rows, &clusters[j].rows, &noise.obs_sd);
-            if share < opts.start_separation {
+                shared_start_share(data, &clusters[i].rows, &clusters[j].rows, &noise.tolerance);
+            if share >= opts.start_separation {
                 let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
                 parent[ri.max(rj)] = ri.min(rj);
             }

@@ -332,10 +332,52 @@ fn readings(data: &Transitions, vars: &[usize]) -> Vec<Vec<f64>> {
     out
 }
 
-/// How far around a symbol's mean, in multiples of its plain 5-sd box, readings count
-/// as its own when its box is drawn: twice the box, well inside the distance to
-/// another symbol (whose box would then overlap).
+/// How far around a symbol's centre, in multiples of a 5-sd box, readings count as its
+/// own when its box is drawn: twice the box (10 sds, where a Gaussian leaves out
+/// 1.5e-23 of its readings), well inside the distance to another symbol, whose box
+/// would otherwise overlap.
 const READING_REACH: f64 = 2.0;
+
+/// The centre, sd and count of the readings near a symbol with centre `centre` and
+/// density sd `sd` (fitted on `own` points): those within [`READING_REACH`] boxes of
+/// 5 sds on every component, the sd taken from them and the reach widened with it
+/// until the set settles (a symbol whose own few points spread little would otherwise
+/// cut its readings short). The sd is never below `sd`. With fewer readings than its
+/// own points (readings are deduplicated), the symbol's own figures.
+fn near_readings(
+    readings: &[Vec<f64>],
+    centre: &[f64],
+    sd: &[f64],
+    own: usize,
+) -> (Vec<f64>, Vec<f64>, usize) {
+    let d = centre.len();
+    let mut cur = (centre.to_vec(), sd.to_vec(), own);
+    let mut last = usize::MAX;
+    for _ in 0..20 {
+        let near: Vec<&Vec<f64>> = readings
+            .iter()
+            .filter(|x| {
+                (0..d).all(|i| (x[i] - centre[i]).abs() < READING_REACH * SD_SPAN * cur.1[i])
+            })
+            .collect();
+        if near.len() < own.max(2) || near.len() == last {
+            break;
+        }
+        last = near.len();
+        let m = near.len() as f64;
+        let mu: Vec<f64> = (0..d)
+            .map(|i| near.iter().map(|x| x[i]).sum::<f64>() / m)
+            .collect();
+        let s: Vec<f64> = (0..d)
+            .map(|i| {
+                let v = near.iter().map(|x| (x[i] - mu[i]).powi(2)).sum::<f64>();
+                (v / (m - 1.0)).sqrt().max(sd[i])
+            })
+            .collect();
+        cur = (mu, s, near.len());
+    }
+    cur
+}
 
 /// Widens each symbol's box to 5 upper-bound sds (see [`sd_upper_factor`]), the sd and
 /// centre taken from every reading of the factor near the symbol (within
@@ -353,30 +395,8 @@ fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
             let centre: Vec<f64> = (0..d)
                 .map(|i| (g.bounds.high[i] + g.bounds.low[i]) / 2.0)
                 .collect();
-            let half: Vec<f64> = (0..d)
-                .map(|i| (g.bounds.high[i] - g.bounds.low[i]) / 2.0)
-                .collect();
-            let near: Vec<&Vec<f64>> = readings
-                .iter()
-                .filter(|x| (0..d).all(|i| (x[i] - centre[i]).abs() < READING_REACH * half[i]))
-                .collect();
-            let n = near.len().max(g.data.len());
+            let (c, sd, n) = near_readings(readings, &centre, &g.sd, g.data.len());
             let f = sd_upper_factor(n);
-            let (c, sd) = if near.len() >= g.data.len() && near.len() >= 2 {
-                let m = near.len() as f64;
-                let mu: Vec<f64> = (0..d)
-                    .map(|i| near.iter().map(|x| x[i]).sum::<f64>() / m)
-                    .collect();
-                let sd: Vec<f64> = (0..d)
-                    .map(|i| {
-                        let v = near.iter().map(|x| (x[i] - mu[i]).powi(2)).sum::<f64>();
-                        (v / (m - 1.0)).sqrt().max(g.sd[i])
-                    })
-                    .collect();
-                (mu, sd)
-            } else {
-                (centre, g.sd.clone())
-            };
             Bounds {
                 low: (0..d).map(|i| c[i] - SD_SPAN * f * sd[i]).collect(),
                 high: (0..d).map(|i| c[i] + SD_SPAN * f * sd[i]).collect(),
