@@ -238,15 +238,26 @@ pub fn format_ica(f: &IcaFit) -> String {
         .map(|v| format!("{v:.3e}"))
         .collect();
     let neg: Vec<String> = f.negentropy.iter().map(|v| format!("{v:.4}")).collect();
+    let groups: Vec<String> = f
+        .groups
+        .iter()
+        .map(|g| {
+            let names: Vec<String> = g.iter().map(|c| format!("ic{c}")).collect();
+            format!("{{{}}}", names.join(", "))
+        })
+        .collect();
     format!(
         "ICA: {} distinct images, whitened on {} differences; largest eigenvalues of the \
          differences {} (the last is the first one left out); negentropy of the independent \
-         components {}; {} Jacobi sweeps\n",
+         components {}; {} Jacobi sweeps; components moved together {}; training images \
+         read through {} held-out fits\n",
         f.images,
         f.differences,
         spectrum.join(", "),
         neg.join(", "),
-        f.sweeps
+        f.sweeps,
+        groups.join(" "),
+        f.held_out_folds
     )
 }
 

@@ -22,12 +22,24 @@
 //!   their 5-sd boxes overlapped and merged). A transition moves one object (or
 //!   nothing), so in the differences the objects' subspaces are uncorrelated by
 //!   construction, and after whitening there they are orthogonal. The rotation inside
-//!   the whitened space then maximises the components' non-Gaussianity on the images
-//!   (negentropy with the log-cosh contrast, as FastICA), by Jacobi sweeps of plane
-//!   rotations over a fine angle grid, each component standardised on the images.
-//!   linfa's FastICA cannot be used for this: it always whitens the data it is fitted
-//!   on. The sweeps are deterministic (no seed), and FastICA's dependence on its random
-//!   start (two of eight seeds ended in another optimum on the plates data) is gone.
+//!   the whitened space is found on the differences too, in two steps ([`rotation`]).
+//!   First, Jacobi sweeps of plane rotations (over a fine angle grid) make the
+//!   differences sparse (Σ z⁴): each difference lies in one object's subspace, so the
+//!   sparse rotation gives each object components of its own. Negentropy on the
+//!   images, used before, is a weak contrast here (0.001–0.003 on 105 images) and on
+//!   other seeds' plates data it mixed the two plates or lined a plate's move up with
+//!   one component. Second, the components are grouped by the skills that move them
+//!   together (a t-test per skill and component at the mask tolerance's `k`), and
+//!   inside each group, in units of the group's noise (its covariance where no skill
+//!   of the group ran), the skills' mean moves are spread over the group's components
+//!   ([`spread`]), so that every move changes every component of its object by a clear
+//!   margin and the effect masks keep the object one factor. The sweeps are
+//!   deterministic (no seed); linfa's FastICA cannot be used: it always whitens the
+//!   data it is fitted on.
+//! * The training images are read through fits that did not see them ([`held_out`]):
+//!   every component is a sum of training differences, so an image read by the fit it
+//!   took part in reads tighter and shifted, and symbols drawn from such readings are
+//!   too narrow for fresh images.
 //!
 //! What the differences span is reported ([`IcaFit::difference_spectrum`]): on the
 //! plates data four directions (two per plate: three regions) carry the moves and the
@@ -107,12 +119,10 @@ fn mean_free(v: &[f64]) -> Vec<f64> {
 
 /// Standard deviation, in pixels, of the Gaussian low-pass the images get before the
 /// ICA (the rows read the raw image through its adjoint). Every component is a sum of
-/// training differences, so without it each row carries those images' pixel noise and
-/// the training images project tighter than fresh ones (a symbol's sd 0.039 on the
-/// training images against 0.06 on fresh ones), which made 5-sd boxes miss; a plate's
-/// jitter (at most 3 px) is smoothed at the same scale. On the plates data, with KDE
-/// symbols, 4 px gives the lowest recall 0.998 on 10,000 fresh images (2 px: 0.988;
-/// no low-pass: 0.87 with Gaussian symbols).
+/// training differences, so without it each row carries those images' pixel noise; a
+/// plate's jitter (at most 3 px) is smoothed at the same scale. A fixed choice (not
+/// yet taken from the data): the held-out readings and the boxes from all readings
+/// make the symbols hold fresh images whatever the blur leaves of the noise.
 pub const BLUR_SD: f64 = 4.0;
 
 /// One pass of a Gaussian low-pass along one axis of a `width × height` image, weights
@@ -466,7 +476,8 @@ fn whiten(diffs: &[Vec<f64>], d: usize, ics: usize) -> Result<Whitening, LearnEr
     })
 }
 
-/// The rotation of the whitened space (rows: components over whitened coordinates),
+/// The map of the whitened space (rows: components over whitened coordinates; a
+/// rotation composed with a noise whitening inside each group),
 /// the groups of components some skill moves together, and the sweeps made.
 struct Rotation {
     rot: DMatrix<f64>,
@@ -478,7 +489,9 @@ struct Rotation {
 /// each difference) in two steps. First, over all pairs, towards sparse differences
 /// ([`sparsity`]): each object's subspace onto components of its own. Then the
 /// components are grouped by the skills that move them together ([`groups`], a t-test
-/// at `k` standard errors, the mask tolerance's multiple), and inside each group the
+/// at `k` standard errors, the mask tolerance's multiple), and inside each group,
+/// mapped to units of the group's noise ([`noise_unwhitening`]; the map is not a
+/// rotation, so the rows returned are only a basis of each object's subspace), the
 /// skills' mean moves are spread over the group's components ([`spread`]): the first
 /// step lines one move of each object up with one component, which the other
 /// components of its object then barely see (on the plates, a plate's component moved

@@ -312,7 +312,7 @@ fn learn_rejects_malformed_input() {
 /// region i to i + 1 (mod 3), executable when it is there: 6 skills, 6 partitions.
 mod images {
     use super::*;
-    use crate::learn::ica::{reduce, PAPER_COMPONENTS};
+    use crate::learn::ica::{reduce, HELD_OUT_FOLDS, PAPER_COMPONENTS};
     use crate::learn::learn_images;
     use crate::skills::Projection;
 
@@ -376,10 +376,14 @@ mod images {
         assert_eq!(reduced.state_variables[0], "exposure");
         assert_eq!(p.rows.len(), 5);
         assert_eq!(fit.difference_spectrum.len(), 5);
-        // Sensing a training image again with the stored projection gives its row.
+        // A row holds the image as a fit that did not see it reads it: close to the
+        // stored projection's reading (components have unit sd over the images), and
+        // the exposure, which no fit rotates, the same.
+        assert_eq!(fit.held_out_folds, HELD_OUT_FOLDS);
         let again = p.project(&data.rows[7].post).expect("projects");
+        assert!((again[0] - reduced.rows[7].post[0]).abs() < 1e-6);
         for (a, b) in again.iter().zip(&reduced.rows[7].post) {
-            assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+            assert!((a - b).abs() < 0.5, "{a} vs {b}");
         }
         // The projection survives JSON and the same data give the same projection.
         let text = serde_json::to_string(&p).expect("serializes");
