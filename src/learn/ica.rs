@@ -50,6 +50,7 @@ use super::{LearnError, Row, Transitions};
 use crate::skills::Projection;
 use hashbrown::HashMap;
 use nalgebra::{DMatrix, SymmetricEigen};
+use rayon::prelude::*;
 
 /// The number of components the paper keeps (section 7.3).
 pub const PAPER_COMPONENTS: usize = 5;
@@ -743,54 +744,19 @@ fn held_out(
     components: usize,
     k: f64,
 ) -> Result<(Vec<Vec<f64>>, usize), LearnError> {
+    // The folds are independent fits, run in parallel and merged in fold order (so the
+    // result does not depend on the thread count).
+    let folds: Vec<Option<HeldFold>> = (0..HELD_OUT_FOLDS)
+        .into_par_iter()
+        .map(|f| held_fold(images, rows, full, components, k, f))
+        .collect::<Result<_, _>>()?;
     let mut values: Vec<Option<Vec<f64>>> = vec![None; images.len()];
     let mut fitted = 0;
-    let n = rows.len();
-    for f in 0..HELD_OUT_FOLDS {
-        let chunk = &rows[f * n / HELD_OUT_FOLDS..(f + 1) * n / HELD_OUT_FOLDS];
-        let mut held = vec![false; images.len()];
-        for &(pre, _, post) in chunk {
-            held[pre] = true;
-            held[post] = true;
-        }
-        let train: Vec<&(usize, usize, usize)> = rows
-            .iter()
-            .filter(|&&(pre, _, post)| !held[pre] && !held[post])
-            .collect();
-        let mut seen = vec![false; images.len()];
-        let mut own: Vec<usize> = Vec::new();
-        for &&(pre, _, post) in &train {
-            for i in [pre, post] {
-                if !seen[i] {
-                    seen[i] = true;
-                    own.push(i);
-                }
-            }
-        }
-        let diffs: Vec<Vec<f64>> = train
-            .iter()
-            .map(|&&(pre, _, post)| {
-                images[post]
-                    .iter()
-                    .zip(&images[pre])
-                    .map(|(a, b)| a - b)
-                    .collect()
-            })
-            .collect();
-        let skills: Vec<usize> = train.iter().map(|r| r.1).collect();
-        let own_images: Vec<Vec<f64>> = own.iter().map(|&i| images[i].clone()).collect();
-        let size = (full.width, full.height);
-        let Ok((pf, _)) = fit(&own_images, &diffs, &skills, size, components, k) else {
-            continue;
-        };
-        let Some(map) = affine_map(&pf, full, &own_images)? else {
-            continue;
-        };
+    for fold in folds.into_iter().flatten() {
         fitted += 1;
-        for (i, v) in values.iter_mut().enumerate() {
-            if held[i] && v.is_none() {
-                let x = pf.project(&images[i])?;
-                *v = Some(apply_affine(&map, &x));
+        for (i, v) in fold.readings {
+            if values[i].is_none() {
+                values[i] = Some(v);
             }
         }
     }
@@ -802,6 +768,69 @@ fn held_out(
         });
     }
     Ok((out, fitted))
+}
+
+/// What one held-out fold read: (image, reading) for each image of its chunk.
+struct HeldFold {
+    readings: Vec<(usize, Vec<f64>)>,
+}
+
+/// Fold `f` of [`held_out`]; `None` when its rows are too few to fit.
+fn held_fold(
+    images: &[Vec<f64>],
+    rows: &[(usize, usize, usize)],
+    full: &Projection,
+    components: usize,
+    k: f64,
+    f: usize,
+) -> Result<Option<HeldFold>, LearnError> {
+    let n = rows.len();
+    let chunk = &rows[f * n / HELD_OUT_FOLDS..(f + 1) * n / HELD_OUT_FOLDS];
+    let mut held = vec![false; images.len()];
+    for &(pre, _, post) in chunk {
+        held[pre] = true;
+        held[post] = true;
+    }
+    let train: Vec<&(usize, usize, usize)> = rows
+        .iter()
+        .filter(|&&(pre, _, post)| !held[pre] && !held[post])
+        .collect();
+    let mut seen = vec![false; images.len()];
+    let mut own: Vec<usize> = Vec::new();
+    for &&(pre, _, post) in &train {
+        for i in [pre, post] {
+            if !seen[i] {
+                seen[i] = true;
+                own.push(i);
+            }
+        }
+    }
+    let diffs: Vec<Vec<f64>> = train
+        .iter()
+        .map(|&&(pre, _, post)| {
+            images[post]
+                .iter()
+                .zip(&images[pre])
+                .map(|(a, b)| a - b)
+                .collect()
+        })
+        .collect();
+    let skills: Vec<usize> = train.iter().map(|r| r.1).collect();
+    let own_images: Vec<Vec<f64>> = own.iter().map(|&i| images[i].clone()).collect();
+    let size = (full.width, full.height);
+    let Ok((pf, _)) = fit(&own_images, &diffs, &skills, size, components, k) else {
+        return Ok(None);
+    };
+    let Some(map) = affine_map(&pf, full, &own_images)? else {
+        return Ok(None);
+    };
+    let mut readings = Vec::new();
+    for (i, &h) in held.iter().enumerate() {
+        if h {
+            readings.push((i, apply_affine(&map, &pf.project(&images[i])?)));
+        }
+    }
+    Ok(Some(HeldFold { readings }))
 }
 
 /// The affine map (rows: intercept, then one per component of `from`) taking `from`'s

@@ -338,20 +338,20 @@ fn readings(data: &Transitions, vars: &[usize]) -> Vec<Vec<f64>> {
 /// would otherwise overlap.
 const READING_REACH: f64 = 2.0;
 
-/// The centre, sd and count of the readings near a symbol with centre `centre` and
+/// The centre, sd and points of the readings near a symbol with centre `centre` and
 /// density sd `sd` (fitted on `own` points): those within [`READING_REACH`] boxes of
 /// 5 sds on every component, the sd taken from them and the reach widened with it
 /// until the set settles (a symbol whose own few points spread little would otherwise
 /// cut its readings short). The sd is never below `sd`. With fewer readings than its
-/// own points (readings are deduplicated), the symbol's own figures.
+/// own points (readings are deduplicated), the symbol's own figures and no points.
 fn near_readings(
     readings: &[Vec<f64>],
     centre: &[f64],
     sd: &[f64],
     own: usize,
-) -> (Vec<f64>, Vec<f64>, usize) {
+) -> (Vec<f64>, Vec<f64>, Vec<Vec<f64>>) {
     let d = centre.len();
-    let mut cur = (centre.to_vec(), sd.to_vec(), own);
+    let mut cur = (centre.to_vec(), sd.to_vec(), Vec::new());
     let mut last = usize::MAX;
     for _ in 0..20 {
         let near: Vec<&Vec<f64>> = readings
@@ -374,7 +374,7 @@ fn near_readings(
                 (v / (m - 1.0)).sqrt().max(sd[i])
             })
             .collect();
-        cur = (mu, s, near.len());
+        cur = (mu, s, near.into_iter().cloned().collect());
     }
     cur
 }
@@ -384,8 +384,11 @@ fn near_readings(
 /// [`READING_REACH`] plain boxes), not only from the post-states of the outcomes that
 /// make it true: the states the data saw it in before a skill ran are readings of it
 /// too, not used to fit it (on the plates, a symbol's 9 post-states spread a third as
-/// much as fresh images of it, while with its pre-states it had 40 readings). The sd
-/// is never below the density's own. Where two widened boxes of the factor would
+/// much as fresh images of it, while with its pre-states it had 40 readings). Each
+/// side of the box takes the semi-deviation of the readings on that side: an image
+/// component reading a jittered plate is skewed (a shift either way lowers it), and
+/// symmetric boxes missed fresh images on the long side (1 to 6 steps in 30,000). The
+/// sd is never below the density's own. Where two widened boxes of the factor would
 /// overlap, both keep the plain box (sensing must stay unambiguous).
 fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
     let wide: Vec<Bounds> = groups
@@ -395,11 +398,25 @@ fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
             let centre: Vec<f64> = (0..d)
                 .map(|i| (g.bounds.high[i] + g.bounds.low[i]) / 2.0)
                 .collect();
-            let (c, sd, n) = near_readings(readings, &centre, &g.sd, g.data.len());
-            let f = sd_upper_factor(n);
+            let (c, sd, near) = near_readings(readings, &centre, &g.sd, g.data.len());
+            let f = sd_upper_factor(near.len().max(g.data.len()));
+            let side = |i: usize, above: bool| -> f64 {
+                let dev: Vec<f64> = near
+                    .iter()
+                    .map(|x| x[i] - c[i])
+                    .filter(|v| (*v > 0.0) == above && *v != 0.0)
+                    .collect();
+                if dev.len() < 2 {
+                    return sd[i];
+                }
+                let semi = (dev.iter().map(|v| v * v).sum::<f64>() / dev.len() as f64).sqrt();
+                semi.max(sd[i])
+            };
             Bounds {
-                low: (0..d).map(|i| c[i] - SD_SPAN * f * sd[i]).collect(),
-                high: (0..d).map(|i| c[i] + SD_SPAN * f * sd[i]).collect(),
+                low: (0..d)
+                    .map(|i| c[i] - SD_SPAN * f * side(i, false))
+                    .collect(),
+                high: (0..d).map(|i| c[i] + SD_SPAN * f * side(i, true)).collect(),
             }
         })
         .collect();
