@@ -341,7 +341,8 @@ fn domains_simulate_base_tasks() {
 }
 
 /// A model whose grounding boxes (±1.5 sd) are too narrow for the sensor: sensing matches no
-/// symbol and the loop reports it (the counters can fail).
+/// symbol, the loop reports it (the counters can fail) and each such run stops there, so
+/// no skill runs on a state the model cannot name.
 #[test]
 fn domains_simulate_reports_bad_sensing() {
     let d = by_name("vials").expect("vials");
@@ -374,8 +375,13 @@ fn domains_simulate_reports_bad_sensing() {
     };
     let r = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim).expect("runs");
     assert!(
-        r.total.no_symbol_steps > 0 && r.total.safety_violations > 0,
+        r.total.no_symbol_steps > 0 && r.total.stopped_unknown > 0,
         "{:?}",
         r.total
     );
+    for run in &r.runs {
+        // A run stops at its first state the model cannot name: one such step each.
+        assert_eq!(run.stopped_unknown, run.no_symbol_steps.min(1), "{run:?}");
+        assert!(run.no_symbol_steps + run.ambiguous_steps <= 2, "{run:?}");
+    }
 }
