@@ -324,10 +324,13 @@ fn effect(pre: &World, post: &World) -> Vec<Option<u8>> {
         .collect()
 }
 
+/// A set of effects ([`effect`]).
+type Effects = BTreeSet<Vec<Option<u8>>>;
+
 /// How many (skill, start) pairs of the data can have an effect the data never show
 /// for that skill from that start (the simulator run 200 times from each).
 fn unseen_outcomes(d: &dyn Domain, c: &Collected) -> usize {
-    let mut seen: BTreeMap<(usize, Vec<u8>), BTreeSet<Vec<Option<u8>>>> = BTreeMap::new();
+    let mut seen: BTreeMap<(usize, Vec<u8>), Effects> = BTreeMap::new();
     for r in &c.rows {
         seen.entry((r.skill, r.pre_world.at.clone()))
             .or_default()
@@ -335,7 +338,7 @@ fn unseen_outcomes(d: &dyn Domain, c: &Collected) -> usize {
     }
     // Effects seen for a skill from any start count for all its starts: a start the
     // data saw once can still show every outcome the skill has elsewhere.
-    let mut by_skill: BTreeMap<usize, BTreeSet<Vec<Option<u8>>>> = BTreeMap::new();
+    let mut by_skill: BTreeMap<usize, Effects> = BTreeMap::new();
     for ((skill, _), e) in &seen {
         by_skill
             .entry(*skill)
@@ -346,7 +349,7 @@ fn unseen_outcomes(d: &dyn Domain, c: &Collected) -> usize {
     let mut missing = 0;
     for (skill, start) in seen.keys() {
         let w = World { at: start.clone() };
-        let possible: BTreeSet<Vec<Option<u8>>> = (0..200)
+        let possible: Effects = (0..200)
             .map(|_| effect(&w, &d.execute(&w, *skill, &mut rng)))
             .collect();
         if !possible.is_subset(&by_skill[skill]) {
