@@ -73,6 +73,11 @@ pub struct RunReport {
     pub ambiguous_steps: usize,
     /// Skills the strategy chose that the oracle refused.
     pub refused_skills: usize,
+    /// Whether the run stopped because the model could not be trusted: a sensing step
+    /// matched no symbol of some factor, or several. The strategy then stops there
+    /// (no skill runs on a state the model cannot name); in the total, the runs that
+    /// stopped so.
+    pub stopped_unknown: usize,
     /// Skills run, one per step (`-` when none).
     #[serde(skip)]
     pub skills: Vec<String>,
@@ -376,6 +381,28 @@ impl Loop<'_> {
         }
     }
 
+    /// With `opts.trace`, records one step: the skill run (`-` for none), the reading,
+    /// the world and the user's inputs after it.
+    fn trace(
+        &self,
+        run: &mut RunReport,
+        running: Option<usize>,
+        x: Vec<f64>,
+        world: &World,
+        user: &[u8],
+    ) {
+        if !self.opts.trace {
+            return;
+        }
+        run.skills.push(match running {
+            Some(k) => self.domain.skills()[k].clone(),
+            None => "-".into(),
+        });
+        run.states.push(x);
+        run.worlds.push(world.clone());
+        run.inputs.push(user.to_vec());
+    }
+
     /// One run of at most `opts.steps` steps; the flag says the deadline cut it short.
     fn run(
         &self,
@@ -399,7 +426,13 @@ impl Loop<'_> {
             run.worlds.push(world.clone());
             run.inputs.push(user.clone());
         }
+        // A state the model cannot name (no symbol of a factor, or two) is not one the
+        // strategy can act on: the run stops before any skill runs there.
+        run.stopped_unknown = usize::from(none || many);
         for step in 0..opts.steps {
+            if run.stopped_unknown > 0 {
+                break;
+            }
             if step % STEPS_PER_CLOCK == STEPS_PER_CLOCK - 1
                 && opts.deadline.as_ref().is_some_and(Deadline::passed)
             {
@@ -423,6 +456,13 @@ impl Loop<'_> {
             let (sensed, none, many) = sense(self.model, wiring, &reading, &user)?;
             run.no_symbol_steps += usize::from(none);
             run.ambiguous_steps += usize::from(many);
+            if none || many {
+                // Counted, and the run stops here.
+                run.stopped_unknown = 1;
+                run.steps += 1;
+                self.trace(&mut run, running, x, &world, &user);
+                continue;
+            }
             let Some(next) = self.choose(node, &sensed, (&mut since, &mut hold), rng) else {
                 // The world left what the strategy allows: count it and resynchronise
                 // on any node with this input, or stop the run.
@@ -442,15 +482,7 @@ impl Loop<'_> {
                 .map(|&p| self.s.nodes[next].state[p])
                 .collect();
             self.count_goals((node, next), &mut run, (since, &mut hold), scratch, rng);
-            if opts.trace {
-                run.skills.push(match running {
-                    Some(k) => domain.skills()[k].clone(),
-                    None => "-".into(),
-                });
-                run.states.push(x);
-                run.worlds.push(world.clone());
-                run.inputs.push(user.clone());
-            }
+            self.trace(&mut run, running, x, &world, &user);
             node = next;
             run.steps += 1;
         }
@@ -467,6 +499,7 @@ impl Report {
         t.no_symbol_steps += run.no_symbol_steps;
         t.ambiguous_steps += run.ambiguous_steps;
         t.refused_skills += run.refused_skills;
+        t.stopped_unknown += run.stopped_unknown;
         for g in 0..self.goals {
             t.goals_visited[g] += run.goals_visited[g];
             t.goals_reached[g] += run.goals_reached[g];

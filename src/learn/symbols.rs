@@ -8,6 +8,7 @@
 
 use super::partition::LearnedPartition;
 use super::{DensityKind, LearnError, LearnOptions, Transitions};
+use crate::skills::grounding::SD_SPAN;
 use crate::skills::{Bounds, Grounding, Symbol};
 use statrs::stats_tests::ks_test::{ks_twosample, KSTwoSampleAlternativeMethod};
 use statrs::stats_tests::NaNPolicy;
@@ -96,7 +97,7 @@ pub fn symbols(
         merge(&mut groups, &floor[f], opts, &mut out.overlap_merges);
         // Index by the mean's first component so names read in spatial order.
         groups.sort_by(|a, b| a.mean[0].total_cmp(&b.mean[0]));
-        widen_boxes(&mut groups);
+        widen_boxes(&mut groups, &readings(data, vars));
         for (k, g) in groups.into_iter().enumerate() {
             let id = out.symbols.len();
             for &(p, o) in &g.sources {
@@ -315,20 +316,107 @@ fn sd_upper_factor(n: usize) -> f64 {
     (k / q).sqrt().clamp(1.0, 3.0)
 }
 
-/// Widens each symbol's box from 5 sample sds to 5 upper-bound sds around its mean,
-/// except where two widened boxes of the factor would then overlap: those keep the
-/// plain box (sensing must stay unambiguous).
-fn widen_boxes(groups: &mut [Group]) {
+/// Every distinct reading of the data (pre- and post-states of all rows) projected on
+/// a factor's variables.
+fn readings(data: &Transitions, vars: &[usize]) -> Vec<Vec<f64>> {
+    let mut seen = hashbrown::HashSet::new();
+    let mut out = Vec::new();
+    for r in &data.rows {
+        for x in [&r.pre, &r.post] {
+            let v: Vec<f64> = vars.iter().map(|&i| x[i]).collect();
+            if seen.insert(v.iter().map(|a| a.to_bits()).collect::<Vec<u64>>()) {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// How far around a symbol's centre, in multiples of a 5-sd box, readings count as its
+/// own when its box is drawn: twice the box (10 sds, where a Gaussian leaves out
+/// 1.5e-23 of its readings), well inside the distance to another symbol, whose box
+/// would otherwise overlap.
+const READING_REACH: f64 = 2.0;
+
+/// The centre, sd and points of the readings near a symbol with centre `centre` and
+/// density sd `sd` (fitted on `own` points): those within [`READING_REACH`] boxes of
+/// 5 sds on every component, the sd taken from them and the reach widened with it
+/// until the set settles (a symbol whose own few points spread little would otherwise
+/// cut its readings short). The sd is never below `sd`. With fewer readings than its
+/// own points (readings are deduplicated), the symbol's own figures and no points.
+fn near_readings(
+    readings: &[Vec<f64>],
+    centre: &[f64],
+    sd: &[f64],
+    own: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<Vec<f64>>) {
+    let d = centre.len();
+    let mut cur = (centre.to_vec(), sd.to_vec(), Vec::new());
+    let mut last = usize::MAX;
+    for _ in 0..20 {
+        let near: Vec<&Vec<f64>> = readings
+            .iter()
+            .filter(|x| {
+                (0..d).all(|i| (x[i] - centre[i]).abs() < READING_REACH * SD_SPAN * cur.1[i])
+            })
+            .collect();
+        if near.len() < own.max(2) || near.len() == last {
+            break;
+        }
+        last = near.len();
+        let m = near.len() as f64;
+        let mu: Vec<f64> = (0..d)
+            .map(|i| near.iter().map(|x| x[i]).sum::<f64>() / m)
+            .collect();
+        let s: Vec<f64> = (0..d)
+            .map(|i| {
+                let v = near.iter().map(|x| (x[i] - mu[i]).powi(2)).sum::<f64>();
+                (v / (m - 1.0)).sqrt().max(sd[i])
+            })
+            .collect();
+        cur = (mu, s, near.into_iter().cloned().collect());
+    }
+    cur
+}
+
+/// Widens each symbol's box to 5 upper-bound sds (see [`sd_upper_factor`]), the sd and
+/// centre taken from every reading of the factor near the symbol (within
+/// [`READING_REACH`] plain boxes), not only from the post-states of the outcomes that
+/// make it true: the states the data saw it in before a skill ran are readings of it
+/// too, not used to fit it (on the plates, a symbol's 9 post-states spread a third as
+/// much as fresh images of it, while with its pre-states it had 40 readings). Each
+/// side of the box takes the semi-deviation of the readings on that side: an image
+/// component reading a jittered plate is skewed (a shift either way lowers it), and
+/// symmetric boxes missed fresh images on the long side (1 to 6 steps in 30,000). The
+/// sd is never below the density's own. Where two widened boxes of the factor would
+/// overlap, both keep the plain box (sensing must stay unambiguous).
+fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
     let wide: Vec<Bounds> = groups
         .iter()
         .map(|g| {
-            let f = sd_upper_factor(g.data.len());
-            let half = |i: usize| (g.bounds.high[i] - g.bounds.low[i]) / 2.0 * f;
-            let centre = |i: usize| (g.bounds.high[i] + g.bounds.low[i]) / 2.0;
             let d = g.bounds.low.len();
+            let centre: Vec<f64> = (0..d)
+                .map(|i| (g.bounds.high[i] + g.bounds.low[i]) / 2.0)
+                .collect();
+            let (c, sd, near) = near_readings(readings, &centre, &g.sd, g.data.len());
+            let f = sd_upper_factor(near.len().max(g.data.len()));
+            let side = |i: usize, above: bool| -> f64 {
+                let dev: Vec<f64> = near
+                    .iter()
+                    .map(|x| x[i] - c[i])
+                    .filter(|v| (*v > 0.0) == above && *v != 0.0)
+                    .collect();
+                if dev.len() < 2 {
+                    return sd[i];
+                }
+                let semi = (dev.iter().map(|v| v * v).sum::<f64>() / dev.len() as f64).sqrt();
+                semi.max(sd[i])
+            };
             Bounds {
-                low: (0..d).map(|i| centre(i) - half(i)).collect(),
-                high: (0..d).map(|i| centre(i) + half(i)).collect(),
+                low: (0..d)
+                    .map(|i| c[i] - SD_SPAN * f * side(i, false))
+                    .collect(),
+                high: (0..d).map(|i| c[i] + SD_SPAN * f * side(i, true)).collect(),
             }
         })
         .collect();
