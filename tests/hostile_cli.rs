@@ -543,3 +543,54 @@ fn an_output_in_proc_is_refused_before_the_work_naming_what_and_where() {
         t.elapsed()
     );
 }
+
+#[test]
+fn learn_stops_at_its_time_limit_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("taskrepair-learn-limit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch");
+    let out = dir.join("model.json");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/vials");
+    let (o, secs) = timed(&[
+        "learn",
+        data.to_str().expect("utf-8 path"),
+        "-o",
+        out.to_str().expect("utf-8 path"),
+        "--time-limit",
+        "0.05",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("time limit reached while learning"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(secs < 1.5, "{secs} s");
+    assert!(!out.exists(), "a model was written");
+}
+
+#[test]
+fn a_jsonl_stream_over_an_input_spec_is_refused() {
+    // Found by the flag proptest: `compare SPEC --jsonl SPEC` replaced the spec.
+    let dir = std::env::temp_dir().join(format!("taskrepair-jsonl-input-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch");
+    let spec = dir.join("patrol.structuredslugs");
+    std::fs::copy(patrol(), &spec).expect("copy");
+    let before = std::fs::read(&spec).expect("spec");
+    for cmd in ["compare", "bench"] {
+        let s = spec.to_str().expect("utf-8 path");
+        let o = run(&[cmd, s, "--jsonl", s]);
+        assert_eq!(o.status.code(), Some(1), "{cmd}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("it is an input of this command"),
+            "{cmd}: {}",
+            stderr(&o)
+        );
+        assert_eq!(
+            std::fs::read(&spec).expect("spec"),
+            before,
+            "{cmd} changed its input"
+        );
+    }
+}

@@ -153,6 +153,11 @@ fn is_spec(p: &Path) -> bool {
     )
 }
 
+/// The files of `jobs`: the inputs an output of the run must not replace.
+pub(crate) fn job_paths(jobs: &[Job]) -> Vec<&Path> {
+    jobs.iter().map(|j| j.path.as_path()).collect()
+}
+
 /// Lists the specs of every folder or file (sorted by file name within each folder),
 /// with the expected answers of `robotics_init`'s column.
 pub(crate) fn collect(dirs: &[PathBuf], robotics_init: bool) -> Result<Vec<Job>, CliError> {
@@ -427,7 +432,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         semantics: semantics(args.robotics_init),
         ..args.limits.solve_options(start)
     };
-    let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
+    let mut stream = jsonl::open(args.jsonl.as_deref(), false, &job_paths(&jobs))?;
     let threads = capped_threads(args.threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

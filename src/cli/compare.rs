@@ -4,7 +4,7 @@
 //! and how our times compare with Slugs' and with the best backend's.
 
 use super::backend::Backend;
-use super::bench::{collect, secs, solve_one, Ours, Table};
+use super::bench::{collect, job_paths, secs, solve_one, Ours, Table};
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
 use super::progress::Progress;
@@ -97,7 +97,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
         ..args.limits.solve_options(start)
     };
     let run_deadline = opts.deadline;
-    let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
+    let mut stream = jsonl::open(args.jsonl.as_deref(), false, &job_paths(&jobs))?;
     let mut backends = args.backends.clone();
     backends.dedup();
 

@@ -215,7 +215,7 @@ pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
     };
     let base = args.limits.solve_options(start);
     let deadline = base.deadline;
-    let mut stream = jsonl::open(args.jsonl.as_deref(), false)?;
+    let mut stream = jsonl::open(args.jsonl.as_deref(), false, &[])?;
     let bar = Progress::bar(args.count);
     let (mut checked, mut skipped) = (0u64, 0u64);
     let mut found: Vec<PathBuf> = Vec::new();

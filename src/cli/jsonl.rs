@@ -68,7 +68,14 @@ impl JsonlWriter {
 }
 
 /// Opens `path` for streaming when given (the `--jsonl` option of a command).
-pub fn open(path: Option<&Path>, fsync: bool) -> Result<Option<JsonlWriter>, CliError> {
+pub fn open(
+    path: Option<&Path>,
+    fsync: bool,
+    inputs: &[&Path],
+) -> Result<Option<JsonlWriter>, CliError> {
+    if let Some(p) = path {
+        super::output::check_output(p, "the JSON lines", inputs)?;
+    }
     path.map(|p| JsonlWriter::create(p, fsync)).transpose()
 }
 

@@ -61,6 +61,10 @@ pub struct LearnArgs {
     /// by side.
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
+    /// Stop after this many seconds (exit code 3, nothing written).
+    #[arg(long, value_name = "SECS", allow_hyphen_values = true,
+          value_parser = super::limits::parse_seconds)]
+    pub time_limit: Option<f64>,
 }
 
 /// A dataset read for learning: numeric states, or flattened images of one size.
@@ -120,7 +124,61 @@ pub fn learn_dataset(
     }
 }
 
-/// Runs `learn`; returns 0.
+/// Learns on a worker thread while this one draws the progress (on a terminal) and
+/// watches the time limit, counted from `start`: `None` when it passed first (the
+/// worker is left to the process's exit).
+fn learn_until(
+    ds: Dataset,
+    components: usize,
+    opts: LearnOptions,
+    limit: Option<f64>,
+    start: Instant,
+) -> Option<Result<Learned, CliError>> {
+    enum Msg {
+        Progress(Progress),
+        Done(Box<Result<Learned, CliError>>),
+    }
+    let (tx, rx) = std::sync::mpsc::channel();
+    let progress_tx = std::sync::Mutex::new(tx.clone());
+    std::thread::spawn(move || {
+        let progress = |p: Progress| {
+            if let Ok(t) = progress_tx.lock() {
+                let _ = t.send(Msg::Progress(p));
+            }
+        };
+        let learned = learn_dataset(&ds, components, &opts, &progress);
+        let _ = tx.send(Msg::Done(Box::new(learned)));
+    });
+    // Progress only for a person watching: stderr is also where errors go.
+    let bar = Bar::bar(0);
+    let deadline = limit.map(|s| start + Duration::from_secs_f64(s));
+    let out = loop {
+        let wait = match deadline {
+            Some(d) => match d.checked_duration_since(Instant::now()) {
+                Some(w) => w,
+                None => break None,
+            },
+            None => Duration::from_secs(3600),
+        };
+        match rx.recv_timeout(wait) {
+            Ok(Msg::Progress(p)) => {
+                bar.message(format!("learning: {}", p.stage));
+                bar.set(p.done as u64, p.total as u64);
+            }
+            Ok(Msg::Done(r)) => break Some(*r),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => continue,
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                break Some(Err(CliError::Other(
+                    "the learner stopped without an answer".into(),
+                )))
+            }
+        }
+    };
+    bar.finish();
+    out
+}
+
+/// Runs `learn`; returns 0 (3 when `--time-limit` passed first).
 pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     let t = Instant::now();
     let csv = args.dir.join("transitions.csv");
@@ -144,14 +202,13 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
         seed: args.seed,
         ..LearnOptions::default()
     };
-    // Progress only for a person watching: stderr is also where errors go.
-    let bar = Bar::bar(0);
-    let progress = |p: Progress| {
-        bar.message(format!("learning: {}", p.stage));
-        bar.set(p.done as u64, p.total as u64);
+    let Some(learned) = learn_until(ds.clone(), args.components, opts, args.time_limit, t) else {
+        eprintln!(
+            "error: time limit reached while learning (limit --time-limit {}); nothing written",
+            args.time_limit.unwrap_or_default()
+        );
+        return Ok(super::EXIT_LIMIT);
     };
-    let learned = learn_dataset(&ds, args.components, &opts, &progress);
-    bar.finish();
     let learned = learned?;
     let model = &learned.model;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;

@@ -372,7 +372,7 @@ fn report(
     applied: &dyn Fn(&Suggestion) -> Result<String, CliError>,
 ) -> Result<i32, CliError> {
     let method = opts.method;
-    let mut stream: Option<JsonlWriter> = jsonl::open(args.jsonl.as_deref(), false)?;
+    let mut stream: Option<JsonlWriter> = jsonl::open(args.jsonl.as_deref(), false, &[])?;
     let bar = progress_bar(method);
     let mut found: Vec<Suggestion> = Vec::new();
     let text = !args.json;

@@ -264,7 +264,7 @@ pub fn run(args: &RepairBenchArgs) -> Result<i32, CliError> {
             args.datasets.display()
         )));
     }
-    let mut file = jsonl::open(args.jsonl.as_deref(), false)?;
+    let mut file = jsonl::open(args.jsonl.as_deref(), false, &[])?;
     if !args.json {
         say!("{HEADER}")?;
     }
