@@ -5,66 +5,32 @@
 
 use crate::game::{CounterStrategy, Strategy};
 use crate::spec::readable::Readable;
-use std::fmt::Write as _;
-
-fn escape(s: &str) -> String {
-    s.replace('\\', "\\\\").replace('"', "\\\"")
-}
 
 /// Graphviz DOT of a strategy: one box per node with its values and the goal pursued.
 pub fn strategy_dot(s: &Strategy, r: &Readable) -> String {
-    let mut out = String::from("digraph strategy {\n  node [shape=box, fontsize=10];\n");
-    for (i, n) in s.nodes.iter().enumerate() {
-        let init = if s.initial.contains(&(i as u32)) {
-            ", penwidth=2"
-        } else {
-            ""
-        };
-        let _ = writeln!(
-            out,
-            "  n{i} [label=\"{i}: towards {}\\n{}\"{init}];",
-            escape(&r.goal(n.rank)),
-            escape(&Readable::label(&r.values(&n.state)))
-        );
-        for t in &n.trans {
-            let _ = writeln!(out, "  n{i} -> n{t};");
-        }
-    }
-    out.push_str("}\n");
-    out
+    s.to_dot_with(&|i, n| {
+        format!(
+            "{i}: towards {}\n{}",
+            r.goal(n.rank),
+            Readable::label(&r.values(&n.state))
+        )
+    })
 }
 
 /// Graphviz DOT of a counter-strategy; dead ends red and octagonal.
 pub fn counter_dot(c: &CounterStrategy, r: &Readable) -> String {
-    let mut out = String::from("digraph counterstrategy {\n  node [shape=box, fontsize=10];\n");
-    for (i, n) in c.nodes.iter().enumerate() {
-        let mut style = String::new();
-        if n.dead_end {
-            style.push_str(", shape=octagon, color=red");
-        }
-        if c.initial.contains(&(i as u32)) {
-            style.push_str(", penwidth=2");
-        }
+    c.to_dot_with(&|i, n| {
         let head = if n.dead_end {
             format!("{i}: DEAD END, the system has no legal reply")
         } else {
             let assumption = r
                 .assumption(n.assumption)
-                .map(|a| format!("\\nkeeping {}", escape(&a)))
+                .map(|a| format!("\nkeeping {a}"))
                 .unwrap_or_default();
-            format!("{i}: blocking {}{assumption}", escape(&r.goal(n.guarantee)))
+            format!("{i}: blocking {}{assumption}", r.goal(n.guarantee))
         };
-        let _ = writeln!(
-            out,
-            "  n{i} [label=\"{head}\\n{}\"{style}];",
-            escape(&Readable::label(&r.values(&n.state)))
-        );
-        for t in &n.trans {
-            let _ = writeln!(out, "  n{i} -> n{t};");
-        }
-    }
-    out.push_str("}\n");
-    out
+        format!("{head}\n{}", Readable::label(&r.values(&n.state)))
+    })
 }
 
 /// `json` (a strategy or counter-strategy document) with each node's declared values

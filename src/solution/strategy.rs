@@ -152,6 +152,18 @@ impl Strategy {
 
     /// Graphviz DOT: one box per node labelled with the true variables and the rank.
     pub fn to_dot(&self) -> String {
+        self.to_dot_with(&|i, n| {
+            format!(
+                "{i} (goal {})\n{}",
+                n.rank,
+                label(&self.variables, &n.state)
+            )
+        })
+    }
+
+    /// Graphviz DOT with each node's label (unescaped text; `\n` breaks a line)
+    /// given by `label(id, node)`; initial nodes drawn bold.
+    pub fn to_dot_with(&self, label: &dyn Fn(usize, &StrategyNode) -> String) -> String {
         let mut s = String::from("digraph strategy {\n  node [shape=box, fontsize=10];\n");
         for (i, n) in self.nodes.iter().enumerate() {
             let init = if self.initial.contains(&(i as u32)) {
@@ -161,9 +173,8 @@ impl Strategy {
             };
             let _ = writeln!(
                 s,
-                "  n{i} [label=\"{i} (goal {})\\n{}\"{init}];",
-                n.rank,
-                escape(&label(&self.variables, &n.state))
+                "  n{i} [label=\"{}\"{init}];",
+                escape(&label(i, n)).replace('\n', "\\n")
             );
             for t in &n.trans {
                 let _ = writeln!(s, "  n{i} -> n{t};");
@@ -188,6 +199,25 @@ impl CounterStrategy {
 
     /// Graphviz DOT; dead ends are drawn red and octagonal.
     pub fn to_dot(&self) -> String {
+        self.to_dot_with(&|i, n| {
+            let vars = if n.dead_end {
+                &self.variables[..self.n_env]
+            } else {
+                &self.variables[..]
+            };
+            format!(
+                "{i} (assumption {}, blocking goal {}){}\n{}",
+                n.assumption,
+                n.guarantee,
+                if n.dead_end { " DEAD END" } else { "" },
+                label(vars, &n.state)
+            )
+        })
+    }
+
+    /// Graphviz DOT with each node's label (unescaped text; `\n` breaks a line)
+    /// given by `label(id, node)`; dead ends red and octagonal, initial nodes bold.
+    pub fn to_dot_with(&self, label: &dyn Fn(usize, &CounterNode) -> String) -> String {
         let mut s = String::from("digraph counterstrategy {\n  node [shape=box, fontsize=10];\n");
         for (i, n) in self.nodes.iter().enumerate() {
             let mut style = String::new();
@@ -197,18 +227,10 @@ impl CounterStrategy {
             if self.initial.contains(&(i as u32)) {
                 style.push_str(", penwidth=2");
             }
-            let vars = if n.dead_end {
-                &self.variables[..self.n_env]
-            } else {
-                &self.variables[..]
-            };
             let _ = writeln!(
                 s,
-                "  n{i} [label=\"{i} (assumption {}, blocking goal {}){}\\n{}\"{style}];",
-                n.assumption,
-                n.guarantee,
-                if n.dead_end { " DEAD END" } else { "" },
-                escape(&label(vars, &n.state))
+                "  n{i} [label=\"{}\"{style}];",
+                escape(&label(i, n)).replace('\n', "\\n")
             );
             for t in &n.trans {
                 let _ = writeln!(s, "  n{i} -> n{t};");
