@@ -52,7 +52,7 @@ pub enum GameError {
         limit_bytes: usize,
     },
     /// The time limit passed (while exploring or solving).
-    #[error("time limit reached while {phase}: explored {states} states and {edges} edges (limit --time-limit {})", limit.as_secs_f64())]
+    #[error("{}", time_limit_message(phase, *states, *edges, *limit))]
     TimeLimit {
         /// What was running: `enumerating the initial states`, `exploring the game` or
         /// `solving the game`.
@@ -67,6 +67,20 @@ pub enum GameError {
     /// A construct the explicit solver does not handle.
     #[error("not supported by the explicit solver: {0}")]
     Unsupported(String),
+}
+
+/// The time limit's message; a solve that explores no states (the BDD backend's) says
+/// nothing of states.
+fn time_limit_message(phase: &str, states: usize, edges: usize, limit: Duration) -> String {
+    let explored = if states == 0 && edges == 0 {
+        String::new()
+    } else {
+        format!(": explored {states} states and {edges} edges")
+    };
+    format!(
+        "time limit reached while {phase}{explored} (limit --time-limit {})",
+        limit.as_secs_f64()
+    )
 }
 
 /// Sizes and work counts of one explicit solve beyond [`SolveStats`] (for `bench`).
