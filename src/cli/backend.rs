@@ -177,11 +177,7 @@ pub fn solve_detailed(
                 Err(GameError::Unsupported(_)) => return by_bdd(),
                 Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
             }
-            let probe = Deadline::after(Instant::now(), AUTO_BDD_PROBE);
-            let probe = match opts.deadline {
-                Some(d) if d.at < probe.at => d,
-                _ => probe,
-            };
+            let probe = Deadline::after(Instant::now(), AUTO_BDD_PROBE).sooner(opts.deadline);
             match bdd::looks_tractable(spec, Some(probe)) {
                 Some(layout) => by_bdd_in(Some(layout)),
                 None => Ok(explicit(opts)?),

@@ -65,11 +65,7 @@ impl Cell {
 
 /// The earlier of the run's deadline and one backend's own timeout from now.
 fn per_run(run: Option<Deadline>, timeout: Duration) -> Deadline {
-    let own = Deadline::after(Instant::now(), timeout);
-    match run {
-        Some(d) if d.at < own.at => d,
-        _ => own,
-    }
+    Deadline::after(Instant::now(), timeout).sooner(run)
 }
 
 /// `a / b` with two decimals, or `-`.

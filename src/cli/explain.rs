@@ -17,7 +17,7 @@ use crate::explain::{
 };
 use crate::game::{Deadline, SolveOptions};
 use crate::skills::encode::{encode_with_predicates, predicate_formulas};
-use crate::spec::readable::Readable;
+use crate::spec::readable::{source_line, Readable};
 use crate::spec::Spec;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -164,10 +164,7 @@ pub fn run(args: &ExplainArgs) -> Result<i32, CliError> {
     let story_opts = SolveOptions {
         max_states: opts.solve.max_states.min(EXPLICIT_STATES),
         max_graph_bytes: opts.solve.max_graph_bytes.min(EXPLICIT_BYTES),
-        deadline: Some(match opts.solve.deadline {
-            Some(d) if d.at < slice.at => d,
-            _ => slice,
-        }),
+        deadline: Some(slice.sooner(opts.solve.deadline)),
         ..opts.solve.clone()
     };
     let story = match story::tell(&core_spec, &named, &readable, &src.words, &story_opts) {
@@ -225,12 +222,7 @@ pub fn vacuity_text(v: &Vacuity) -> String {
 fn line_text(src: &Source, spec: &Spec, c: &Candidate) -> String {
     match c.pos {
         Some(p) => {
-            let text = src
-                .text
-                .lines()
-                .nth(p.line as usize - 1)
-                .unwrap_or("")
-                .trim();
+            let text = source_line(&src.text, p).unwrap_or("");
             format!("{}:{}: {text}", src.file, p.line)
         }
         None => format!(

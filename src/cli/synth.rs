@@ -136,7 +136,7 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
     }
 
     let vacuity = if solution.realizable {
-        vacuity_of(&spec, &opts, st_states(&solution))
+        vacuity_of(&spec, &opts, solution.stats.states)
     } else {
         None
     };
@@ -219,10 +219,6 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
 /// Vacuity checks explore the game again; past this many states only the cheap part
 /// (`[ENV_INIT]` satisfiable) would be worth it, so none is made.
 const VACUITY_MAX_STATES: usize = 2_000_000;
-
-fn st_states(solution: &crate::game::Solution) -> usize {
-    solution.stats.states
-}
 
 /// The vacuity check of a realizable spec, when its game is small enough to explore
 /// again (`None` otherwise, or when a limit stops it).

@@ -134,13 +134,9 @@ fn reused<'a>(
         .max_states
         .min((states * REUSE_GROWTH).max(REUSE_FLOOR));
     let probe_limit = Duration::from_secs_f64((seconds * REUSE_PROBE).max(0.5));
-    let probe = Deadline::after(Instant::now(), probe_limit);
     let user = quick.deadline;
     let probe_opts = SolveOptions {
-        deadline: Some(match user {
-            Some(d) if d.at < probe.at => d,
-            _ => probe,
-        }),
+        deadline: Some(Deadline::after(Instant::now(), probe_limit).sooner(user)),
         ..quick.clone()
     };
     let game = match ReusedGame::new(spec, cands, &probe_opts, budget, quick) {
@@ -172,14 +168,10 @@ pub fn unrealizable_core(
         counter_strategy: false,
         ..opts.solve.clone()
     };
-    let slice = Deadline::after(start, EXPLICIT_SLICE);
     let probe = SolveOptions {
         max_states: quick.max_states.min(EXPLICIT_STATES),
         max_graph_bytes: quick.max_graph_bytes.min(EXPLICIT_BYTES),
-        deadline: Some(match quick.deadline {
-            Some(d) if d.at < slice.at => d,
-            _ => slice,
-        }),
+        deadline: Some(Deadline::after(start, EXPLICIT_SLICE).sooner(quick.deadline)),
         ..quick.clone()
     };
     let cands = candidates(spec, opts.include_generated);

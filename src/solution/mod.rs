@@ -67,6 +67,16 @@ impl Deadline {
     pub fn passed(&self) -> bool {
         Instant::now() >= self.at
     }
+
+    /// This deadline, or `other` when that one comes first (a slice of work inside a
+    /// run with its own limit: whichever passes first stops it, with its own limit in
+    /// the message).
+    pub fn sooner(self, other: Option<Deadline>) -> Deadline {
+        match other {
+            Some(d) if d.at < self.at => d,
+            _ => self,
+        }
+    }
 }
 
 /// Whether an optional deadline has passed.

@@ -4,6 +4,13 @@
 use super::{Origin, Spec};
 use crate::logic::Player;
 
+/// The text of the source line at `pos` in the file `text`, trimmed.
+pub fn source_line(text: &str, pos: super::Pos) -> Option<&str> {
+    text.lines()
+        .nth((pos.line as usize).checked_sub(1)?)
+        .map(str::trim)
+}
+
 /// Labels of at most this many variables name the false ones too (`!door_open`):
 /// short enough to read whole, where "nothing true" would say less.
 pub const SHOW_FALSE_UP_TO: usize = 4;
@@ -94,8 +101,8 @@ impl Readable {
                 .map(|(i, l)| {
                     let text = match l.origin {
                         Origin::Source(p) => source
-                            .and_then(|s| s.lines().nth(p.line as usize - 1))
-                            .map(|t| format!(" `{}` (line {})", t.trim(), p.line)),
+                            .and_then(|s| source_line(s, p))
+                            .map(|t| format!(" `{t}` (line {})", p.line)),
                         _ => None,
                     };
                     let text = text.unwrap_or_else(|| {
