@@ -100,6 +100,55 @@ proptest! {
     }
 }
 
+/// The BDD solver with its variables sifted after every operation gives the answers
+/// and region sizes of the one that never reorders: no answer depends on the order.
+fn reordering_agrees(r: &RandomSpec) -> Result<(), TestCaseError> {
+    let spec = r
+        .to_spec()
+        .map_err(|e| TestCaseError::fail(format!("{e}\n{}", r.to_structured())))?;
+    for semantics in [InitSemantics::Slugs, InitSemantics::Robotics] {
+        let opts = SolveOptions {
+            semantics,
+            counter_strategy: true,
+            ..SolveOptions::default()
+        };
+        let run = |policy| {
+            bdd::solve_reordering(&spec, &opts, policy)
+                .map_err(|e| TestCaseError::fail(format!("{policy:?}: {e}")))
+        };
+        let (fixed, fixed_regions) = run(bdd::Reordering::Off)?;
+        let (sifted, sifted_regions) = run(bdd::Reordering::Always)?;
+        prop_assert_eq!(fixed.realizable, sifted.realizable, "{}", r.to_structured());
+        prop_assert_eq!(fixed.stats.winning_states, sifted.stats.winning_states);
+        prop_assert_eq!(fixed_regions, sifted_regions);
+        if sifted.realizable {
+            let with = SolveOptions {
+                strategy: true,
+                ..opts.clone()
+            };
+            let (st, _) = bdd::solve_reordering(&spec, &with, bdd::Reordering::Always)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let st = st.strategy.ok_or_else(|| TestCaseError::fail("no strategy"))?;
+            check_strategy(&spec, &st, semantics)
+                .map_err(|e| TestCaseError::fail(format!("sifted strategy: {e}")))?;
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 25, ..ProptestConfig::default() })]
+
+    /// Sifting after every operation costs a collection and a pass per operation:
+    /// fewer, default-sized specs.
+    #[test]
+    fn sifting_after_every_operation_changes_no_answer(
+        r in random::strategy(GenConfig::default())
+    ) {
+        reordering_agrees(&r)?;
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 

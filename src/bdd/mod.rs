@@ -14,10 +14,11 @@ pub mod extract;
 pub mod manager;
 pub mod order;
 mod oxidd_mgr;
+pub mod sift;
 
 pub use biodivine::Biodivine;
 pub use manager::{Manager, Quant};
-pub use oxidd_mgr::Oxidd;
+pub use oxidd_mgr::{Oxidd, ReorderStats, Reordering, FIRST_REORDER};
 
 use crate::logic::{FormulaArena, Node, NodeId, Player};
 use crate::solution::{Deadline, InitSemantics, Solution, SolveOptions, SolveStats};
@@ -81,7 +82,13 @@ pub fn solve_regions_in(
     opts: &SolveOptions,
     layout: Layout,
 ) -> Result<(Solution, Option<Regions>), BddError> {
-    solve_layout_on(Library::default(), spec, opts, Some(layout))
+    solve_layout_on(
+        Library::default(),
+        spec,
+        opts,
+        Some(layout),
+        Reordering::default(),
+    )
 }
 
 /// How many states each player wins, counted two ways: over the states reachable from
@@ -133,13 +140,15 @@ pub enum Library {
     Biodivine,
 }
 
-/// Node capacities tried in turn with OxiDD, whose node store has a fixed size (a run
-/// that runs out starts again with the next). Near capacity OxiDD collects garbage
-/// over and over: starting at 4 Mi nodes, moving_obstacle_20x20_5glitches took 15 s,
-/// at 16 Mi 6.9 s; allocating 16 Mi nodes (and as many cache entries) costs ~40-80 ms,
-/// twice Slugs' whole time on moving_obstacle_8x8, so the first size grows with the
-/// number of variables (2^16 up to 16 variables, 4 Mi up to 26, else 16 Mi).
-/// The store sizes after the first one (which depends on the number of variables).
+/// Node capacities tried in turn with OxiDD, whose node store has a fixed size: a run
+/// whose live nodes pass half the store starts again in the next one (from the order
+/// sifting reached), since near capacity OxiDD collects garbage over and over (each
+/// collection clears the apply cache). The apply cache has as many entries as the
+/// store has nodes, and a smaller cache recomputes: cinderella_n5c3_13_by_9 took 2-3x
+/// longer from a 1 Mi-node first store than from 16 Mi, and moving_obstacle_16x16
+/// likewise with a cache of a quarter of the nodes. Allocating a store costs time in
+/// proportion to its size (the cache is zeroed), so the first size grows with the
+/// number of variables (64 Ki up to 16 variables, 4 Mi up to 26, else 16 Mi).
 const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
 
 /// Bytes one OxiDD node costs with its share of the unique table and of the apply
@@ -153,8 +162,8 @@ pub const BYTES_PER_NODE: usize = 48;
 /// gives one store of what it allows).
 fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
     let allowed = limit_bytes / BYTES_PER_NODE;
-    // Start small for small specs (the fuzzer's, the differential tests', the
-    // 8x8 grids): allocating a large store costs more than solving them.
+    // Small specs (the fuzzer's, the differential tests', the 8x8 grids): allocating
+    // a large store costs more than solving them.
     let first = if n <= 16 {
         1 << 16
     } else if n <= 26 {
@@ -213,8 +222,8 @@ pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> Option<Layout
     }
 }
 
-/// Picks the variable order without dynamic reordering (which OxiDD does not have):
-/// for specs of more than 16 variables the candidates system-first
+/// Picks the starting variable order (sifting refines it during the solve, see
+/// [`sift`]; a good start saves most of that work): for specs of more than 16 variables the candidates system-first
 /// ([`order::sys_first_order`]), related integers bit-interleaved
 /// ([`order::interleaved_order`]) and FORCE ([`order::force_order`]) are each
 /// translated in a small probe store, and the one with the smallest ρe ∧ ρs wins (a
@@ -306,7 +315,17 @@ pub fn solve_full_on(
     spec: &Spec,
     opts: &SolveOptions,
 ) -> Result<(Solution, Option<Regions>), BddError> {
-    solve_layout_on(lib, spec, opts, None)
+    solve_layout_on(lib, spec, opts, None, Reordering::default())
+}
+
+/// [`solve_regions`] with a given reordering policy (tests force [`Reordering::Always`]
+/// to show that no answer depends on the order).
+pub fn solve_reordering(
+    spec: &Spec,
+    opts: &SolveOptions,
+    reordering: Reordering,
+) -> Result<(Solution, Option<Regions>), BddError> {
+    solve_layout_on(Library::Oxidd, spec, opts, None, reordering)
 }
 
 /// [`solve_full_on`] with the layout given, or chosen here when `None`.
@@ -315,13 +334,19 @@ fn solve_layout_on(
     spec: &Spec,
     opts: &SolveOptions,
     layout: Option<Layout>,
+    reordering: Reordering,
 ) -> Result<(Solution, Option<Regions>), BddError> {
     let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
     let layout = match layout {
         Some(l) => l,
         None => choose_layout(spec, opts.deadline)?,
     };
-    let pos = Some(layout.pos.clone());
+    let mut pos = Some(layout.pos.clone());
+    let reordering = match std::env::var("TASKREPAIR_REORDER").as_deref() {
+        Ok("off") => Reordering::Off,
+        Ok("always") => Reordering::Always,
+        _ => reordering,
+    };
     match lib {
         Library::Biodivine => {
             solve_layout_with(&Biodivine::new(n, n_env, pos)?, spec, opts, layout.joint)
@@ -332,15 +357,23 @@ fn solve_layout_on(
             // comparison with single-threaded Slugs fair.
             let threads = 1;
             let mut tried = 0;
-            for cap in capacities(n, opts.max_graph_bytes) {
+            let caps = capacities(n, opts.max_graph_bytes);
+            for (k, &cap) in caps.iter().enumerate() {
                 check_deadline(opts.deadline, "building the BDDs")?;
                 tried = cap;
                 let m = match Oxidd::new(n, n_env, pos.clone(), cap, threads) {
                     Err(BddError::OutOfMemory) => continue,
-                    other => other?,
+                    other => other?.with_reordering(reordering, opts.deadline),
                 };
+                let m = if k + 1 < caps.len() { m.growing() } else { m };
                 match solve_layout_with(&m, spec, opts, layout.joint) {
-                    Err(BddError::OutOfMemory) => {}
+                    // The next, larger store starts from the order sifting reached.
+                    Err(BddError::OutOfMemory) => {
+                        if std::env::var_os("TASKREPAIR_TRACE_SIFT").is_some() {
+                            eprintln!("store of {cap} nodes full after {:?}", m.reorder_stats());
+                        }
+                        pos = Some(m.current_order())
+                    }
                     other => return other,
                 }
             }

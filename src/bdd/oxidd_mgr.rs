@@ -1,10 +1,15 @@
 //! [`Manager`] on OxiDD: one shared node store with a shared apply cache, fused
 //! and-exists, and garbage collection of unreferenced nodes. It uses OxiDD's BDDs with
 //! complement edges (as CUDD, which Slugs uses): negation is free, and the
-//! controllable predecessor negates twice per step.
+//! controllable predecessor negates twice per step. Variables are reordered by group
+//! sifting ([`super::sift`]) as the node count grows, as CUDD does under Slugs.
 
 use super::manager::{Manager, Quant};
+use super::sift::{self, SiftReport};
 use super::BddError;
+use crate::solution::Deadline;
+use std::cell::Cell;
+use std::time::Instant;
 use oxidd::bcdd::{BCDDFunction as BDDFunction, BCDDManagerRef as BDDManagerRef};
 use oxidd::util::num::F64;
 use oxidd::util::SatCountCache;
@@ -23,8 +28,68 @@ pub struct Oxidd {
     shift: Subst<BDDFunction>,
     unshift: Subst<BDDFunction>,
     n_vars: usize,
-    /// Position of each spec variable in the order.
+    /// Position of each spec variable in the order at creation (its current copy is
+    /// variable `2 * pos[v]`, wherever reordering moves it).
     pos: Vec<usize>,
+    /// The node store's size.
+    capacity: usize,
+    /// When to reorder.
+    reordering: Reordering,
+    /// Live nodes at which [`Reordering::Auto`] sifts next.
+    threshold: Cell<usize>,
+    /// Store size (live and dead nodes) at which the live count is looked at next.
+    next_check: Cell<usize>,
+    /// Sifting stops once this passes (the operation that follows reports it).
+    deadline: Option<Deadline>,
+    /// Live nodes beyond which operations report [`BddError::OutOfMemory`] (`None`:
+    /// only when the store is really full).
+    grow_at: Option<usize>,
+    /// What reordering did so far.
+    stats: Cell<ReorderStats>,
+    /// When the manager was made (the base of [`SIFT_SHARE`]).
+    created: Instant,
+}
+
+/// When the OxiDD manager reorders its variables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Reordering {
+    /// Never: the order given at creation stays.
+    Off,
+    /// CUDD's policy: sift when the live nodes first pass [`FIRST_REORDER`], then
+    /// each time they pass twice the count the last sifting left.
+    #[default]
+    Auto,
+    /// Sift after every operation (for tests: no answer may depend on the order).
+    Always,
+}
+
+/// Live nodes at which [`Reordering::Auto`] first sifts (CUDD's `DD_FIRST_REORDER`).
+pub const FIRST_REORDER: usize = 4004;
+
+/// [`Reordering::Auto`] looks at the live nodes (collecting garbage) at most once per
+/// `capacity / GC_SHARE` new nodes.
+const GC_SHARE: usize = 4;
+
+/// The share of a manager's lifetime that [`Reordering::Auto`] may spend sifting: a
+/// pass starts only while the time spent so far is below it, and stops when it would
+/// pass it. Sifting pays on orders that are far off (factory, moving obstacle from
+/// the vocabulary order) and costs on specs whose BDDs are large under every order.
+pub const SIFT_SHARE: f64 = 0.25;
+
+/// Seconds a sifting pass may always take, however young the manager.
+const SIFT_MIN_SECONDS: f64 = 0.05;
+
+/// What dynamic reordering did in one manager.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ReorderStats {
+    /// Sifting passes run.
+    pub passes: usize,
+    /// Block swaps done over all passes.
+    pub swaps: usize,
+    /// Seconds spent sifting (garbage collection before it included).
+    pub seconds: f64,
+    /// Live nodes the last pass left.
+    pub last_nodes: usize,
 }
 
 fn oom<T>(r: oxidd::util::AllocResult<T>) -> Result<T, BddError> {
@@ -80,7 +145,118 @@ impl Oxidd {
             unshift: Subst::new(back_from, back_to),
             n_vars,
             pos,
+            capacity: nodes,
+            reordering: Reordering::Off,
+            threshold: Cell::new(FIRST_REORDER),
+            next_check: Cell::new(FIRST_REORDER.max(nodes / GC_SHARE)),
+            deadline: None,
+            grow_at: None,
+            stats: Cell::new(ReorderStats::default()),
+            created: Instant::now(),
         })
+    }
+
+    /// This manager with reordering `policy`, sifting only until `deadline`.
+    pub fn with_reordering(mut self, policy: Reordering, deadline: Option<Deadline>) -> Oxidd {
+        self.reordering = policy;
+        self.deadline = deadline;
+        self
+    }
+
+    /// This manager asking for a larger store (by [`BddError::OutOfMemory`]) once more
+    /// than half of this one holds live nodes.
+    pub fn growing(mut self) -> Oxidd {
+        self.grow_at = Some(self.capacity / 2);
+        self
+    }
+
+    /// What reordering did so far.
+    pub fn reorder_stats(&self) -> ReorderStats {
+        self.stats.get()
+    }
+
+    /// The position of each spec variable in the current order (after reordering).
+    pub fn current_order(&self) -> Vec<usize> {
+        self._mref.with_manager_shared(|m| {
+            self.pos
+                .iter()
+                .map(|&p| (m.var_to_level((2 * p) as VarNo) / 2) as usize)
+                .collect()
+        })
+    }
+
+    /// Collects garbage and sifts now.
+    pub fn reorder_now(&self) -> SiftReport {
+        let t = Instant::now();
+        let deadline = self.deadline;
+        // This pass may take what keeps the total within the share (Always: no cap).
+        let budget = match self.reordering {
+            Reordering::Always => f64::INFINITY,
+            _ => (SIFT_SHARE * self.created.elapsed().as_secs_f64() - self.stats.get().seconds)
+                .max(SIFT_MIN_SECONDS),
+        };
+        let stop = move || {
+            deadline.is_some_and(|d| d.passed()) || t.elapsed().as_secs_f64() > budget
+        };
+        let report = self._mref.with_manager_exclusive(|m| {
+            m.gc();
+            sift::sift(m, self.capacity, &stop)
+        });
+        let mut st = self.stats.get();
+        st.passes += 1;
+        st.swaps += report.swaps;
+        st.seconds += t.elapsed().as_secs_f64();
+        st.last_nodes = report.after;
+        self.stats.set(st);
+        if std::env::var_os("TASKREPAIR_TRACE_SIFT").is_some() {
+            eprintln!(
+                "sift: {} -> {} nodes, {} swaps, {:.3} s",
+                report.before,
+                report.after,
+                report.swaps,
+                t.elapsed().as_secs_f64()
+            );
+        }
+        report
+    }
+
+    /// Called after every operation: sifts when the policy says so, and reports
+    /// [`BddError::OutOfMemory`] early when the live nodes pass [`Oxidd::grow_at`], so
+    /// that the caller starts again in a larger store (from the order reached) instead
+    /// of collecting garbage over and over near a full store.
+    fn after_op(&self) -> Result<(), BddError> {
+        if self.reordering == Reordering::Always {
+            self.reorder_now();
+        }
+        let total = self._mref.with_manager_shared(|m| m.approx_num_inner_nodes());
+        if total < self.next_check.get() {
+            return Ok(());
+        }
+        // The store's count includes dead nodes: collect them to see the live ones.
+        // A collection clears the whole apply cache (as large as the store), so the
+        // next look waits for a quarter of the store in new nodes.
+        let live = self._mref.with_manager_shared(|m| {
+            m.gc();
+            m.num_inner_nodes()
+        });
+        if self.grow_at.is_some_and(|g| live > g) {
+            return Err(BddError::OutOfMemory);
+        }
+        let live = if self.reordering == Reordering::Auto
+            && live >= self.threshold.get()
+            && self.stats.get().seconds <= SIFT_SHARE * self.created.elapsed().as_secs_f64()
+        {
+            let r = self.reorder_now();
+            // A pass that found little makes the next one wait longer.
+            let factor = if 10 * r.after < 9 * r.before { 2 } else { 4 };
+            self.threshold.set((factor * r.after).max(FIRST_REORDER));
+            r.after
+        } else {
+            live
+        };
+        self.next_check
+            .set(live + self.threshold.get().max(self.capacity / GC_SHARE));
+        Ok(())
     }
 
     /// Runs `op`; if the node store is full, collects garbage on this thread and tries
@@ -88,13 +264,15 @@ impl Oxidd {
     /// a loaded machine may not run before the store fills: without this, the same
     /// spec ran out of a 64 Mi-node store under load and fit in 16 Mi when idle.
     fn retry<T>(&self, op: impl Fn() -> oxidd::util::AllocResult<T>) -> Result<T, BddError> {
-        match op() {
-            Ok(v) => Ok(v),
+        let v = match op() {
+            Ok(v) => v,
             Err(_) => {
                 self._mref.with_manager_shared(|m| m.gc());
-                oom(op())
+                oom(op())?
             }
-        }
+        };
+        self.after_op()?;
+        Ok(v)
     }
 
     fn cube(&self, q: Quant) -> &BDDFunction {

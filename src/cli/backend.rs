@@ -51,10 +51,18 @@ pub const AUTO_MAX_STATES: usize = 20_000;
 pub const AUTO_MAX_GRAPH_BYTES: usize = 2 << 20;
 
 /// How long `auto` lets [`bdd::looks_tractable`] probe the BDD translation after the
-/// explicit budget ran out: the families translate in milliseconds under one of the
-/// candidate orders; larger skill games (pickplace_3x6, 4x8) not in seconds, so after
-/// this they go back to the explicit solver (4x8: 2.1 s explicit, BDD over 60 s).
-pub const AUTO_BDD_PROBE: Duration = Duration::from_millis(500);
+/// explicit budget ran out, as a multiple of the time the explicit solver took for its
+/// budget: the probe is decided by nodes (a translation that fits the probe store is
+/// tractable) and the time only guards against translations that crawl, so the slice
+/// scales with how fast this machine is right now. The classic families translate in
+/// milliseconds under one of the candidate orders; larger skill games (pickplace_3x6,
+/// 4x8) not in seconds, and go back to the explicit solver (4x8: 2.1 s explicit, BDD
+/// over 60 s).
+pub const AUTO_BDD_PROBE_FACTOR: u32 = 20;
+
+/// The shortest and longest BDD probe of `auto`, whatever the explicit budget took.
+pub const AUTO_BDD_PROBE_RANGE: (Duration, Duration) =
+    (Duration::from_millis(500), Duration::from_secs(5));
 
 /// Why a backend could not answer.
 #[derive(Debug, thiserror::Error)]
@@ -171,16 +179,24 @@ pub fn solve_detailed(
                 max_graph_bytes: opts.max_graph_bytes.min(AUTO_MAX_GRAPH_BYTES),
                 ..opts.clone()
             };
+            let t = Instant::now();
             match explicit(&small) {
                 Ok(s) => return Ok(s),
                 Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {}
                 Err(GameError::Unsupported(_)) => return by_bdd(),
                 Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
             }
-            let probe = Deadline::after(Instant::now(), AUTO_BDD_PROBE).sooner(opts.deadline);
+            let (lo, hi) = AUTO_BDD_PROBE_RANGE;
+            let slice = (t.elapsed() * AUTO_BDD_PROBE_FACTOR).clamp(lo, hi);
+            let probe = Deadline::after(Instant::now(), slice).sooner(opts.deadline);
             match bdd::looks_tractable(spec, Some(probe)) {
                 Some(layout) => by_bdd_in(Some(layout)),
-                None => Ok(explicit(opts)?),
+                // Explicit it is; if its graph outgrows the budget after all, the BDD
+                // solver still gets its turn rather than the user a limit.
+                None => match explicit(opts) {
+                    Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => by_bdd(),
+                    other => Ok(other?),
+                },
             }
         }
     }
