@@ -143,22 +143,94 @@ pub fn run(args: &ExplainArgs) -> Result<i32, CliError> {
         },
         include_generated: args.include_assumptions,
     };
-    let core = match unrealizable_core(&src.spec, &opts, &BackendSolver(args.backend)) {
-        Err(ExplainError::Realizable) => return realizable(args, &src, &opts),
+    let found = match explain_source(&src, &opts, &BackendSolver(args.backend), start)? {
+        Found::Realizable => return realizable(args, &src, &opts),
+        Found::Limit(message) => {
+            eprintln!("error: {message}");
+            return Ok(EXIT_LIMIT);
+        }
+        Found::Explained(e) => e,
+    };
+    if let (Some(p), Some(d)) = (&args.dot, &found.dot) {
+        write_atomic(p, d.as_bytes())?;
+    }
+    let text = if args.json { found.json } else { found.text };
+    write_or_stdout(None, &text)?;
+    Ok(EXIT_EXPLAINED)
+}
+
+/// An explanation of an unrealizable spec, in the three forms `explain` writes.
+#[derive(Clone, Debug)]
+pub struct Explanation {
+    /// The core and the play in words (what `explain` prints).
+    pub text: String,
+    /// The same as one JSON object and a newline (what `explain --json` prints).
+    pub json: String,
+    /// The play as Graphviz DOT, when a play was told.
+    pub dot: Option<String>,
+    /// Lines in the minimal core.
+    pub core_lines: usize,
+}
+
+/// What explaining a spec came to.
+enum Found {
+    Realizable,
+    /// A limit stopped a solve (the message names it).
+    Limit(String),
+    Explained(Explanation),
+}
+
+/// Explains `task` over `model` (the encoding of [`encode_with_predicates`]) with the
+/// explicit solver: `None` when it is realizable. The demo's entry point.
+pub fn explain_task(
+    model: &crate::skills::SkillModel,
+    predicates: &[crate::skills::Predicate],
+    task: &str,
+    file: &str,
+    solve: &SolveOptions,
+) -> Result<Option<Explanation>, CliError> {
+    let start = Instant::now();
+    let other = |e: crate::skills::EncodeError| CliError::Other(e.to_string());
+    let mut spec = encode_with_predicates(model, predicates, task, file).map_err(other)?;
+    let words = predicate_formulas(model, predicates, &mut spec).map_err(other)?;
+    let src = Source {
+        spec,
+        file: file.to_string(),
+        text: task.to_string(),
+        words,
+        symbols: model.symbols.len(),
+    };
+    let opts = ExplainOptions {
+        solve: solve.clone(),
+        include_generated: false,
+    };
+    match explain_source(&src, &opts, &BackendSolver(Backend::Auto), start)? {
+        Found::Realizable => Ok(None),
+        Found::Limit(m) => Err(CliError::Other(m)),
+        Found::Explained(e) => Ok(Some(e)),
+    }
+}
+
+/// The minimal core of `src` and the environment's play on it, rendered.
+fn explain_source(
+    src: &Source,
+    opts: &ExplainOptions,
+    solver: &BackendSolver,
+    start: Instant,
+) -> Result<Found, CliError> {
+    let core = match unrealizable_core(&src.spec, opts, solver) {
+        Err(ExplainError::Realizable) => return Ok(Found::Realizable),
         Err(ExplainError::Game(e)) => return Err(CliError::Game(e)),
         Err(ExplainError::Solver {
             message,
             limit: true,
-        }) => {
-            eprintln!("error: {message}");
-            return Ok(EXIT_LIMIT);
-        }
+        }) => return Ok(Found::Limit(message)),
         Err(e) => return Err(CliError::Other(e.to_string())),
         Ok(core) => core,
     };
     let core_spec = core.spec(&src.spec);
     let readable = Readable::new(&core_spec, Some(&src.text));
-    let named = crate::explain::lines::candidates(&core_spec, args.include_assumptions);
+    let named = crate::explain::lines::candidates(&core_spec, opts.include_generated);
     // The play is told from the explicit game within the same slice as the probe.
     let slice = Deadline::after(Instant::now(), EXPLICIT_SLICE);
     let story_opts = SolveOptions {
@@ -175,20 +247,16 @@ pub fn run(args: &ExplainArgs) -> Result<i32, CliError> {
         }
         Err(e) => return Err(e.into()),
     };
-    if let (Some(p), Some(s)) = (&args.dot, &story) {
-        write_atomic(p, dot(&src, &core_spec, &readable, s).as_bytes())?;
+    let mut text = core_text(src, &core);
+    if let Some(s) = &story {
+        text.push_str(&story_text(src, &core_spec, &readable, s));
     }
-    let text = if args.json {
-        json(&src, &core, &core_spec, &readable, story.as_ref(), start)
-    } else {
-        let mut t = core_text(&src, &core);
-        if let Some(s) = &story {
-            t.push_str(&story_text(&src, &core_spec, &readable, s));
-        }
-        t
-    };
-    write_or_stdout(None, &text)?;
-    Ok(EXIT_EXPLAINED)
+    Ok(Found::Explained(Explanation {
+        text,
+        json: json(src, &core, &core_spec, &readable, story.as_ref(), start),
+        dot: story.as_ref().map(|s| dot(src, &core_spec, &readable, s)),
+        core_lines: core.lines.len(),
+    }))
 }
 
 /// A realizable spec: the vacuity check, in words or JSON; exit 10.

@@ -19,6 +19,7 @@ pub mod backend;
 pub mod bench;
 pub mod compare;
 pub mod datasets;
+pub mod demo;
 pub mod encode;
 pub mod explain;
 pub mod export;
@@ -30,6 +31,7 @@ pub mod output;
 pub mod progress;
 pub mod repair;
 pub mod repair_bench;
+pub mod report;
 pub mod simulate;
 pub mod slugs;
 pub mod synth;
@@ -60,6 +62,12 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// The whole pipeline on the bundled data: learn, encode, synthesize, simulate,
+    /// explain, repair, verify, apply, simulate again; everything under --out (report/).
+    Demo(demo::DemoArgs),
+    /// Write DIR/README.md (the paper's Tables 1 and 2 beside ours, figures) from the
+    /// summary.json a demo wrote.
+    Report(report::ReportArgs),
     /// Decide realizability of a spec; optionally write a strategy or counter-strategy.
     /// Exit code 10: realizable, 20: unrealizable, 1: error.
     Synth(synth::SynthArgs),
@@ -171,6 +179,8 @@ where
         }
     };
     let result = match cli.command {
+        Command::Demo(a) => demo::run(&a),
+        Command::Report(a) => report::run(&a),
         Command::Synth(a) => synth::run(&a),
         Command::Export(a) => export::run(&a),
         Command::Encode(a) => encode::run(&a),

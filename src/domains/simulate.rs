@@ -11,6 +11,13 @@
 //! one the strategy allows from where it is: the world did something the model says
 //! cannot happen), steps where some factor matched no symbol, steps where some factor
 //! matched more than one, and skills the oracle refused.
+//!
+//! A skill of the model that the domain was not given (a repair's suggestion) runs as a
+//! scripted move: refused unless the sensed symbols meet its precondition, else the
+//! objects are moved to a configuration drawn from the domain's own (up to
+//! [`SCRIPT_TRIES`] draws) whose sensed symbols are those of an outcome drawn by its
+//! frequency (σ^True hold, σ^False do not, every other symbol as it was). An outcome no
+//! draw reaches is counted as an unreachable move and leaves the world as it was.
 
 use super::{Domain, World};
 use crate::logic::eval::{set_bit, Partial, Program, Tri};
@@ -67,12 +74,18 @@ pub struct RunReport {
     pub goals_reached: Vec<usize>,
     /// Steps where the sensed input had no successor in the strategy.
     pub safety_violations: usize,
-    /// Steps where some factor matched no symbol.
+    /// Steps where some factor matched no symbol (on a factor the model never leaves
+    /// without one: where some outcome does, "no symbol" is a state it names).
     pub no_symbol_steps: usize,
     /// Steps where some factor matched more than one symbol.
     pub ambiguous_steps: usize,
-    /// Skills the strategy chose that the oracle refused.
+    /// Skills the strategy chose that the oracle refused (for a scripted skill: run
+    /// outside its precondition).
     pub refused_skills: usize,
+    /// Steps a scripted skill (one the domain was not given) moved the objects.
+    pub scripted_moves: usize,
+    /// Steps a scripted skill's drawn outcome was reached by no configuration drawn.
+    pub unreachable_moves: usize,
     /// Whether the run stopped because the model could not be trusted: a sensing step
     /// matched no symbol of some factor, or several. The strategy then stops there
     /// (no skill runs on a state the model cannot name); in the total, the runs that
@@ -125,16 +138,54 @@ pub enum SimError {
     Model(#[from] crate::skills::ModelError),
 }
 
+/// How a skill variable of the spec runs on the simulator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Runner {
+    /// A given skill: its index in [`Domain::skills`].
+    Given(usize),
+    /// A skill the domain was not given: a scripted move by this partition of the
+    /// model's skill.
+    Scripted { skill: usize, partition: usize },
+}
+
+/// Configurations drawn to reach a scripted skill's outcome.
+pub const SCRIPT_TRIES: usize = 4000;
+
 /// Positions of everything the loop reads and writes.
 struct Wiring {
     /// Per model symbol: its variable position.
     symbol_pos: Vec<usize>,
     /// User inputs: variable positions.
     user_pos: Vec<usize>,
-    /// Per skill variable position: the domain skill it runs.
-    skill_pos: Vec<(usize, usize)>,
+    /// Per skill variable position: how it runs.
+    skill_pos: Vec<(usize, Runner)>,
     n_env: usize,
     words: usize,
+    /// Per factor: whether the model predicts states with no symbol of it (some
+    /// outcome makes a symbol of it false and none true), so that sensing none of its
+    /// symbols names a state.
+    gaps: Vec<bool>,
+}
+
+/// Per factor of `model`: whether some outcome leaves it without a symbol.
+fn gap_factors(model: &SkillModel) -> Vec<bool> {
+    let factor_of = |name: &String| {
+        model
+            .symbol_index(name)
+            .map(|i| model.symbols[i].factor.as_str())
+    };
+    model
+        .factors
+        .iter()
+        .map(|f| {
+            model.skills.iter().flat_map(|s| &s.partitions).any(|p| {
+                p.outcomes.iter().any(|o| {
+                    let here = |v: &Vec<String>| v.iter().any(|n| factor_of(n) == Some(&f.name));
+                    here(&o.becomes_false) && !here(&o.becomes_true)
+                })
+            })
+        })
+        .collect()
 }
 
 fn wire(
@@ -165,12 +216,13 @@ fn wire(
     let mut skill_pos = Vec::new();
     for v in model.skill_vars() {
         let skill = &model.skills[v.skill].name;
-        let k = given.iter().position(|g| g == skill).ok_or_else(|| {
-            SimError::Mismatch(format!(
-                "skill `{skill}` of the model is not one the {} simulator can run",
-                domain.name()
-            ))
-        })?;
+        let k = match given.iter().position(|g| g == skill) {
+            Some(k) => Runner::Given(k),
+            None => Runner::Scripted {
+                skill: v.skill,
+                partition: v.partition,
+            },
+        };
         let p = pos(&v.name).ok_or_else(|| {
             SimError::Mismatch(format!("skill `{}` is not a spec variable", v.name))
         })?;
@@ -182,6 +234,7 @@ fn wire(
         skill_pos,
         n_env,
         words: spec.vocab.words().max(1),
+        gaps: gap_factors(model),
     })
 }
 
@@ -217,7 +270,7 @@ fn sense(
             .iter()
             .filter(|s| holding.contains(s))
             .count();
-        none |= n == 0 && !model.symbols_of(f).is_empty();
+        none |= n == 0 && !model.symbols_of(f).is_empty() && !wiring.gaps[f];
         many |= n > 1;
     }
     Ok((env, none, many))
@@ -269,9 +322,13 @@ impl Loop<'_> {
         &self.s.nodes[node].state[..self.wiring.n_env]
     }
 
-    /// A random start the strategy has an initial node for.
+    /// A random start the strategy has an initial node for, one whose sensing names a
+    /// symbol of every factor when some draw gives one (a model may lack symbols for
+    /// some configurations: blocks' spec 4 names no table height for green at F, G or
+    /// B), else the first such start drawn.
     fn start(&self, rng: &mut ChaCha8Rng) -> Result<Start, SimError> {
         let (model, wiring) = (self.model, &self.wiring);
+        let mut unnamed: Option<Start> = None;
         for _ in 0..10_000 {
             let world = self.domain.random_world(rng);
             let x = self.domain.observe(&world, rng);
@@ -288,8 +345,16 @@ impl Loop<'_> {
                 .iter()
                 .find(|&&n| self.env_of(n as usize) == env.as_slice())
             {
-                return Ok((world, x, user, n as usize, none, many));
+                if !(none || many) {
+                    return Ok((world, x, user, n as usize, none, many));
+                }
+                if unnamed.is_none() {
+                    unnamed = Some((world, x, user, n as usize, none, many));
+                }
             }
+        }
+        if let Some(start) = unnamed {
+            return Ok(start);
         }
         Err(SimError::NoStart(format!(
             "10000 random {} configurations matched no initial node of the strategy",
@@ -386,7 +451,7 @@ impl Loop<'_> {
     fn trace(
         &self,
         run: &mut RunReport,
-        running: Option<usize>,
+        running: Option<Runner>,
         x: Vec<f64>,
         world: &World,
         user: &[u8],
@@ -395,12 +460,67 @@ impl Loop<'_> {
             return;
         }
         run.skills.push(match running {
-            Some(k) => self.domain.skills()[k].clone(),
+            Some(Runner::Given(k)) => self.domain.skills()[k].clone(),
+            Some(Runner::Scripted { skill, .. }) => self.model.skills[skill].name.clone(),
             None => "-".into(),
         });
         run.states.push(x);
         run.worlds.push(world.clone());
         run.inputs.push(user.to_vec());
+    }
+
+    /// The symbols the model senses in `world` (one fresh observation).
+    fn holding(&self, world: &World, rng: &mut ChaCha8Rng) -> Result<Vec<usize>, SimError> {
+        let x = self.domain.observe(world, rng);
+        let reading = camera(self.domain, self.model, &x, rng)?;
+        Ok(self.model.holding(&reading)?)
+    }
+
+    /// A scripted skill (partition `part` of model skill `skill`) run in `world`: the
+    /// world after it (see the module's notes); refusals and unreachable outcomes are
+    /// counted in `run`.
+    fn scripted(
+        &self,
+        world: &World,
+        (skill, part): (usize, usize),
+        run: &mut RunReport,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<World, SimError> {
+        let model = self.model;
+        let p = &model.skills[skill].partitions[part];
+        let now = self.holding(world, rng)?;
+        let holds = |name: &String| model.symbol_index(name).is_some_and(|i| now.contains(&i));
+        if !p.precondition.iter().any(|c| c.iter().all(holds)) {
+            run.refused_skills += 1;
+            return Ok(world.clone());
+        }
+        let Some(o) = pick_outcome(&p.outcomes, rng) else {
+            run.unreachable_moves += 1;
+            return Ok(world.clone());
+        };
+        // Per symbol: must it hold afterwards?
+        let want: Vec<bool> = (0..model.symbols.len())
+            .map(|i| {
+                let name = &model.symbols[i].name;
+                if o.becomes_true.contains(name) {
+                    true
+                } else if o.becomes_false.contains(name) {
+                    false
+                } else {
+                    now.contains(&i)
+                }
+            })
+            .collect();
+        for _ in 0..SCRIPT_TRIES {
+            let w = self.domain.random_world(rng);
+            let h = self.holding(&w, rng)?;
+            if (0..want.len()).all(|i| want[i] == h.contains(&i)) {
+                run.scripted_moves += 1;
+                return Ok(w);
+            }
+        }
+        run.unreachable_moves += 1;
+        Ok(world.clone())
     }
 
     /// One run of at most `opts.steps` steps; the flag says the deadline cut it short.
@@ -444,12 +564,18 @@ impl Loop<'_> {
                 .iter()
                 .find(|&&(p, _)| cur[p] == 1)
                 .map(|&(_, k)| k);
-            if let Some(k) = running {
-                if domain.executable(&world).get(k) == Some(&true) {
-                    world = domain.execute(&world, k, rng);
-                } else {
-                    run.refused_skills += 1;
+            match running {
+                Some(Runner::Given(k)) => {
+                    if domain.executable(&world).get(k) == Some(&true) {
+                        world = domain.execute(&world, k, rng);
+                    } else {
+                        run.refused_skills += 1;
+                    }
                 }
+                Some(Runner::Scripted { skill, partition }) => {
+                    world = self.scripted(&world, (skill, partition), &mut run, rng)?;
+                }
+                None => {}
             }
             let x = domain.observe(&world, rng);
             let reading = camera(domain, self.model, &x, rng)?;
@@ -499,6 +625,8 @@ impl Report {
         t.no_symbol_steps += run.no_symbol_steps;
         t.ambiguous_steps += run.ambiguous_steps;
         t.refused_skills += run.refused_skills;
+        t.scripted_moves += run.scripted_moves;
+        t.unreachable_moves += run.unreachable_moves;
         t.stopped_unknown += run.stopped_unknown;
         for g in 0..self.goals {
             t.goals_visited[g] += run.goals_visited[g];
@@ -509,6 +637,28 @@ impl Report {
         }
         self.runs.push(run);
     }
+}
+
+/// One of `outcomes` drawn by frequency (uniformly when no frequency is positive).
+fn pick_outcome<'o>(
+    outcomes: &'o [crate::skills::Outcome],
+    rng: &mut ChaCha8Rng,
+) -> Option<&'o crate::skills::Outcome> {
+    let total: f64 = outcomes.iter().map(|o| o.frequency.max(0.0)).sum();
+    if outcomes.is_empty() {
+        return None;
+    }
+    if total <= 0.0 {
+        return outcomes.get(rng.gen_range(0..outcomes.len()));
+    }
+    let mut r = rng.gen_range(0.0..total);
+    for o in outcomes {
+        r -= o.frequency.max(0.0);
+        if r < 0.0 {
+            return Some(o);
+        }
+    }
+    outcomes.last()
 }
 
 /// Runs the strategy `s` of `spec` (the encoding of `model` plus a task) on `domain`.
