@@ -20,7 +20,13 @@ fn demo_learns_synthesizes_explains_repairs_and_reports() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = out_dir("plates-vials");
     let run = bin()
-        .args(["demo", "--domains", "plates,vials", "--methods", "sat,synthesis"])
+        .args([
+            "demo",
+            "--domains",
+            "plates,vials",
+            "--methods",
+            "sat,synthesis",
+        ])
         .args(["--time-per-method", "5", "--runs", "20", "--out"])
         .arg(&out)
         .arg("--datasets")
@@ -34,7 +40,11 @@ fn demo_learns_synthesizes_explains_repairs_and_reports() {
     let names: Vec<&str> = summary.domains.iter().map(|d| d.domain.as_str()).collect();
     assert_eq!(names, ["plates", "vials"]);
     for d in &summary.domains {
-        assert!(d.learn.symbols > 0 && d.learn.partitions > 0, "{}", d.domain);
+        assert!(
+            d.learn.symbols > 0 && d.learn.partitions > 0,
+            "{}",
+            d.domain
+        );
         assert!(out.join(&d.model).is_file());
         let base = d.tasks.iter().find(|t| t.task == "base").expect("base");
         assert!(base.realizable, "{}: base", d.domain);
@@ -52,12 +62,18 @@ fn demo_learns_synthesizes_explains_repairs_and_reports() {
             assert_eq!(t.repairs.len(), 2);
             assert!(t.repairs.iter().all(|r| r.verified > 0), "{:?}", t.repairs);
             let a = t.applied.as_ref().expect("a repair applied");
-            let sim = a.simulation.as_ref().expect("the repaired task is realizable");
+            let sim = a
+                .simulation
+                .as_ref()
+                .expect("the repaired task is realizable");
             assert!(sim.runs_all_goals > 0, "{}/{}: {sim:?}", d.domain, t.task);
             // The suggested skills ran as scripted moves in the repaired runs.
             assert!(sim.scripted_moves > 0, "{}/{}: {sim:?}", d.domain, t.task);
             let jsonl = std::fs::read_to_string(out.join(&t.repairs[0].jsonl)).expect("jsonl");
-            assert!(jsonl.lines().last().is_some_and(|l| l.contains("\"kind\":\"summary\"")));
+            assert!(jsonl
+                .lines()
+                .last()
+                .is_some_and(|l| l.contains("\"kind\":\"summary\"")));
         }
     }
     // The report: both tables with the figures of the summary.
@@ -73,8 +89,14 @@ fn demo_learns_synthesizes_explains_repairs_and_reports() {
             "symbols in {row}"
         );
     }
-    assert!(readme.contains("| 5 | plates | unreal5 | sat |"), "{readme}");
-    assert!(readme.contains("| 6 | vials | unreal6 | synthesis |"), "{readme}");
+    assert!(
+        readme.contains("| 5 | plates | unreal5 | sat |"),
+        "{readme}"
+    );
+    assert!(
+        readme.contains("| 6 | vials | unreal6 | synthesis |"),
+        "{readme}"
+    );
     // `report` writes the same file again from summary.json.
     std::fs::remove_file(out.join("README.md")).expect("removes");
     let rep = bin()

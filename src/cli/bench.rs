@@ -17,6 +17,11 @@ use std::time::{Duration, Instant};
 
 /// Arguments of `taskrepair bench`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair bench ../shared/conformance/families --jsonl rows.jsonl
+  SLUGS=... SLUGS_COMPILER=... taskrepair bench DIR --timeout 120 --isolate
+
+Exit code 0: every row agrees; 1: a row disagrees or fails; 3: --time-limit passed.")]
 pub struct BenchArgs {
     /// Folders whose `*.structuredslugs` and `*.slugsin` files are solved (sorted by
     /// name); single spec files are accepted too. Expected answers are read from

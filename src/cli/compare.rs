@@ -16,6 +16,11 @@ use std::time::{Duration, Instant};
 
 /// Arguments of `taskrepair compare`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair compare my.structuredslugs            # your own spec on every backend
+  taskrepair compare DIR --backends explicit,bdd --jsonl rows.jsonl
+
+Exit code 0: every backend agrees; 1: a disagreement or a failed backend; 3: --time-limit.")]
 pub struct CompareArgs {
     /// Spec files, or folders whose `*.structuredslugs` and `*.slugsin` are compared.
     #[arg(required = true, value_name = "SPEC")]

@@ -11,6 +11,11 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `taskrepair datasets`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair datasets --seed 1                      # the bundled data, byte for byte
+  taskrepair datasets --seed 7 --out /tmp/data --domain vials
+
+Exit code 0: written (or unchanged); 1: an error, or files would change without --force.")]
 pub struct DatasetsArgs {
     /// The seed of data collection (the bundled data uses 1).
     #[arg(long, default_value_t = 1, allow_hyphen_values = true,

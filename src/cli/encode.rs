@@ -9,6 +9,11 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `taskrepair encode`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Example:
+  taskrepair encode datasets/blocks/ground_truth.skills.json datasets/blocks/tasks/base.structuredslugs \\
+      --predicates datasets/blocks/tasks/base.predicates.json -o base.structuredslugs
+
+Exit code 0: written; 1: an error (an unknown symbol, a predicate no symbol grounds, ...).")]
 pub struct EncodeArgs {
     /// The skill model (`skills.json`).
     pub skills: PathBuf,

@@ -25,6 +25,12 @@ use std::time::Instant;
 
 /// Arguments of `taskrepair explain`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair explain datasets/blocks/ground_truth.skills.json datasets/blocks/tasks/unreal1.structuredslugs \\
+      --predicates datasets/blocks/tasks/unreal1.predicates.json
+  taskrepair explain some.structuredslugs --json --dot play.dot
+
+Exit code 0: explained; 10: realizable (with the vacuity check); 3: a limit; 1: an error.")]
 pub struct ExplainArgs {
     /// The spec (`.structuredslugs` or `.slugsin`), or the skill model (`skills.json`)
     /// when a task follows.

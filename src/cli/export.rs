@@ -18,6 +18,11 @@ pub enum Format {
 
 /// Arguments of `taskrepair export`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair export datasets/examples/patrol.structuredslugs --to slugsin -o patrol.slugsin
+  taskrepair export some.slugsin --to structuredslugs
+
+Exit code 0: written; 1: an error.")]
 pub struct ExportArgs {
     /// The spec to read (`.slugsin` or `.structuredslugs`).
     pub spec: PathBuf,

@@ -21,6 +21,11 @@ pub const MAX_VARS: usize = 64;
 
 /// Arguments of `taskrepair fuzz`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair fuzz --count 1000 --seed 1
+  taskrepair fuzz --count 200 --seed 9 --max-vars 12 --out failures --jsonl fuzz.jsonl
+
+Exit code 0: no disagreement; 1: one was found (shrunk and written to --out); 3: --time-limit.")]
 pub struct FuzzArgs {
     /// How many random specs to check.
     #[arg(long, value_name = "N", default_value_t = 1000, allow_hyphen_values = true,

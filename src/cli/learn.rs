@@ -29,6 +29,11 @@ use std::time::{Duration, Instant};
 
 /// Arguments of `taskrepair learn`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair learn datasets/blocks -o learned.json --report --png symbols.png
+  taskrepair learn datasets/blocks --drop-skill c_to_b -o without_c_to_b.json
+
+Exit code 0: learned; 3: --time-limit passed (nothing written); 1: an error.")]
 pub struct LearnArgs {
     /// A dataset folder holding `transitions.csv` (and `skills.txt`).
     pub dir: PathBuf,

@@ -35,6 +35,13 @@ pub enum MethodArg {
 
 /// Arguments of `taskrepair repair`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair repair datasets/blocks/ground_truth.skills.json datasets/blocks/tasks/unreal1.structuredslugs \\
+      --predicates datasets/blocks/tasks/unreal1.predicates.json --jsonl suggestions.jsonl
+  taskrepair repair SKILLS TASK --method synthesis --apply 1 -o repaired.skills.json
+
+Exit code 0: suggestions found; 2: none with at most --max-new new skills; 10: already
+realizable; 3: a limit stopped the search (what was found is kept); 1: an error.")]
 pub struct RepairArgs {
     /// The skill model (`skills.json`); with `--method synthesis` and no task, a plain
     /// spec (`.structuredslugs`/`.slugsin`) whose `[ENV_TRANS]`/`[SYS_TRANS]` may change.

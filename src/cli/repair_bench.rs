@@ -21,6 +21,11 @@ use std::time::{Duration, Instant};
 
 /// Arguments of `taskrepair repair-bench`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair repair-bench --method sat,enumerate --time-per-run 300
+  taskrepair repair-bench --task unreal6 --json
+
+Exit code 0: every run finished; 3: some run did not (--time-per-run); 1: an error.")]
 pub struct RepairBenchArgs {
     /// The datasets folder: every `DOMAIN/expected_repairs.json` in it names tasks.
     #[arg(default_value = "datasets", value_name = "DIR")]

@@ -8,10 +8,19 @@ use super::{semantics, CliError, EXIT_UNREALIZABLE};
 use crate::domains::{self, draw, simulate};
 use crate::game::SolveOptions;
 use crate::skills::{encode::encode_with_predicates, Predicates, SkillModel};
+use crate::spec::readable::Readable;
 use std::path::PathBuf;
 
 /// Arguments of `taskrepair simulate`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair simulate blocks --task base --runs 1000 --steps 60 --png run.png
+  taskrepair simulate blocks --task unreal1 --model repaired.skills.json
+
+Skills of --model that the simulator was not given (a repair's suggestions) run as
+scripted moves: refused outside their precondition, else the objects are moved to a
+configuration whose sensed symbols are one of the skill's outcomes.
+Exit code 0: every run reached every goal cleanly; 2: not; 20: unrealizable; 3: a limit.")]
 pub struct SimulateArgs {
     /// The domain (`blocks`, `vials`, ...).
     pub domain: String,
@@ -201,6 +210,10 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
             })
             .collect();
         say!(
+            "{}",
+            summary_words(&report, args.steps, &Readable::new(&spec, Some(&text)))
+        )?;
+        say!(
             "{} runs x {} steps ({} strategy nodes): every goal reached in {} runs (fewest steps reaching each goal in a run {:?}); {} safety violations, {} no-symbol and {} ambiguous sensing steps ({} runs stopped there), {} refused skills (user inputs: {})",
             report.runs.len(),
             args.steps,
@@ -233,4 +246,53 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         return Ok(EXIT_LIMIT);
     }
     Ok(if ok { 0 } else { 2 })
+}
+
+/// The simulation in a sentence: how many runs reached every goal, how many missed
+/// which goal (named by formula and line) within the steps, and what else went wrong.
+pub fn summary_words(report: &simulate::Report, steps: usize, readable: &Readable) -> String {
+    let runs = report.runs.len();
+    let mut w = format!("{}/{runs} runs reached every goal", report.runs_all_goals);
+    let mut missed_any = false;
+    for g in 0..report.goals {
+        let missed = report
+            .runs
+            .iter()
+            .filter(|r| r.goals_reached.get(g) == Some(&0))
+            .count();
+        if missed > 0 {
+            missed_any = true;
+            w.push_str(&format!("; {missed} missed {}", readable.goal(g as u32)));
+        }
+    }
+    if missed_any {
+        w.push_str(&format!(" within {steps} steps"));
+    }
+    let t = &report.total;
+    let mut trouble = Vec::new();
+    if t.safety_violations > 0 {
+        trouble.push(format!("{} safety violations", t.safety_violations));
+    }
+    if t.stopped_unknown > 0 {
+        trouble.push(format!(
+            "{} runs stopped where the model names no state",
+            t.stopped_unknown
+        ));
+    }
+    if t.refused_skills > 0 {
+        trouble.push(format!("{} refused skills", t.refused_skills));
+    }
+    if t.scripted_moves + t.unreachable_moves > 0 {
+        trouble.push(format!(
+            "{} scripted moves of skills the simulator was not given ({} outcomes unreachable)",
+            t.scripted_moves, t.unreachable_moves
+        ));
+    }
+    if !trouble.is_empty() {
+        w.push_str(&format!("; {}", trouble.join(", ")));
+    }
+    if missed_any && t.safety_violations == 0 && t.stopped_unknown == 0 {
+        w.push_str("; try `--steps`");
+    }
+    w
 }

@@ -15,6 +15,12 @@ use std::time::Instant;
 
 /// Arguments of `taskrepair synth`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  taskrepair synth datasets/examples/patrol.structuredslugs --strategy strategy.json
+  taskrepair synth big.structuredslugs --backend auto --time-limit 60 --json
+
+Exit code 10: realizable; 20: unrealizable (then try `taskrepair explain SPEC`);
+3: a limit stopped it; 1: an error.")]
 pub struct SynthArgs {
     /// The spec: `.slugsin` (Slugs' prefix format) or `.structuredslugs` (anything else).
     pub spec: PathBuf,
