@@ -129,9 +129,10 @@ fn table1(t: &mut String, s: &DemoSummary) {
 
 fn method_cell(r: &MethodResult) -> [String; 5] {
     let opt = |v: Option<String>| v.unwrap_or_else(|| "-".into());
+    let more = if r.complete { "" } else { "+" };
     [
-        format!("{}{}", r.suggestions, if r.complete { "" } else { "+" }),
-        opt(r.minimal_repairs.map(|v| v.to_string())),
+        format!("{}{more}", r.suggestions),
+        opt(r.minimal_repairs.map(|v| format!("{v}{more}"))),
         opt(r.working_combinations.map(|v| v.to_string())),
         format!("{:.2}", r.seconds),
         r.game_solves.to_string(),
@@ -181,12 +182,13 @@ fn table2(t: &mut String, s: &DemoSummary) {
 
 fn sim_cells(sim: Option<&SimFigures>) -> String {
     match sim {
-        None => "- | - | - | -".into(),
+        None => "- | - | - | - | -".into(),
         Some(s) => format!(
-            "{}/{} | {} | {} | {}",
+            "{}/{} | {} | {} | {} | {}",
             s.runs_all_goals,
             s.runs,
             s.safety_violations,
+            s.no_symbol_steps + s.ambiguous_steps,
             s.refused_skills,
             if s.scripted_moves + s.unreachable_moves > 0 {
                 format!("{} ({} unreachable)", s.scripted_moves, s.unreachable_moves)
@@ -207,9 +209,9 @@ fn closed_loop(t: &mut String, s: &DemoSummary) {
     );
     let _ = writeln!(
         t,
-        "| domain | task | model | runs reaching every goal | safety violations | refused skills | scripted moves |"
+        "| domain | task | model | runs reaching every goal | safety violations | sensing steps naming no state | refused skills | scripted moves |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
     for d in &s.domains {
         for task in &d.tasks {
             if let Some(sim) = &task.simulation {
