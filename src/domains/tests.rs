@@ -385,3 +385,54 @@ fn domains_simulate_reports_bad_sensing() {
         assert!(run.no_symbol_steps + run.ambiguous_steps <= 2, "{run:?}");
     }
 }
+
+/// A repaired model's new skill, which the simulator was never given, runs as a
+/// scripted move: blocks' spec 1 with the expected repair (green from C to F) reaches
+/// every goal in closed loop, through scripted moves whose outcomes are all reached,
+/// and the trace names the new skill on a step where green moved.
+#[test]
+fn domains_simulate_runs_suggested_skills_as_scripted_moves() {
+    let d = by_name("blocks").expect("blocks");
+    let t = d
+        .tasks()
+        .into_iter()
+        .find(|t| t.name == "unreal1")
+        .expect("unreal1");
+    let repair = d
+        .expected_repairs()
+        .into_iter()
+        .find(|r| r.task == "unreal1")
+        .expect("expected repair");
+    let mut model = d.task_model("unreal1");
+    assert!(repair.add.iter().all(|s| !d.skills().contains(&s.name)));
+    model.skills.extend(repair.add.clone());
+    let spec = encode_task(&model, &t);
+    let opts = SolveOptions {
+        strategy: true,
+        ..SolveOptions::default()
+    };
+    let strategy = solve(&spec, &opts)
+        .expect("solves")
+        .strategy
+        .expect("the repaired task is realizable");
+    let sim = simulate::SimOptions {
+        runs: 10,
+        steps: 60,
+        trace: true,
+        ..simulate::SimOptions::default()
+    };
+    let r = simulate::simulate(d.as_ref(), &model, &spec, &strategy, &sim).expect("runs");
+    assert_eq!(r.runs_all_goals, 10, "{:?}", r.total);
+    assert!(r.total.scripted_moves > 0, "{:?}", r.total);
+    assert_eq!(r.total.unreachable_moves, 0, "{:?}", r.total);
+    assert_eq!(r.total.refused_skills + r.total.safety_violations, 0);
+    // The scripted skill is named in the trace, and it moved green.
+    let name = &repair.add[0].name;
+    let run = r
+        .runs
+        .iter()
+        .find(|run| run.skills.contains(name))
+        .expect("a run used the new skill");
+    let k = run.skills.iter().position(|s| s == name).expect("step");
+    assert_ne!(run.worlds[k].at[2], run.worlds[k + 1].at[2], "green moved");
+}
