@@ -27,7 +27,7 @@ fn demo_learns_synthesizes_explains_repairs_and_reports() {
             "--methods",
             "sat,synthesis",
         ])
-        .args(["--time-per-method", "5", "--runs", "20", "--out"])
+        .args(["--time-per-run", "5", "--runs", "20", "--out"])
         .arg(&out)
         .arg("--datasets")
         .arg(root.join("datasets"))

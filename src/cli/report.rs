@@ -170,7 +170,7 @@ fn table2(t: &mut String, s: &DemoSummary) {
     }
     let _ = writeln!(
         t,
-        "\n`+`: the run stopped at the demo's time limit per method (`--time-per-method`) \
+        "\n`+`: the run stopped at the demo's time limit per method (`--time-per-run`) \
          before it finished; the count is what it found until then. `sat` and `enumerate` \
          search without verifying (their seconds are the search's, as `repair-bench`); the \
          demo then verifies their first suggestions (the `verified` column: encoded from \

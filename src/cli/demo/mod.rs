@@ -57,7 +57,7 @@ pub struct DemoArgs {
     /// Seconds each repair run may take (a run stopped by it is reported as stopped).
     #[arg(long, value_name = "SECS", default_value_t = 20.0, allow_hyphen_values = true,
           value_parser = super::limits::parse_seconds)]
-    pub time_per_method: f64,
+    pub time_per_run: f64,
     /// Closed-loop runs per task (1 or more).
     #[arg(long, default_value_t = 100, allow_hyphen_values = true,
           value_parser = super::limits::parse_positive)]
@@ -87,7 +87,7 @@ pub struct DemoOptions {
     /// Repair methods.
     pub methods: Vec<Method>,
     /// Seconds per repair run.
-    pub time_per_method: f64,
+    pub time_per_run: f64,
     /// Suggestions verified per run.
     pub verify: usize,
     /// Suggestions kept (and written to the JSON lines) per run.
@@ -158,7 +158,7 @@ pub fn run(args: &DemoArgs) -> Result<i32, CliError> {
         steps: args.steps,
         seed: args.seed,
         methods: args.methods.iter().copied().map(method).collect(),
-        time_per_method: args.time_per_method,
+        time_per_run: args.time_per_run,
         verify: args.verify,
         keep_suggestions: 100,
         apply_tries: 3,
@@ -210,10 +210,10 @@ pub fn run(args: &DemoArgs) -> Result<i32, CliError> {
 fn command_line(args: &DemoArgs) -> String {
     let methods: Vec<&str> = args.methods.iter().map(|&m| method(m).name()).collect();
     let mut c = format!(
-        "taskrepair demo --out {} --methods {} --time-per-method {} --runs {} --steps {} --seed {} --verify {}",
+        "taskrepair demo --out {} --methods {} --time-per-run {} --runs {} --steps {} --seed {} --verify {}",
         args.out.display(),
         methods.join(","),
-        args.time_per_method,
+        args.time_per_run,
         args.runs,
         args.steps,
         args.seed,

@@ -258,7 +258,7 @@ fn repair_by(
     max_new: usize,
 ) -> Result<(MethodResult, Vec<Suggestion>), CliError> {
     let start = Instant::now();
-    let deadline = Deadline::after(start, Duration::from_secs_f64(ctx.opts.time_per_method));
+    let deadline = Deadline::after(start, Duration::from_secs_f64(ctx.opts.time_per_run));
     let opts = RepairOptions {
         method,
         max_new,
