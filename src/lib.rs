@@ -7,6 +7,7 @@
 pub mod bdd;
 pub mod canvas;
 pub mod check;
+pub mod classic;
 pub mod cli;
 pub mod domains;
 pub mod explain;

@@ -298,11 +298,21 @@ pub(crate) fn peak_rss_kib() -> Option<u64> {
 }
 
 /// One spec measured: the run, the explicit solver's profile, the peak RSS in KiB.
-type Measured = (OneRun, Option<Profile>, Option<u64>);
+pub(crate) type Measured = (OneRun, Option<Profile>, Option<u64>);
+
+/// How a child of [`run_isolated`] solves: backend, threads, semantics.
+pub(crate) struct Isolated {
+    /// The backend the child runs.
+    pub(crate) backend: Backend,
+    /// Its worker threads (0: one per core).
+    pub(crate) threads: usize,
+    /// Robotics initial-state semantics.
+    pub(crate) robotics_init: bool,
+}
 
 /// Runs one spec of ours in a child process (`bench FILE --json` with the same
 /// options, without Slugs) and reads its row back, so its peak RSS is its own.
-fn run_isolated(path: &Path, args: &BenchArgs, opts: &SolveOptions) -> Measured {
+pub(crate) fn run_isolated(path: &Path, child: &Isolated, opts: &SolveOptions) -> Measured {
     let start = Instant::now();
     let failed = |msg: String| {
         let t = start.elapsed().as_secs_f64();
@@ -318,13 +328,13 @@ fn run_isolated(path: &Path, args: &BenchArgs, opts: &SolveOptions) -> Measured 
         .arg("--json")
         .args(["--max-states", &opts.max_states.to_string()])
         .args(["--max-memory", &(opts.max_graph_bytes >> 20).to_string()])
-        .args(["--backend", args.backend.name()])
-        .args(["--threads", &args.threads.to_string()])
+        .args(["--backend", child.backend.name()])
+        .args(["--threads", &child.threads.to_string()])
         .env_remove("SLUGS")
         .env_remove("SLUGS_COMPILER")
         .stdin(std::process::Stdio::null())
         .stderr(std::process::Stdio::null());
-    if args.robotics_init {
+    if child.robotics_init {
         cmd.arg("--robotics-init");
     }
     if let Some(d) = opts.deadline {
@@ -486,7 +496,12 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         }
         bar.message(&job.name);
         let ((ours, stats, used, seconds, parse_seconds), profile, rss_kib) = if args.isolate {
-            run_isolated(&job.path, args, &opts)
+            let child = Isolated {
+                backend: args.backend,
+                threads: args.threads,
+                robotics_init: args.robotics_init,
+            };
+            run_isolated(&job.path, &child, &opts)
         } else {
             let (run, profile) =
                 pool.install(|| solve_one_profiled(&job.path, args.backend, &opts));

@@ -4,7 +4,7 @@
 //! and how our times compare with Slugs' and with the best backend's.
 
 use super::backend::Backend;
-use super::bench::{collect, job_paths, secs, solve_one, Ours, Table};
+use super::bench::{collect, job_paths, run_isolated, secs, solve_one, Isolated, Ours, Table};
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
 use super::progress::Progress;
@@ -43,6 +43,11 @@ pub struct CompareArgs {
     /// Which of our backends to run (comma-separated).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Backend::Explicit, Backend::Bdd, Backend::Auto])]
     pub backends: Vec<Backend>,
+    /// Run each of our backends on each spec in a child process (this program's
+    /// `bench FILE`), so that its peak memory (`B_MiB` columns, `rss_mib` in JSON) is
+    /// its own; Slugs' peak memory is sampled while it runs, with or without this.
+    #[arg(long)]
+    pub isolate: bool,
 }
 
 /// One backend's result on one spec.
@@ -54,6 +59,8 @@ struct Cell {
     error: Option<String>,
     /// For `auto`: the backend that answered.
     used: Option<&'static str>,
+    /// Peak resident memory in KiB of the process that ran it, when it ran alone.
+    rss_kib: Option<u64>,
 }
 
 impl Cell {
@@ -66,6 +73,11 @@ impl Cell {
 /// The earlier of the run's deadline and one backend's own timeout from now.
 fn per_run(run: Option<Deadline>, timeout: Duration) -> Deadline {
     Deadline::after(Instant::now(), timeout).sooner(run)
+}
+
+/// KiB as MiB with one decimal, or `-`.
+fn mib(kib: Option<u64>) -> String {
+    kib.map_or_else(|| "-".into(), |k| format!("{:.1}", k as f64 / 1024.0))
 }
 
 /// `a / b` with two decimals, or `-`.
@@ -102,11 +114,15 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     let mut widths = vec![name_w];
     for b in &backends {
         header.extend([b.name().to_string(), format!("{}_s", b.name())]);
-        widths.extend([12, 9]);
+        widths.extend([17, 9]);
+        if args.isolate {
+            header.push(format!("{}_MiB", b.name()));
+            widths.push(9);
+        }
     }
     if runner.is_some() {
-        header.extend(["slugs", "slugs_s"].map(String::from));
-        widths.extend([12, 9]);
+        header.extend(["slugs", "slugs_s", "slugs_MiB"].map(String::from));
+        widths.extend([12, 9, 9]);
         for b in &backends {
             header.push(format!("{}/slugs", b.name()));
             widths.push(9);
@@ -139,7 +155,17 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                 deadline: Some(per_run(run_deadline, timeout)),
                 ..opts.clone()
             };
-            let (ours, _, used, seconds, _) = solve_one(&job.path, b, &o);
+            let ((ours, _, used, seconds, _), rss_kib) = if args.isolate {
+                let child = Isolated {
+                    backend: b,
+                    threads: 0,
+                    robotics_init: args.robotics_init,
+                };
+                let (run, _, rss) = run_isolated(&job.path, &child, &o);
+                (run, rss)
+            } else {
+                (solve_one(&job.path, b, &o), None)
+            };
             let (realizable, error) = match &ours {
                 Ours::Answer(r) => (Some(*r), None),
                 Ours::Error(m) => (None, Some(m.clone())),
@@ -152,6 +178,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                 seconds,
                 error,
                 used: used.map(Backend::name),
+                rss_kib,
             });
         }
         out_of_time |= run_deadline.is_some_and(|d| d.passed());
@@ -171,6 +198,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                 seconds: run.seconds,
                 error,
                 used: None,
+                rss_kib: run.peak_kib,
             });
         }
         for c in &cells {
@@ -221,6 +249,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                             "seconds": c.seconds,
                             "error": c.error,
                             "used": c.used,
+                            "rss_mib": c.rss_kib.map(|k| k as f64 / 1024.0),
                             "ratio_to_slugs": match (c.answered_seconds(), slugs_s) {
                                 (Some(a), Some(s)) if s > 0.0 && c.backend != "slugs" => Some(a / s),
                                 _ => None,
@@ -252,14 +281,18 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
                 };
                 row.push(answer);
                 row.push(secs(c.seconds));
+                if args.isolate {
+                    row.push(mib(c.rss_kib));
+                }
             }
             if runner.is_some() {
                 match cells.iter().find(|c| c.backend == "slugs") {
                     Some(c) => {
                         row.push(c.answer.to_string());
                         row.push(secs(c.seconds));
+                        row.push(mib(c.rss_kib));
                     }
-                    None => row.extend(["-".to_string(), "-".to_string()]),
+                    None => row.extend(["-", "-", "-"].map(String::from)),
                 }
                 for b in &backends {
                     row.push(ratio(time_of(b.name()), slugs_s));

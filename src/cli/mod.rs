@@ -17,6 +17,7 @@ macro_rules! say {
 
 pub mod backend;
 pub mod bench;
+pub mod classic;
 pub mod compare;
 pub mod datasets;
 pub mod encode;
@@ -70,6 +71,9 @@ pub enum Command {
     /// Regenerate datasets/<domain>/ (transitions, ground-truth model, tasks, expected
     /// repairs) of the simulated domains from a seed.
     Datasets(datasets::DatasetsArgs),
+    /// Write instances of classic GR(1) benchmark families (Cinderella–Stepmother,
+    /// AMBA AHB arbiter, GenBuf) as .structuredslugs files.
+    Classic(classic::ClassicArgs),
     /// Run a synthesized strategy in closed loop on a simulated domain (exit code 0:
     /// every run reached every goal, no violation, no ambiguous sensing; 2 otherwise).
     Simulate(simulate::SimulateArgs),
@@ -175,6 +179,7 @@ where
         Command::Export(a) => export::run(&a),
         Command::Encode(a) => encode::run(&a),
         Command::Datasets(a) => datasets::run(&a),
+        Command::Classic(a) => classic::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Learn(a) => learn::run(&a),
         Command::Repair(a) => repair::run(&a),

@@ -65,29 +65,46 @@ pub struct SlugsRun {
     pub outcome: SlugsOutcome,
     /// Wall-clock seconds of the Slugs run, compiling excluded.
     pub seconds: f64,
+    /// Peak resident memory of the `slugs` process in KiB, sampled (`VmHWM` of its
+    /// `/proc` status) every 1–10 ms while it runs; none where `/proc` lacks it.
+    pub peak_kib: Option<u64>,
 }
 
+/// `VmHWM` of a running process in KiB (none once it has exited, or without `/proc`).
+fn peak_kib_of(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// What [`run_with_timeout`] gives: the exit status (none when killed), the elapsed
+/// time and the largest peak RSS sampled.
+type Waited = (Option<ExitStatus>, Duration, Option<u64>);
+
 /// Runs `cmd` with stdout discarded and stderr to `stderr_file`, waiting at most
-/// `timeout`. Returns the exit status (None when killed) and the elapsed time.
+/// `timeout`, sampling the child's peak RSS.
 fn run_with_timeout(
     mut cmd: Command,
     stdout: Stdio,
     stderr_file: &Path,
     timeout: Duration,
-) -> std::io::Result<(Option<ExitStatus>, Duration)> {
+) -> std::io::Result<Waited> {
     let err = File::create(stderr_file)?;
     cmd.stdin(Stdio::null()).stdout(stdout).stderr(err);
     let start = Instant::now();
     let mut child: Child = cmd.spawn()?;
+    let mut peak: Option<u64> = None;
     loop {
+        // Sampled before reaping: a reaped child's status is gone.
+        peak = peak.max(peak_kib_of(child.id()));
         if let Some(status) = child.try_wait()? {
-            return Ok((Some(status), start.elapsed()));
+            return Ok((Some(status), start.elapsed(), peak));
         }
         let elapsed = start.elapsed();
         if elapsed >= timeout {
             let _ = child.kill();
             let _ = child.wait();
-            return Ok((None, elapsed));
+            return Ok((None, elapsed, peak));
         }
         // Fine polling early (short runs are measured to the millisecond), coarser later.
         let pause = if elapsed < Duration::from_secs(1) {
@@ -146,6 +163,7 @@ impl SlugsRunner {
         let failed = |msg: String| SlugsRun {
             outcome: SlugsOutcome::Failed(msg),
             seconds: 0.0,
+            peak_kib: None,
         };
         let log = TempFile::new(".stderr");
         let compiled = TempFile::new(".slugsin");
@@ -160,14 +178,14 @@ impl SlugsRunner {
             cmd.arg(&self.compiler).arg(spec);
             let compile_limit = timeout.max(Duration::from_secs(60));
             match run_with_timeout(cmd, Stdio::from(out), log.path(), compile_limit) {
-                Ok((Some(s), _)) if s.success() => compiled.path(),
-                Ok((Some(s), _)) => {
+                Ok((Some(s), _, _)) if s.success() => compiled.path(),
+                Ok((Some(s), _, _)) => {
                     return failed(format!(
                         "compiler.py failed ({s}): {}",
                         last_line(log.path())
                     ))
                 }
-                Ok((None, _)) => return failed("compiler.py timed out".to_string()),
+                Ok((None, _, _)) => return failed("compiler.py timed out".to_string()),
                 Err(e) => {
                     return failed(format!(
                         "cannot run {} {}: {e}",
@@ -184,11 +202,12 @@ impl SlugsRunner {
         cmd.arg(input);
         match run_with_timeout(cmd, Stdio::null(), log.path(), timeout) {
             Err(e) => failed(format!("cannot run {}: {e}", self.slugs.display())),
-            Ok((None, elapsed)) => SlugsRun {
+            Ok((None, elapsed, peak_kib)) => SlugsRun {
                 outcome: SlugsOutcome::Timeout,
                 seconds: elapsed.as_secs_f64(),
+                peak_kib,
             },
-            Ok((Some(status), elapsed)) => {
+            Ok((Some(status), elapsed, peak_kib)) => {
                 let text = std::fs::read_to_string(log.path()).unwrap_or_default();
                 let outcome = match parse_answer(&text) {
                     Some(true) => SlugsOutcome::Realizable,
@@ -201,6 +220,7 @@ impl SlugsRunner {
                 SlugsRun {
                     outcome,
                     seconds: elapsed.as_secs_f64(),
+                    peak_kib,
                 }
             }
         }
@@ -229,9 +249,22 @@ mod tests {
         let log = TempFile::new(".log");
         let mut cmd = Command::new("sleep");
         cmd.arg("5");
-        let (status, elapsed) =
+        let (status, elapsed, _) =
             run_with_timeout(cmd, Stdio::null(), log.path(), Duration::from_millis(100)).unwrap();
         assert!(status.is_none());
         assert!(elapsed < Duration::from_secs(2));
+    }
+
+    #[test]
+    fn peak_memory_is_sampled_where_proc_exists() {
+        let log = TempFile::new(".log");
+        let mut cmd = Command::new("sleep");
+        cmd.arg("0.2");
+        let (status, _, peak) =
+            run_with_timeout(cmd, Stdio::null(), log.path(), Duration::from_secs(5)).unwrap();
+        assert!(status.is_some_and(|s| s.success()));
+        if Path::new("/proc/self/status").exists() {
+            assert!(peak.is_some_and(|k| k > 0), "no peak sampled: {peak:?}");
+        }
     }
 }
