@@ -335,6 +335,74 @@ fn compare_reports_agreement_of_the_backends() {
 }
 
 #[test]
+fn compare_isolate_reports_each_backends_peak_memory() {
+    let dir = scratch("compare-isolate");
+    std::fs::write(dir.join("r.structuredslugs"), TINY_REALIZABLE).unwrap();
+    let o = bin()
+        .args([
+            "compare",
+            "--json",
+            "--isolate",
+            "--backends",
+            "explicit,bdd",
+        ])
+        .arg(dir.join("r.structuredslugs"))
+        .env_remove("SLUGS")
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let row: serde_json::Value = serde_json::from_str(text(&o.stdout).trim()).expect("JSON");
+    for b in ["explicit", "bdd"] {
+        assert_eq!(row["backends"][b]["answer"], "realizable", "{row}");
+        if std::path::Path::new("/proc/self/status").exists() {
+            let mib = row["backends"][b]["rss_mib"].as_f64();
+            assert!(mib.is_some_and(|m| m > 0.0), "{b}: {row}");
+        }
+    }
+}
+
+#[test]
+fn classic_writes_named_instances_and_refuses_unknown_ones() {
+    let dir = scratch("classic");
+    let o = run(&[
+        "classic",
+        "--out",
+        dir.to_str().unwrap(),
+        "amba_2",
+        "cinderella_n3_k1_c3_b2",
+    ]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let written = std::fs::read_to_string(dir.join("amba_2.structuredslugs")).unwrap();
+    assert_eq!(written, taskrepair::classic::amba(2).unwrap().text);
+    let o = bin()
+        .args(["synth", "--backend", "bdd"])
+        .arg(dir.join("cinderella_n3_k1_c3_b2.structuredslugs"))
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 20, "{}", text(&o.stderr));
+    let o = run(&["classic", "--out", dir.to_str().unwrap(), "amba_x"]);
+    assert_eq!(code(&o), 1);
+    assert!(
+        text(&o.stderr).contains("unknown instance name"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = run(&[
+        "classic",
+        "--out",
+        dir.to_str().unwrap(),
+        "--family",
+        "nosuch",
+    ]);
+    assert_eq!(code(&o), 1);
+    assert!(
+        text(&o.stderr).contains("unknown family"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
 fn fuzz_runs_reproducibly_and_agrees() {
     let dir = scratch("fuzz");
     let o = run(&[
