@@ -5,7 +5,6 @@
 #![warn(missing_docs)]
 
 pub mod bdd;
-pub mod canvas;
 pub mod check;
 pub mod cli;
 pub mod domains;
@@ -13,6 +12,7 @@ pub mod explain;
 pub mod game;
 pub mod learn;
 pub mod logic;
+pub mod plot;
 pub mod repair;
 pub mod skills;
 pub mod solution;

@@ -213,10 +213,7 @@ pub fn run(args: &LearnArgs) -> Result<i32, CliError> {
     let model = &learned.model;
     write_or_stdout(args.output.as_deref(), &model.to_json())?;
     if let Some(path) = &args.png {
-        let png = match &model.projection {
-            Some(p) => crate::domains::draw::projection_png(p),
-            None => symbols_png(model).map_err(CliError::Other)?,
-        };
+        let png = symbols_png(model).map_err(CliError::Other)?;
         write_atomic(path, &png)?;
     }
     if args.report {

@@ -274,6 +274,10 @@ impl Domain for Blocks {
         self.layout.state_variables()
     }
 
+    fn places(&self) -> Vec<super::Place> {
+        self.layout.places()
+    }
+
     fn skills(&self) -> Vec<String> {
         SKILLS.iter().map(|s| s.to_string()).collect()
     }

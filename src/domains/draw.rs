@@ -1,77 +1,55 @@
-//! `simulate --png`: one run drawn as a picture, pixel by pixel (no font, no plotting
-//! crate; the `png` crate encodes it).
+//! `simulate --png` and the camera half of `learn --png`: pictures drawn with `plotters`
+//! and the bundled font ([`crate::plot`]).
 //!
-//! Top panel: the table seen from above (x down the image, y to the left, as from the
-//! robot); every sensed position of every object as a small dot in its colour, so the
-//! locations show as clusters, and the object's path from step to step as a faint line.
-//! Bottom panel, the timeline: one row per given skill, a cell per step filled in the
-//! colour of the object the skill moved (grey when nothing moved), and under it one row
-//! per user input, black where it is true.
+//! A run ([`run_png`]): under a title with the run's figures, the map (the table from
+//! above in the orientation of [`Units`], the domain's named places as labelled grey
+//! markers, every sensed position of every object as a dot in its colour, its path as
+//! a faint line, start and end marked) and the timeline: one row per skill that ran,
+//! named, against a time axis in steps. Consecutive steps of one skill are one bar
+//! (labelled with its length when it spans several steps), coloured by the object the
+//! skill moved; one row per user input shows where it was true. Long runs show their
+//! first [`TIMELINE_STEPS`] steps, with the whole run's count per skill beside each row.
 
 use super::simulate::RunReport;
-use super::Domain;
-use crate::canvas::{colour, lighter, objects, Canvas};
+use super::{Domain, Place};
+use crate::plot::{self, colour, font, lighter, objects, Area, PictureError, Units, GREY, INK};
+use plotters::prelude::*;
 
-const W: usize = 720;
-const MAP_H: usize = 360;
-const MARGIN: usize = 20;
+/// Width of a run picture.
+const W: usize = 1000;
+/// Height of a run picture's map panel.
+const MAP_H: usize = 430;
+/// Height of one timeline row.
+const ROW_H: usize = 22;
+/// The most steps a timeline draws; a longer run shows its first steps and a note.
+pub const TIMELINE_STEPS: usize = 200;
 
 /// The run as PNG bytes.
 pub fn run_png(domain: &dyn Domain, run: &RunReport) -> Result<Vec<u8>, String> {
+    draw_run(domain, run).map_err(|e| e.to_string())
+}
+
+/// A bar of the timeline: `len` steps of one skill from step `start`, in `colour`.
+#[derive(Clone, Debug, PartialEq)]
+struct Bar {
+    row: usize,
+    start: usize,
+    len: usize,
+    colour: RGBColor,
+}
+
+/// The timeline's rows (skill names, then one per user input) and bars, for the first
+/// `shown` steps: consecutive steps of one skill that moved the same object merge.
+fn timeline(domain: &dyn Domain, run: &RunReport, shown: usize) -> (Vec<String>, Vec<Bar>) {
     let skills = domain.skills();
-    let vars = domain.state_variables();
-    let objs = objects(&vars);
-    let row = if skills.len() > 24 { 4 } else { 10 };
-    let users = run.inputs.first().map_or(0, Vec::len);
-    let h = MAP_H + MARGIN + (skills.len() + users) * row + MARGIN + row;
-    let mut c = Canvas::new(W, h);
-    // Map: bounding box of all sensed positions.
-    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
-    for s in &run.states {
-        for &(_, ix, iy) in &objs {
-            for (k, v) in [s[ix], s[iy]].into_iter().enumerate() {
-                lo[k] = lo[k].min(v);
-                hi[k] = hi[k].max(v);
-            }
-        }
-    }
-    if !objs.is_empty() && !run.states.is_empty() {
-        let span = |k: usize| (hi[k] - lo[k]).max(1e-6);
-        let scale = ((MAP_H - 2 * MARGIN) as f64 / span(0)).min((W - 2 * MARGIN) as f64 / span(1));
-        // x grows away from the robot (down the image), y to the robot's left.
-        let to_px = |x: f64, y: f64| -> (i64, i64) {
-            (
-                (W as f64 / 2.0 - (y - (lo[1] + hi[1]) / 2.0) * scale) as i64,
-                (MARGIN as f64 + (x - lo[0]) * scale) as i64,
-            )
-        };
-        for (i, (name, ix, iy)) in objs.iter().enumerate() {
-            let col = colour(name, i);
-            let pts: Vec<(i64, i64)> = run.states.iter().map(|s| to_px(s[*ix], s[*iy])).collect();
-            for p in pts.windows(2) {
-                // Offset each object's path a little so that shared moves stay visible.
-                let d = i as i64 * 2 - 2;
-                c.line(
-                    (p[0].0 + d, p[0].1 + d),
-                    (p[1].0 + d, p[1].1 + d),
-                    lighter(col),
-                );
-            }
-            for &(x, y) in &pts {
-                c.dot(x, y, 2, col);
-            }
-            if let Some(&(x, y)) = pts.last() {
-                c.dot(x, y, 6, col);
-            }
-        }
-    }
-    // Timeline.
-    let steps = run.skills.len().max(1);
-    let cell = ((W - 2 * MARGIN) / steps).max(1);
-    let top = MAP_H + MARGIN;
-    c.rect(MARGIN, top - 2, cell * steps, 1, [0, 0, 0]);
-    for (t, name) in run.skills.iter().enumerate() {
-        let Some(k) = skills.iter().position(|s| s == name) else {
+    let objs = objects(&domain.state_variables());
+    let ran: Vec<usize> = (0..skills.len())
+        .filter(|&k| run.skills.iter().take(shown).any(|s| *s == skills[k]))
+        .collect();
+    let mut rows: Vec<String> = ran.iter().map(|&k| skills[k].clone()).collect();
+    let mut bars: Vec<Bar> = Vec::new();
+    for (t, name) in run.skills.iter().take(shown).enumerate() {
+        let Some(row) = ran.iter().position(|&k| skills[k] == *name) else {
             continue;
         };
         // The object that moved: the one whose location changed.
@@ -79,61 +57,293 @@ pub fn run_png(domain: &dyn Domain, run: &RunReport) -> Result<Vec<u8>, String> 
             (Some(a), Some(b)) => a.at.iter().zip(&b.at).position(|(x, y)| x != y),
             _ => None,
         };
-        let col = match moved {
-            Some(o) => objs.get(o).map_or([90, 90, 90], |(n, _, _)| colour(n, o)),
-            None => [170, 170, 170],
+        let c = match moved {
+            Some(o) => objs.get(o).map_or(GREY, |(n, _, _)| colour(n, o)),
+            None => RGBColor(170, 170, 170),
         };
-        c.rect(
-            MARGIN + t * cell,
-            top + k * row,
-            cell.saturating_sub(1).max(1),
-            row - 1,
-            col,
-        );
+        push_step(&mut bars, row, t, c);
     }
-    for (t, u) in run.inputs.iter().skip(1).enumerate() {
-        for (j, &v) in u.iter().enumerate() {
-            if v == 1 {
-                let y = top + (skills.len() + j) * row + row / 2;
-                c.rect(MARGIN + t * cell, y, cell, row / 2, [0, 0, 0]);
+    let users = run.inputs.first().map_or(0, Vec::len);
+    for j in 0..users {
+        let row = rows.len();
+        rows.push(format!("user input {j}"));
+        // inputs[t + 1] is what the user set after step t.
+        for (t, u) in run.inputs.iter().skip(1).take(shown).enumerate() {
+            if u.get(j) == Some(&1) {
+                push_step(&mut bars, row, t, INK);
             }
         }
     }
-    c.to_png()
+    (rows, bars)
 }
 
-/// Pixels between two components in [`projection_png`].
-const COMPONENT_GAP: usize = 2;
-
-/// `learn --png` for a camera dataset: each component's pixel row of `p` as a
-/// `width × height` greyscale image (its weights rescaled linearly to 0–255; a flat row,
-/// the exposure's, is mid-grey), side by side in component order with a white gap.
-pub fn projection_png(p: &crate::skills::Projection) -> Vec<u8> {
-    let (w, h) = (p.width, p.height);
-    let k = p.rows.len();
-    let total_w = k * w + k.saturating_sub(1) * COMPONENT_GAP;
-    let mut pixels = vec![255u8; total_w * h];
-    for (c, row) in p.rows.iter().enumerate() {
-        let lo = row.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let span = hi - lo;
-        let x0 = c * (w + COMPONENT_GAP);
-        for y in 0..h {
-            for x in 0..w {
-                let v = row.get(y * w + x).copied().unwrap_or(0.0);
-                let g = if span > 0.0 {
-                    (255.0 * (v - lo) / span).round().clamp(0.0, 255.0) as u8
-                } else {
-                    128
-                };
-                pixels[y * total_w + x0 + x] = g;
-            }
+/// Extends the last bar of `row` by step `t` when it ends just before it in the same
+/// colour, else starts a new bar.
+fn push_step(bars: &mut Vec<Bar>, row: usize, t: usize, colour: RGBColor) {
+    if let Some(b) = bars.iter_mut().rev().find(|b| b.row == row) {
+        if b.start + b.len == t && b.colour == colour {
+            b.len += 1;
+            return;
         }
     }
-    super::GrayImage {
-        width: total_w,
-        height: h,
-        pixels,
+    bars.push(Bar {
+        row,
+        start: t,
+        len: 1,
+        colour,
+    });
+}
+
+/// [`run_png`] with a typed error.
+pub fn draw_run(domain: &dyn Domain, run: &RunReport) -> Result<Vec<u8>, PictureError> {
+    let shown = run.skills.len().min(TIMELINE_STEPS);
+    let (rows, bars) = timeline(domain, run, shown);
+    let head = 88;
+    let line_h = rows.len().max(1) * ROW_H + 80;
+    let h = head + MAP_H + line_h;
+    plot::render(W, h, |root| {
+        root.fill(&WHITE)?;
+        let title = format!(
+            "{}: a closed-loop run of {} steps",
+            domain.name(),
+            run.steps
+        );
+        let note = format!(
+            "Goals reached per goal (steps): {:?}; safety violations {}; sensing steps with no \
+             symbol {}, with two {}; refused skills {}{}",
+            run.goals_reached,
+            run.safety_violations,
+            run.no_symbol_steps,
+            run.ambiguous_steps,
+            run.refused_skills,
+            if run.stopped_unknown > 0 {
+                "; stopped: unknown state"
+            } else {
+                ""
+            }
+        );
+        plot::title(root, &title, &note)?;
+        let (_, body) = root.split_vertically(head as u32);
+        let (map_area, line_area) = body.split_vertically(MAP_H as u32);
+        draw_run_map(domain, run, root, &map_area)?;
+        draw_timeline(run, &rows, &bars, shown, &line_area)
+    })
+}
+
+/// The map panel of a run, with its legend in the header row above it.
+fn draw_run_map(
+    domain: &dyn Domain,
+    run: &RunReport,
+    root: &Area,
+    area: &Area,
+) -> Result<(), PictureError> {
+    let vars = domain.state_variables();
+    let objs = objects(&vars);
+    let places = domain.places();
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    let points = run
+        .states
+        .iter()
+        .flat_map(|s| objs.iter().map(|&(_, ix, iy)| [s[ix], s[iy]]));
+    for p in points.chain(places.iter().map(|p| p.xy)) {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
     }
-    .to_png()
+    if objs.is_empty() || lo[0] > hi[0] {
+        root.draw(&Text::new(
+            "(no object positions to draw)",
+            (14, 70),
+            font(13.0, GREY),
+        ))?;
+        return Ok(());
+    }
+    let units = Units::guess(lo.into_iter().chain(hi));
+    let mut map = plot::map(area, units, lo, hi, 0.10)?;
+    draw_places(&mut map, &places)?;
+    let mut entries = Vec::new();
+    for (i, (name, ix, iy)) in objs.iter().enumerate() {
+        let c = colour(name, i);
+        // Each object's path is offset by 2 px from the previous one's, so that moves
+        // of objects sharing places stay visible.
+        let d = (2.0 * i as f64 - 2.0) * map.per_pixel;
+        let pts: Vec<(f64, f64)> = run
+            .states
+            .iter()
+            .map(|s| map.at(s[*ix], s[*iy]))
+            .map(|(a, b)| (a + d, b + d))
+            .collect();
+        map.chart
+            .draw_series([PathElement::new(pts.clone(), lighter(c, 0.55))])?;
+        map.chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 2, c.mix(0.6).filled())))?;
+        if let (Some(&a), Some(&z)) = (pts.first(), pts.last()) {
+            map.chart
+                .draw_series([Circle::new(a, 7, c.stroke_width(2))])?;
+            map.chart.draw_series([Circle::new(z, 6, c.filled())])?;
+        }
+        entries.push((name.clone(), c));
+    }
+    let x = plot::legend(root, &entries, (14, 62))?;
+    let style = font(13.0, INK);
+    root.draw(&Circle::new((x + 7, 70), 6, INK.stroke_width(2)))?;
+    root.draw(&Text::new("start", (x + 18, 62), style.clone()))?;
+    root.draw(&Circle::new((x + 74, 70), 5, INK.filled()))?;
+    root.draw(&Text::new(
+        "end; dots: sensed positions; grey squares: named places",
+        (x + 84, 62),
+        style,
+    ))?;
+    Ok(())
+}
+
+/// The domain's named places: a grey square each, named once per place (objects that
+/// share a place share its label).
+fn draw_places(map: &mut plot::Map, places: &[Place]) -> Result<(), PictureError> {
+    let mut named: Vec<(String, (f64, f64))> = Vec::new();
+    for p in places {
+        let at = map.at(p.xy[0], p.xy[1]);
+        let near = |q: &(f64, f64)| {
+            (q.0 - at.0).abs() < 12.0 * map.per_pixel && (q.1 - at.1).abs() < 12.0 * map.per_pixel
+        };
+        // Places at one spot (blocks' A and the stack AT on it) share one label.
+        match named.iter_mut().find(|(_, q)| near(q)) {
+            Some((n, _)) if !n.split(" / ").any(|m| m == p.name) => {
+                *n = format!("{n} / {}", p.name);
+            }
+            Some(_) => {}
+            None => named.push((p.name.clone(), at)),
+        }
+    }
+    let half = 9.0 * map.per_pixel;
+    map.chart.draw_series(named.iter().map(|(_, (a, b))| {
+        Rectangle::new(
+            [(a - half, b - half), (a + half, b + half)],
+            RGBColor(215, 215, 215).filled(),
+        )
+    }))?;
+    map.chart.draw_series(
+        named
+            .iter()
+            .map(|(n, p)| EmptyElement::at(*p) + Text::new(n.clone(), (12, -22), font(13.0, GREY))),
+    )?;
+    Ok(())
+}
+
+/// The timeline panel: named rows, bars, a time axis in steps and per-skill counts.
+fn draw_timeline(
+    run: &RunReport,
+    rows: &[String],
+    bars: &[Bar],
+    shown: usize,
+    area: &Area,
+) -> Result<(), PictureError> {
+    let style = font(12.0, INK);
+    let widest = rows
+        .iter()
+        .map(|r| area.estimate_text_size(r, &style).map(|(w, _)| w))
+        .try_fold(0u32, |m, w| w.map(|w| m.max(w)))?;
+    let n = rows.len().max(1) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(14)
+        .margin_right(64)
+        .margin_top(26)
+        .x_label_area_size(40)
+        .y_label_area_size(widest + 14)
+        .build_cartesian_2d(0.0..shown.max(1) as f64, 0.0..n)?;
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .y_labels(0)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_desc("step")
+        .label_style(font(12.0, INK))
+        .axis_desc_style(font(13.0, INK))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(RGBColor(245, 245, 245))
+        .draw()?;
+    // Row names, right-aligned left of the axis (a categorical axis of our own: the
+    // mesh's numeric ticks would not fall on the rows).
+    // Row r spans n - r - 1 .. n - r, so that the first row is on top.
+    for (r, name) in rows.iter().enumerate() {
+        let (w, _) = area.estimate_text_size(name, &style)?;
+        chart.draw_series([EmptyElement::at((0.0, n - r as f64 - 0.5))
+            + Text::new(name.clone(), (-(w as i32) - 8, -7), style.clone())])?;
+    }
+    draw_bars(&mut chart, bars, n)?;
+    draw_counts(&mut chart, run, rows, shown, n)?;
+    Ok(())
+}
+
+/// The bars, each labelled with its length when it spans several steps and has room.
+fn draw_bars(chart: &mut plot::Chart, bars: &[Bar], n: f64) -> Result<(), PictureError> {
+    let (x0, x1) = {
+        let r = chart.plotting_area().get_x_range();
+        (r.start, r.end)
+    };
+    let px_per_step = chart.plotting_area().dim_in_pixel().0 as f64 / (x1 - x0);
+    for b in bars {
+        let top = n - b.row as f64 - 0.15;
+        let bottom = n - b.row as f64 - 0.85;
+        let (s, e) = (b.start as f64, (b.start + b.len) as f64);
+        chart.draw_series([Rectangle::new([(s, bottom), (e, top)], b.colour.filled())])?;
+        if b.len > 1 && px_per_step * b.len as f64 > 26.0 {
+            chart.draw_series([EmptyElement::at((s, top))
+                + Text::new(format!("{}", b.len), (3, 2), font(11.0, WHITE))])?;
+        }
+    }
+    Ok(())
+}
+
+/// Per skill row, how often the skill ran in the whole run, right of the timeline; and a
+/// note on what the timeline leaves out.
+fn draw_counts(
+    chart: &mut plot::Chart,
+    run: &RunReport,
+    rows: &[String],
+    shown: usize,
+    n: f64,
+) -> Result<(), PictureError> {
+    let end = chart.plotting_area().get_x_range().end;
+    for (r, name) in rows.iter().enumerate() {
+        if name.starts_with("user input ") {
+            continue;
+        }
+        let count = run.skills.iter().filter(|s| *s == name).count();
+        chart.draw_series([EmptyElement::at((end, n - r as f64 - 0.5))
+            + Text::new(format!("{count}x"), (8, -7), font(12.0, GREY))])?;
+    }
+    let note = if run.skills.len() > shown {
+        format!(
+            "Timeline: steps 0-{shown} of {}; the counts on the right are over the whole run.",
+            run.skills.len()
+        )
+    } else {
+        "Timeline: one row per skill that ran, coloured by the object it moved (grey: none); \
+         a bar's number: steps in a row; right: times run."
+            .to_string()
+    };
+    chart
+        .draw_series([EmptyElement::at((0.0, n)) + Text::new(note, (0, -22), font(12.0, GREY))])?;
+    Ok(())
+}
+
+/// An image projection's components alone, as PNG bytes (`learn --png` draws them
+/// above the symbols of a camera dataset's model): a title and each component's pixel
+/// row as an image, named `component 0`, `component 1`, ... .
+pub fn projection_png(p: &crate::skills::Projection) -> Result<Vec<u8>, String> {
+    let names: Vec<String> = (0..p.rows.len())
+        .map(|i| format!("component {i}"))
+        .collect();
+    let head = 44;
+    let h = head + crate::skills::figure::components_height(p);
+    plot::render(W, h, |root| {
+        root.fill(&WHITE)?;
+        let title = format!("Image projection: {} components", p.rows.len());
+        plot::title(root, &title, "")?;
+        let (_, body) = root.split_vertically(head as u32);
+        crate::skills::figure::draw_components(p, &names, &body)
+    })
+    .map_err(|e| e.to_string())
 }

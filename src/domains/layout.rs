@@ -62,6 +62,27 @@ impl Layout {
             .collect()
     }
 
+    /// Every object's locations with their x and y (the object's axes `x` and `y`;
+    /// objects without both are left out), for [`super::Domain::places`].
+    pub fn places(&self) -> Vec<super::Place> {
+        let mut out = Vec::new();
+        for o in &self.objects {
+            let ix = o.axes.iter().position(|a| *a == "x");
+            let iy = o.axes.iter().position(|a| *a == "y");
+            let (Some(ix), Some(iy)) = (ix, iy) else {
+                continue;
+            };
+            for l in &o.locations {
+                out.push(super::Place {
+                    object: o.name.to_string(),
+                    name: l.name.to_string(),
+                    xy: [l.coords[ix], l.coords[iy]],
+                });
+            }
+        }
+        out
+    }
+
     /// The noise-free continuous state of a world.
     pub fn coordinates(&self, w: &World) -> Vec<f64> {
         self.objects

@@ -111,6 +111,23 @@ pub trait Domain: Send + Sync {
     fn transitions(&self) -> usize {
         100
     }
+    /// The named places objects can be at, for pictures: per object (world order) and
+    /// location, the object's name, the location's name and its noise-free (x, y)
+    /// (`<object>_x`, `<object>_y`). Empty for a domain without such coordinates.
+    fn places(&self) -> Vec<Place> {
+        Vec::new()
+    }
+}
+
+/// A named place an object can be at (see [`Domain::places`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Place {
+    /// The object's name (the prefix of its state variables).
+    pub object: String,
+    /// The location's name as symbols and predicates spell it.
+    pub name: String,
+    /// Its noise-free `<object>_x` and `<object>_y`.
+    pub xy: [f64; 2],
 }
 
 /// How a task variant changes the domain's skill model.

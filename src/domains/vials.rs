@@ -242,6 +242,10 @@ impl Domain for Vials {
         self.layout.state_variables()
     }
 
+    fn places(&self) -> Vec<super::Place> {
+        self.layout.places()
+    }
+
     fn skills(&self) -> Vec<String> {
         self.moves.iter().map(|&m| self.skill_name(m)).collect()
     }

@@ -1,81 +1,266 @@
 //! `learn --png`: a model's symbols drawn over its state space (the paper's Figure 4).
 //!
-//! Top panel, the table from above (x down the image, y to the left, as from the robot,
-//! the same view as `simulate --png`), for state variables named `<object>_x`,
-//! `<object>_y`: a symbol over an object's (x, y) is its grounding box, hatched in
-//! the object's colour with a frame and its mean as a dot (objects sharing a place are
-//! inset one inside the other); a symbol over x alone is
-//! a band across the map (hatched, framed), over y alone a column. Below it, one strip
-//! per variable of every other factor (heights, image components): each symbol's
-//! interval as a bar, neighbours in alternating shades, its mean as a tick.
+//! Under a title, the map: for state variables named `<object>_x`, `<object>_y`, the
+//! table from above in the orientation of [`Units`] (metres as seen from the robot,
+//! pixels as the camera sees). A symbol over an object's (x, y) is its grounding box
+//! (bounds, else the 5-sd box) filled lightly in the object's colour, framed, with its
+//! mean as a dot and its name (without the factor's prefix) beside it; several objects'
+//! boxes at one place share one label in black. A symbol over x or y alone is a band
+//! across the map, labelled at its edge. The legend names the objects' colours. Below
+//! the map, one strip per variable of every other factor (heights, image components):
+//! each symbol's interval as a labelled bar on a ticked axis, its mean as a tick.
 
 use super::SkillModel;
-use crate::canvas::{colour, lighter, objects, Canvas};
+use crate::plot::{self, colour, font, lighter, objects, Area, PictureError, Units, INK};
+use plotters::prelude::*;
 
-const W: usize = 720;
-const MAP_H: usize = 400;
-const MARGIN: usize = 20;
-const STRIP: usize = 14;
-const GAP: usize = 6;
+/// Width of the picture in pixels.
+const W: usize = 960;
+/// Height of the map panel.
+const MAP_H: usize = 560;
+/// Height of one strip panel.
+const STRIP_H: usize = 86;
+/// Where the legend row starts, above the map.
+const MAP_LEGEND_X: i32 = 76;
 
 /// The object a variable belongs to (`red_z` → `red`), if its name has that shape.
 fn object_of(var: &str) -> &str {
     var.rsplit_once('_').map_or(var, |(o, _)| o)
 }
 
-/// A finite interval around `[lo, hi]`, widened when it is empty or a point.
-fn span(lo: f64, hi: f64) -> (f64, f64) {
-    if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
-        let c = if lo.is_finite() { lo } else { 0.0 };
-        (c - 0.5, c + 0.5)
-    } else {
-        let pad = (hi - lo) * 0.05;
-        (lo - pad, hi + pad)
+/// What goes where: per factor whether it is drawn on the map, and the strips as
+/// (factor, variable index in the factor).
+struct Plan {
+    on_map: Vec<bool>,
+    /// Factors of two variables not on the map, each drawn as a panel of boxes.
+    pairs: Vec<usize>,
+    strips: Vec<(usize, usize)>,
+    objects: Vec<(String, usize, usize)>,
+}
+
+impl Plan {
+    fn new(model: &SkillModel) -> Plan {
+        let objs = objects(&model.state_variables);
+        let on_map: Vec<bool> = model
+            .factors
+            .iter()
+            .map(|f| {
+                let o = object_of(&f.variables[0]);
+                objs.iter().any(|(n, _, _)| n == o)
+                    && f.variables.len() <= 2
+                    && f.variables
+                        .iter()
+                        .all(|v| *v == format!("{o}_x") || *v == format!("{o}_y"))
+            })
+            .collect();
+        let pairs = (0..model.factors.len())
+            .filter(|&f| !on_map[f] && model.factors[f].variables.len() == 2)
+            .collect::<Vec<_>>();
+        let strips = model
+            .factors
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| !on_map[*f] && !pairs.contains(f))
+            .flat_map(|(f, fac)| (0..fac.variables.len()).map(move |j| (f, j)))
+            .collect();
+        Plan {
+            on_map,
+            pairs,
+            strips,
+            objects: objs,
+        }
+    }
+
+    /// The colour of the object a variable belongs to.
+    fn colour_of(&self, var: &str, fallback: usize) -> RGBColor {
+        let o = object_of(var);
+        let i = self.objects.iter().position(|(n, _, _)| n == o);
+        colour(o, i.unwrap_or(fallback))
     }
 }
 
 /// The model's symbols as PNG bytes.
 pub fn symbols_png(model: &SkillModel) -> Result<Vec<u8>, String> {
-    let vars = &model.state_variables;
-    let objs = objects(vars);
-    let obj_index = |name: &str| objs.iter().position(|(o, _, _)| o == name);
-    // Which factors go on the map: those over an object's x, y or both, nothing else.
-    let on_map: Vec<bool> = model
-        .factors
-        .iter()
-        .map(|f| {
-            let o = object_of(&f.variables[0]);
-            obj_index(o).is_some()
-                && f.variables.len() <= 2
-                && f.variables
-                    .iter()
-                    .all(|v| *v == format!("{o}_x") || *v == format!("{o}_y"))
-        })
-        .collect();
-    let strips: Vec<(usize, usize)> = model
-        .factors
-        .iter()
-        .enumerate()
-        .filter(|(f, _)| !on_map[*f])
-        .flat_map(|(f, fac)| (0..fac.variables.len()).map(move |j| (f, j)))
-        .collect();
-    let map_h = if on_map.iter().any(|&m| m) { MAP_H } else { 0 };
-    let h = map_h + MARGIN + strips.len() * (STRIP + GAP) + MARGIN;
-    let mut c = Canvas::new(W, h);
+    draw_symbols(model).map_err(|e| e.to_string())
+}
 
-    // The map's extent: every box and mean of the symbols drawn on it.
+/// [`symbols_png`] with a typed error.
+pub fn draw_symbols(model: &SkillModel) -> Result<Vec<u8>, PictureError> {
+    let plan = Plan::new(model);
+    let map_h = if plan.on_map.iter().any(|&m| m) {
+        MAP_H
+    } else {
+        0
+    };
+    let comp_h = model.projection.as_ref().map_or(0, components_height);
+    let pairs_h = plan.pairs.len().div_ceil(2) * PAIR_H;
+    let head = 64;
+    let h = head + comp_h + map_h + pairs_h + plan.strips.len() * STRIP_H + 8;
+    plot::render(W, h, |root| {
+        root.fill(&WHITE)?;
+        let title = format!(
+            "Symbols: {} over {} factors, {} skills",
+            model.symbols.len(),
+            model.factors.len(),
+            model.skills.len()
+        );
+        let note = "Boxes and bands: each symbol's grounding (its bounds, else mean +/- 5 sd); \
+                    dot: its mean; label: its name.";
+        plot::title(root, &title, note)?;
+        let (_, body) = root.split_vertically(head as u32);
+        let (comp_area, body) = body.split_vertically(comp_h as u32);
+        if let Some(p) = &model.projection {
+            draw_components(p, &model.state_variables, &comp_area)?;
+        }
+        let (map_area, body) = body.split_vertically(map_h as u32);
+        if map_h > 0 {
+            draw_map(model, &plan, &map_area)?;
+        }
+        let (pairs_area, strips_area) = body.split_vertically(pairs_h as u32);
+        if !plan.pairs.is_empty() {
+            let cells = pairs_area.split_evenly((plan.pairs.len().div_ceil(2), 2));
+            for (&f, area) in plan.pairs.iter().zip(&cells) {
+                draw_pair(model, f, area)?;
+            }
+        }
+        let rows = strips_area.split_evenly((plan.strips.len().max(1), 1));
+        for (&(f, j), area) in plan.strips.iter().zip(&rows) {
+            draw_strip(model, &plan, f, j, area)?;
+        }
+        Ok(())
+    })
+}
+
+/// Components drawn per row in [`draw_components`].
+const COMPONENTS_PER_ROW: usize = 3;
+/// Height of one row of component images (image at twice its size, axes, caption).
+const COMPONENT_ROW_H: usize = 220;
+/// Height of one panel of a two-variable factor.
+const PAIR_H: usize = 380;
+
+/// Height of the component images' panel of `p`.
+pub fn components_height(p: &super::Projection) -> usize {
+    p.rows.len().div_ceil(COMPONENTS_PER_ROW) * COMPONENT_ROW_H + 24
+}
+
+/// The image projection's components: each pixel row as an image on pixel axes, its
+/// weights in grey from black (the most negative) to white (the most positive), a flat
+/// row (the exposure's) mid-grey; `names` are the state variables the rows give.
+pub fn draw_components(
+    p: &super::Projection,
+    names: &[String],
+    area: &Area,
+) -> Result<(), PictureError> {
+    area.draw(&Text::new(
+        format!(
+            "Image components: the weight of each pixel of a {} x {} px image in each state \
+             variable (black: most negative, white: most positive)",
+            p.width, p.height
+        ),
+        (14, 2),
+        font(13.0, INK),
+    ))?;
+    let (_, grid) = area.split_vertically(24);
+    let rows = p.rows.len().div_ceil(COMPONENTS_PER_ROW);
+    let cells = grid.split_evenly((rows.max(1), COMPONENTS_PER_ROW));
+    for (c, (row, cell)) in p.rows.iter().zip(&cells).enumerate() {
+        let name = names.get(c).map_or("?", String::as_str);
+        cell.draw(&Text::new(name.to_string(), (76, 0), font(13.0, INK)))?;
+        let (_, below) = cell.split_vertically(16);
+        let mut map = plot::map(
+            &below,
+            Units::Pixels,
+            [0.0, 0.0],
+            [p.width as f64, p.height as f64],
+            0.0,
+        )?;
+        let lo = row.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let grey = |v: f64| {
+            let g = if hi > lo {
+                (255.0 * (v - lo) / (hi - lo)).round().clamp(0.0, 255.0) as u8
+            } else {
+                128
+            };
+            RGBColor(g, g, g)
+        };
+        let at = |x: usize, y: usize| Units::Pixels.to_map(x as f64, y as f64);
+        map.chart.draw_series((0..p.height).flat_map(|y| {
+            (0..p.width).map(move |x| {
+                let v = row.get(y * p.width + x).copied().unwrap_or(0.0);
+                Rectangle::new([at(x, y), at(x + 1, y + 1)], grey(v).filled())
+            })
+        }))?;
+    }
+    Ok(())
+}
+
+/// A factor over two variables off the map (image components): each symbol's box on
+/// the two variables' axes, framed, filled lightly, its mean as a dot, its name beside.
+fn draw_pair(model: &SkillModel, f: usize, area: &Area) -> Result<(), PictureError> {
+    let syms = model.symbols_of(f);
+    let vars = &model.factors[f].variables;
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for &s in &syms {
+        let b = model.bounds(s);
+        for k in 0..2 {
+            for v in [b.low[k], b.high[k]] {
+                if v.is_finite() {
+                    lo[k] = lo[k].min(v);
+                    hi[k] = hi[k].max(v);
+                }
+            }
+        }
+    }
+    let (a0, a1) = span(lo[0], hi[0]);
+    let (b0, b1) = span(lo[1], hi[1]);
+    // Room right of the boxes for their names.
+    let a1 = a1 + (a1 - a0) * 0.2;
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("factor {}", model.factors[f].name), font(14.0, INK))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(66)
+        .build_cartesian_2d(a0..a1, b0..b1)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("{} (component value, no unit)", vars[0]))
+        .y_desc(format!("{} (no unit)", vars[1]))
+        .label_style(font(12.0, INK))
+        .axis_desc_style(font(13.0, INK))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(RGBColor(245, 245, 245))
+        .draw()?;
+    for (n, &s) in syms.iter().enumerate() {
+        let c = colour("", n);
+        let b = model.bounds(s);
+        let clip = |v: f64, a: f64, z: f64| v.clamp(a, z);
+        let p = (clip(b.low[0], a0, a1), clip(b.low[1], b0, b1));
+        let q = (clip(b.high[0], a0, a1), clip(b.high[1], b0, b1));
+        chart.draw_series([Rectangle::new([p, q], c.mix(0.15).filled())])?;
+        chart.draw_series([Rectangle::new([p, q], c.stroke_width(2))])?;
+        let (mean, _) = model.symbols[s].grounding.mean_sd();
+        chart.draw_series([Circle::new((mean[0], mean[1]), 3, c.filled())])?;
+        let name = model.symbols[s].name.clone();
+        chart
+            .draw_series([EmptyElement::at((p.0.max(q.0), p.1.max(q.1)))
+                + Text::new(name, (4, 2), font(13.0, c))])?;
+    }
+    Ok(())
+}
+
+/// The state coordinates (x, y) every map symbol's box and mean lie in, and the units
+/// they are in.
+fn map_extent(model: &SkillModel, plan: &Plan) -> ([f64; 2], [f64; 2], Units) {
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
     for (s, sym) in model.symbols.iter().enumerate() {
-        let Some(f) = model.factor_of(s) else {
+        let Some(f) = model.factor_of(s).filter(|&f| plan.on_map[f]) else {
             continue;
         };
-        if !on_map[f] {
-            continue;
-        }
         let b = model.bounds(s);
+        let (mean, _) = sym.grounding.mean_sd();
         for (j, v) in model.factors[f].variables.iter().enumerate() {
             let k = usize::from(v.ends_with("_y"));
-            let (mean, _) = sym.grounding.mean_sd();
             for x in [b.low[j], b.high[j], mean[j]] {
                 if x.is_finite() {
                     lo[k] = lo[k].min(x);
@@ -84,131 +269,275 @@ pub fn symbols_png(model: &SkillModel) -> Result<Vec<u8>, String> {
             }
         }
     }
-    if map_h > 0 {
-        let (x0, x1) = span(lo[0], hi[0]);
-        let (y0, y1) = span(lo[1], hi[1]);
-        let scale =
-            ((map_h - 2 * MARGIN) as f64 / (x1 - x0)).min((W - 2 * MARGIN) as f64 / (y1 - y0));
-        let row = |x: f64| (MARGIN as f64 + (x - x0) * scale) as i64;
-        let col = |y: f64| (W as f64 / 2.0 - (y - (y0 + y1) / 2.0) * scale) as i64;
-        // Bands first, boxes on top.
-        for pass in 0..2 {
-            for (s, sym) in model.symbols.iter().enumerate() {
-                let Some(f) = model.factor_of(s).filter(|&f| on_map[f]) else {
-                    continue;
-                };
-                let fvars = &model.factors[f].variables;
-                let o = object_of(&fvars[0]);
-                let dark = colour(o, obj_index(o).unwrap_or(0));
-                let b = model.bounds(s);
-                let (mean, _) = sym.grounding.mean_sd();
-                let clip = |v: f64, a: f64, z: f64| v.clamp(a, z);
-                if fvars.len() == 2 && pass == 1 {
-                    let (ix, iy) = if fvars[0].ends_with("_x") {
-                        (0, 1)
-                    } else {
-                        (1, 0)
-                    };
-                    let r0 = row(clip(b.low[ix], x0, x1));
-                    let r1 = row(clip(b.high[ix], x0, x1));
-                    let c0 = col(clip(b.high[iy], y0, y1));
-                    let c1 = col(clip(b.low[iy], y0, y1));
-                    // Objects share places (red and blue at A, D, E): each object's
-                    // boxes are inset a little more and hatched at its own phase, so
-                    // that all of them stay visible.
-                    let k = obj_index(o).unwrap_or(0) as i64;
-                    let (r0, r1) = (r0.min(r1) + 2 * k, r0.max(r1) - 2 * k);
-                    let (c0, c1) = (c0.min(c1) + 2 * k, c0.max(c1) - 2 * k);
-                    for r in r0..=r1 {
-                        for q in c0..=c1 {
-                            if (r + q + 2 * k) % 6 == 0 {
-                                c.set(q, r, lighter(dark));
-                            }
-                        }
-                    }
-                    c.frame((c0, r0), (c1, r1), dark);
-                    c.frame((c0 + 1, r0 + 1), (c1 - 1, r1 - 1), dark);
-                    c.dot(col(mean[iy]) + 3 * k - 3, row(mean[ix]), 2, dark);
-                } else if fvars.len() == 1 && pass == 0 {
-                    let along_x = fvars[0].ends_with("_x");
-                    let (a, z) = if along_x { (x0, x1) } else { (y0, y1) };
-                    let (p0, p1) = if along_x {
-                        (row(clip(b.low[0], a, z)), row(clip(b.high[0], a, z)))
-                    } else {
-                        (col(clip(b.high[0], a, z)), col(clip(b.low[0], a, z)))
-                    };
-                    let (p0, p1) = (p0.min(p1), p0.max(p1));
-                    let across = if along_x {
-                        (MARGIN as i64, (W - MARGIN) as i64)
-                    } else {
-                        (MARGIN as i64, (map_h - MARGIN) as i64)
-                    };
-                    // Hatched, so that crossing bands of other objects stay visible.
-                    for p in p0..=p1 {
-                        for q in across.0..across.1 {
-                            if (p + q) % 6 == 0 {
-                                if along_x {
-                                    c.set(q, p, lighter(dark));
-                                } else {
-                                    c.set(p, q, lighter(dark));
-                                }
-                            }
-                        }
-                    }
-                    for p in [p0, p1] {
-                        if along_x {
-                            c.line((across.0, p), (across.1, p), dark);
-                        } else {
-                            c.line((p, across.0), (p, across.1), dark);
-                        }
-                    }
-                }
-            }
+    for k in 0..2 {
+        if lo[k] > hi[k] {
+            (lo[k], hi[k]) = (0.0, 1.0);
         }
     }
+    (lo, hi, Units::guess(lo.into_iter().chain(hi)))
+}
 
-    // Strips.
-    for (k, &(f, j)) in strips.iter().enumerate() {
-        let top = map_h + MARGIN + k * (STRIP + GAP);
-        let syms = model.symbols_of(f);
-        let var = &model.factors[f].variables[j];
-        let o = object_of(var);
-        let dark = colour(o, obj_index(o).unwrap_or(f));
-        let (mut a, mut z) = (f64::MAX, f64::MIN);
-        for &s in &syms {
-            let b = model.bounds(s);
-            for x in [b.low[j], b.high[j]] {
-                if x.is_finite() {
-                    a = a.min(x);
-                    z = z.max(x);
-                }
-            }
-        }
-        let (a, z) = span(a, z);
-        let px = |v: f64| {
-            (MARGIN as f64 + (v.clamp(a, z) - a) / (z - a) * (W - 2 * MARGIN) as f64) as i64
-        };
-        c.rect(MARGIN, top + STRIP / 2, W - 2 * MARGIN, 1, [200, 200, 200]);
-        for (n, &s) in syms.iter().enumerate() {
-            let b = model.bounds(s);
-            let shade = if n % 2 == 0 { dark } else { lighter(dark) };
-            let (p0, p1) = (px(b.low[j]), px(b.high[j]));
-            let inset = if n % 2 == 0 { 0 } else { 3 };
-            for p in p0..=p1.max(p0) {
-                c.line(
-                    (p, (top + inset) as i64),
-                    (p, (top + STRIP - inset) as i64),
-                    shade,
-                );
-            }
-            let (mean, _) = model.symbols[s].grounding.mean_sd();
-            let m = px(mean[j]);
-            c.line(
-                (m, top as i64 - 2),
-                (m, (top + STRIP) as i64 + 2),
-                [0, 0, 0],
-            );
+/// A label on the map: its text, anchor (map coordinates), colour, and the half size of
+/// the box it names (to tell whether two labels name the same place).
+struct Label {
+    text: String,
+    at: (f64, f64),
+    colour: RGBColor,
+    half: f64,
+}
+
+/// The line each label takes at its place: labels of boxes at one place (several
+/// objects' symbols, or overlapping symbols of one object) are stacked, one per line.
+fn label_lines(labels: &[Label]) -> Vec<i32> {
+    let mut lines = vec![0; labels.len()];
+    for i in 0..labels.len() {
+        let (l, near) = (&labels[i], |m: &Label| {
+            let d = m.half.max(labels[i].half) * 2.0;
+            m.half > 0.0
+                && (m.at.0 - labels[i].at.0).abs() <= d
+                && (m.at.1 - labels[i].at.1).abs() <= d
+        });
+        if l.half > 0.0 {
+            lines[i] = labels[..i].iter().filter(|m| near(m)).count() as i32;
         }
     }
-    c.to_png()
+    lines
+}
+
+/// The map panel: boxes, bands, means, labels and the legend.
+fn draw_map(model: &SkillModel, plan: &Plan, area: &Area) -> Result<(), PictureError> {
+    let (lo, hi, units) = map_extent(model, plan);
+    let (_, below) = area.split_vertically(20);
+    let mut map = plot::map(&below, units, lo, hi, 0.12)?;
+    let ((h0, h1), (v0, v1)) = {
+        let r = map.chart.plotting_area().get_x_range();
+        let s = map.chart.plotting_area().get_y_range();
+        ((r.start, r.end), (s.start, s.end))
+    };
+    let mut labels = Vec::new();
+    let mut shown = vec![false; plan.objects.len()];
+    // Bands first, boxes over them.
+    let mut order: Vec<usize> = (0..model.symbols.len()).collect();
+    order.sort_by_key(|&s| {
+        model
+            .factor_of(s)
+            .map_or(0, |f| model.factors[f].variables.len())
+    });
+    for s in order {
+        let sym = &model.symbols[s];
+        let Some(f) = model.factor_of(s).filter(|&f| plan.on_map[f]) else {
+            continue;
+        };
+        let vars = &model.factors[f].variables;
+        let obj = plan
+            .objects
+            .iter()
+            .position(|(n, _, _)| n == object_of(&vars[0]));
+        let k = obj.unwrap_or(0);
+        if let Some(o) = obj {
+            shown[o] = true;
+        }
+        let dark = plan.colour_of(&vars[0], k);
+        let b = model.bounds(s);
+        let (mean, _) = sym.grounding.mean_sd();
+        let name = sym.name.clone();
+        let clip = |v: f64, a: f64, z: f64| v.clamp(a.min(z), a.max(z));
+        if vars.len() == 2 {
+            let ix = usize::from(!vars[0].ends_with("_x"));
+            let iy = 1 - ix;
+            // Objects share places: each object's boxes are inset by 2 px more than
+            // the previous object's, so that all frames stay visible.
+            let inset = 2.0 * k as f64 * map.per_pixel;
+            let p = map.at(b.low[ix], b.low[iy]);
+            let q = map.at(b.high[ix], b.high[iy]);
+            let (a0, a1) = (p.0.min(q.0) + inset, p.0.max(q.0) - inset);
+            let (c0, c1) = (p.1.min(q.1) + inset, p.1.max(q.1) - inset);
+            let (a0, a1, c0, c1) = (
+                clip(a0, h0, h1),
+                clip(a1, h0, h1),
+                clip(c0, v0, v1),
+                clip(c1, v0, v1),
+            );
+            let fill = lighter(dark, 0.75).filled();
+            map.chart
+                .draw_series([Rectangle::new([(a0, c0), (a1, c1)], fill)])?;
+            map.chart
+                .draw_series([Rectangle::new([(a0, c0), (a1, c1)], dark.stroke_width(2))])?;
+            let m = map.at(mean[ix], mean[iy]);
+            map.chart.draw_series([Circle::new(m, 3, dark.filled())])?;
+            labels.push(Label {
+                text: name,
+                at: (a1.max(a0) + inset, c0.max(c1) + inset),
+                colour: dark,
+                half: (a1 - a0).abs().max((c1 - c0).abs()) / 2.0,
+            });
+        } else {
+            let along_x = vars[0].ends_with("_x");
+            draw_band(
+                &mut map,
+                &b.low[..1],
+                &b.high[..1],
+                along_x,
+                dark,
+                &name,
+                &mut labels,
+            )?;
+        }
+    }
+    draw_labels(&mut map, &labels)?;
+    let entries: Vec<(String, RGBColor)> = plan
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| shown[*i])
+        .map(|(i, (name, _, _))| (format!("{name}'s symbols"), lighter(colour(name, i), 0.5)))
+        .collect();
+    plot::legend(area, &entries, (MAP_LEGEND_X, 0))?;
+    Ok(())
+}
+
+/// A symbol over one coordinate: a band across the whole map between `lo` and `hi` of
+/// x (`along_x`) or y, labelled at its start.
+fn draw_band(
+    map: &mut plot::Map,
+    lo: &[f64],
+    hi: &[f64],
+    along_x: bool,
+    dark: RGBColor,
+    name: &str,
+    labels: &mut Vec<Label>,
+) -> Result<(), PictureError> {
+    let r = map.chart.plotting_area().get_x_range();
+    let s = map.chart.plotting_area().get_y_range();
+    // The band's two edges in map coordinates; the other axis spans the whole map.
+    let (p, q) = if along_x {
+        (map.at(lo[0], 0.0), map.at(hi[0], 0.0))
+    } else {
+        (map.at(0.0, lo[0]), map.at(0.0, hi[0]))
+    };
+    let horizontal_band = (p.1 - q.1).abs() > (p.0 - q.0).abs();
+    let (c0, c1) = if horizontal_band {
+        (
+            (r.start, p.1.clamp(s.start, s.end)),
+            (r.end, q.1.clamp(s.start, s.end)),
+        )
+    } else {
+        (
+            (p.0.clamp(r.start, r.end), s.start),
+            (q.0.clamp(r.start, r.end), s.end),
+        )
+    };
+    map.chart
+        .draw_series([Rectangle::new([c0, c1], dark.mix(0.12).filled())])?;
+    map.chart
+        .draw_series([Rectangle::new([c0, c1], dark.stroke_width(1))])?;
+    let at = if horizontal_band {
+        (r.start + 4.0 * map.per_pixel, c0.1.max(c1.1))
+    } else {
+        (c0.0.min(c1.0), s.end)
+    };
+    labels.push(Label {
+        text: name.to_string(),
+        at,
+        colour: dark,
+        half: 0.0,
+    });
+    Ok(())
+}
+
+/// The labels, each right of its anchor (a box's top right corner, a band's start),
+/// stacked where several name one place.
+fn draw_labels(map: &mut plot::Map, labels: &[Label]) -> Result<(), PictureError> {
+    let lines = label_lines(labels);
+    map.chart
+        .draw_series(labels.iter().zip(lines).map(|(l, line)| {
+            let dy = if l.half > 0.0 { line * 15 } else { -16 };
+            EmptyElement::at(l.at) + Text::new(l.text.clone(), (6, dy), font(13.0, l.colour))
+        }))?;
+    Ok(())
+}
+
+/// A finite interval around `[lo, hi]`, widened when it is empty or a point.
+fn span(lo: f64, hi: f64) -> (f64, f64) {
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
+        let c = if lo.is_finite() { lo } else { 0.0 };
+        (c - 0.5, c + 0.5)
+    } else {
+        let pad = (hi - lo) * 0.06;
+        (lo - pad, hi + pad)
+    }
+}
+
+/// One strip: the symbols of factor `f` over its `j`-th variable as labelled bars.
+fn draw_strip(
+    model: &SkillModel,
+    plan: &Plan,
+    f: usize,
+    j: usize,
+    area: &Area,
+) -> Result<(), PictureError> {
+    let syms = model.symbols_of(f);
+    let var = &model.factors[f].variables[j];
+    let dark = plan.colour_of(var, f);
+    let (mut a, mut z) = (f64::MAX, f64::MIN);
+    for &s in &syms {
+        let b = model.bounds(s);
+        for x in [b.low[j], b.high[j]] {
+            if x.is_finite() {
+                a = a.min(x);
+                z = z.max(x);
+            }
+        }
+    }
+    let (a, z) = span(a, z);
+    let unit = if ["_x", "_y", "_z"].iter().any(|s| var.ends_with(s)) {
+        let (lo, hi, _) = map_extent(model, plan);
+        format!(
+            "({})",
+            Units::guess(lo.into_iter().chain(hi).chain([a, z])).symbol()
+        )
+    } else {
+        "(component value, no unit)".to_string()
+    };
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(12)
+        .margin_right(24)
+        .margin_top(4)
+        .x_label_area_size(34)
+        .y_label_area_size(64)
+        .build_cartesian_2d(a..z, 0.0..2.0)?;
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .y_labels(0)
+        .x_labels(8)
+        .x_desc(format!("{var} {unit}"))
+        .label_style(font(12.0, INK))
+        .axis_desc_style(font(13.0, INK))
+        .bold_line_style(RGBColor(230, 230, 230))
+        .light_line_style(WHITE)
+        .draw()?;
+    for (n, &s) in syms.iter().enumerate() {
+        let b = model.bounds(s);
+        let lane = (n % 2) as f64;
+        let (p0, p1) = (b.low[j].clamp(a, z), b.high[j].clamp(a, z));
+        let shade = if n % 2 == 0 {
+            dark
+        } else {
+            lighter(dark, 0.35)
+        };
+        let (y0, y1) = (lane + 0.15, lane + 0.55);
+        chart.draw_series([Rectangle::new([(p0, y0), (p1, y1)], shade.filled())])?;
+        let (mean, _) = model.symbols[s].grounding.mean_sd();
+        let m = mean[j].clamp(a, z);
+        chart.draw_series([PathElement::new(
+            vec![(m, lane + 0.05), (m, lane + 0.65)],
+            INK,
+        )])?;
+        let name = &model.symbols[s].name;
+        chart.draw_series([
+            EmptyElement::at((p1, y1)) + Text::new(name.to_string(), (4, -2), font(12.0, INK))
+        ])?;
+    }
+    Ok(())
 }

@@ -168,6 +168,20 @@ impl Domain for Plates {
             .collect()
     }
 
+    fn places(&self) -> Vec<super::Place> {
+        let mut out = Vec::new();
+        for (p, spots) in SPOTS.iter().enumerate() {
+            for (r, &(x, y)) in spots.iter().enumerate() {
+                out.push(super::Place {
+                    object: PLATES[p].to_string(),
+                    name: REGIONS[r].to_string(),
+                    xy: [x, y],
+                });
+            }
+        }
+        out
+    }
+
     fn skills(&self) -> Vec<String> {
         SKILLS.iter().map(|s| s.to_string()).collect()
     }
