@@ -330,7 +330,7 @@ pub fn legend(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Decodes PNG bytes to (width, height, RGB pixels).

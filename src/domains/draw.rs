@@ -347,3 +347,139 @@ pub fn projection_png(p: &crate::skills::Projection) -> Result<Vec<u8>, String> 
     })
     .map_err(|e| e.to_string())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domains::by_name;
+    use crate::plot::tests::decode;
+    use rand::SeedableRng;
+
+    /// A run of `steps` steps of `domain` that always takes the first executable skill,
+    /// with one user input that is true every third step.
+    fn walk(domain: &dyn Domain, steps: usize) -> RunReport {
+        let mut rng = crate::skills::ChaCha::seed_from_u64(7);
+        let names = domain.skills();
+        let mut w = domain.random_world(&mut rng);
+        let mut run = RunReport {
+            steps,
+            ..RunReport::default()
+        };
+        run.worlds.push(w.clone());
+        run.states.push(domain.observe(&w, &mut rng));
+        run.inputs.push(vec![0]);
+        for t in 0..steps {
+            let k = domain.executable(&w).iter().position(|&e| e);
+            let k = k.expect("every world of the domains has an executable skill");
+            w = domain.execute(&w, k, &mut rng);
+            run.skills.push(names[k].clone());
+            run.worlds.push(w.clone());
+            run.states.push(domain.observe(&w, &mut rng));
+            run.inputs.push(vec![u8::from(t % 3 == 0)]);
+        }
+        run
+    }
+
+    /// Whether some pixel in the rectangle is dark (text or a frame).
+    fn dark_in(png: &[u8], (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> usize {
+        let (w, _, px) = decode(png);
+        let w = w as usize;
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (y * w + x) * 3))
+            .filter(|&i| px[i..i + 3].iter().all(|&v| v < 90))
+            .count()
+    }
+
+    #[test]
+    fn timeline_rows_are_the_skills_that_ran_and_steps_of_one_skill_merge() {
+        let d = by_name("blocks").expect("blocks");
+        let run = RunReport {
+            steps: 4,
+            skills: ["a_to_d", "a_to_d", "-", "d_to_a"]
+                .map(String::from)
+                .to_vec(),
+            inputs: vec![vec![0], vec![1], vec![1], vec![0], vec![1]],
+            ..RunReport::default()
+        };
+        let (rows, bars) = timeline(d.as_ref(), &run, 4);
+        // Domain order (d_to_a comes first in blocks' skills), then the input.
+        assert_eq!(rows, ["d_to_a", "a_to_d", "user input 0"]);
+        let spans: Vec<(usize, usize, usize)> =
+            bars.iter().map(|b| (b.row, b.start, b.len)).collect();
+        assert_eq!(spans, [(1, 0, 2), (0, 3, 1), (2, 0, 2), (2, 3, 1)]);
+        // Without worlds nothing is known to have moved: grey bars.
+        assert_eq!(bars[0].colour, RGBColor(170, 170, 170));
+        assert_eq!(bars[2].colour, INK);
+    }
+
+    #[test]
+    fn long_runs_show_only_their_first_steps() {
+        let d = by_name("blocks").expect("blocks");
+        let run = walk(d.as_ref(), 3 * TIMELINE_STEPS);
+        let (_, bars) = timeline(d.as_ref(), &run, TIMELINE_STEPS);
+        assert!(!bars.is_empty());
+        assert!(bars.iter().all(|b| b.start + b.len <= TIMELINE_STEPS));
+        let png = run_png(d.as_ref(), &run).expect("draws");
+        let (w, h, _) = decode(&png);
+        assert_eq!(w as usize, W);
+        assert!(h as usize > 88 + MAP_H, "a timeline under the map");
+    }
+
+    #[test]
+    fn run_pictures_have_a_title_and_the_same_bytes_every_time() {
+        for name in ["blocks", "vials", "plates"] {
+            let d = by_name(name).expect("a domain");
+            let run = walk(d.as_ref(), 30);
+            let png = run_png(d.as_ref(), &run).expect("draws");
+            assert_eq!(png, run_png(d.as_ref(), &run).expect("draws"), "{name}");
+            let (w, h, _) = decode(&png);
+            let (_, bars) = timeline(d.as_ref(), &run, 30);
+            let rows = 1 + bars.iter().map(|b| b.row).max().unwrap_or(0);
+            assert_eq!(
+                (w as usize, h as usize),
+                (W, 88 + MAP_H + rows * ROW_H + 80)
+            );
+            assert!(dark_in(&png, (10, 8), (400, 34)) > 100, "{name}: no title");
+            // Row names left of the timeline.
+            assert!(
+                dark_in(&png, (10, 88 + MAP_H), (120, h as usize)) > 50,
+                "{name}"
+            );
+        }
+    }
+
+    #[test]
+    fn places_are_named_as_the_ground_truth_symbols() {
+        for name in ["blocks", "vials", "plates"] {
+            let d = by_name(name).expect("a domain");
+            let places = d.places();
+            assert!(places.len() >= 6, "{name}");
+            let truth = d.ground_truth();
+            for p in &places {
+                let named = truth.symbols.iter().any(|s| {
+                    s.name.starts_with(&p.object)
+                        && (s.name.split('_').any(|w| w == p.name)
+                            || s.name.contains(&format!("_{}", p.name)))
+                });
+                assert!(named, "{name}: place {} of {}", p.name, p.object);
+            }
+        }
+    }
+
+    #[test]
+    fn a_projection_draws_its_components() {
+        let p = crate::skills::Projection {
+            width: 12,
+            height: 8,
+            mean: vec![0.0; 96],
+            rows: vec![(0..96).map(f64::from).collect(), vec![1.0; 96]],
+            scale: vec![1.0, 1.0],
+        };
+        let png = projection_png(&p).expect("draws");
+        let (_, _, px) = decode(&png);
+        // The ramp row spans black to white; the flat row is mid-grey.
+        assert!(px.chunks(3).any(|c| c == [128, 128, 128]));
+        assert!(px.chunks(3).any(|c| c == [0, 0, 0]));
+        assert!(dark_in(&png, (10, 8), (300, 34)) > 50, "no title");
+    }
+}

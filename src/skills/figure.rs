@@ -541,3 +541,79 @@ fn draw_strip(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domains::by_name;
+    use crate::plot::tests::decode;
+
+    /// How many dark pixels (text, frames) the rectangle of the picture holds.
+    fn dark_in(png: &[u8], (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> usize {
+        let (w, _, px) = decode(png);
+        let w = w as usize;
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (y * w + x) * 3))
+            .filter(|&i| px[i..i + 3].iter().all(|&v| v < 90))
+            .count()
+    }
+
+    #[test]
+    fn symbol_pictures_have_a_title_a_map_and_strips() {
+        let m = by_name("blocks").expect("blocks").ground_truth();
+        let png = symbols_png(&m).expect("draws");
+        assert_eq!(
+            png,
+            symbols_png(&m).expect("draws"),
+            "same model, same bytes"
+        );
+        let (w, h, px) = decode(&png);
+        let plan = Plan::new(&m);
+        // Blocks: the x-y factors and green's x and y on the map, three heights in strips.
+        assert_eq!(plan.strips.len(), 3);
+        assert_eq!((w as usize, h as usize), (W, 64 + MAP_H + 3 * STRIP_H + 8));
+        assert!(dark_in(&png, (10, 8), (400, 34)) > 100, "no title");
+        // The red block's colour is on the map (its symbols' frames).
+        let red = colour("red", 0);
+        let map_rows = 64 * w as usize * 3..(64 + MAP_H) * w as usize * 3;
+        assert!(px[map_rows].chunks(3).any(|c| c == [red.0, red.1, red.2]));
+        // Another model draws another picture.
+        let v = by_name("vials").expect("vials").ground_truth();
+        assert_ne!(symbols_png(&v).expect("draws"), png);
+    }
+
+    #[test]
+    fn a_camera_model_draws_its_components_and_factor_panels() {
+        let mut m = by_name("plates").expect("plates").ground_truth();
+        let plain = decode(&symbols_png(&m).expect("draws")).1 as usize;
+        // Two image components under the positions' names, as a learned model has.
+        m.projection = Some(crate::skills::Projection {
+            width: 12,
+            height: 8,
+            mean: vec![0.0; 96],
+            rows: vec![(0..96).map(f64::from).collect(), vec![1.0; 96]],
+            scale: vec![1.0, 1.0],
+        });
+        let (_, h, _) = decode(&symbols_png(&m).expect("draws"));
+        let comps = components_height(m.projection.as_ref().expect("set above"));
+        assert_eq!(h as usize, plain + comps);
+        // A factor of two variables off the map gets a panel of its own.
+        m.factors[0].variables = vec!["ic0".into(), "ic1".into()];
+        let plan = Plan::new(&m);
+        assert_eq!(plan.pairs, [0]);
+        assert!(plan.strips.is_empty());
+        symbols_png(&m).expect("draws");
+    }
+
+    #[test]
+    fn labels_at_one_place_stack_and_bands_do_not() {
+        let l = |x: f64, half: f64| Label {
+            text: "s".into(),
+            at: (x, 0.0),
+            colour: INK,
+            half,
+        };
+        let labels = [l(0.0, 0.01), l(0.001, 0.01), l(0.5, 0.01), l(0.0, 0.0)];
+        assert_eq!(label_lines(&labels), [0, 1, 0, 0]);
+    }
+}
