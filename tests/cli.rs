@@ -506,12 +506,10 @@ fn learn_draws_the_symbols() {
         .chunks(3)
         .map(|c| [c[0], c[1], c[2]])
         .collect();
-    for (name, c) in [
-        ("red", [210, 40, 40]),
-        ("blue", [40, 70, 210]),
-        ("green", [30, 160, 60]),
-    ] {
-        let n = px.iter().filter(|&&p| p == c).count();
+    assert_eq!(info.width, 960);
+    for name in ["red", "blue", "green"] {
+        let c = taskrepair::plot::colour(name, 0);
+        let n = px.iter().filter(|&&p| p == [c.0, c.1, c.2]).count();
         assert!(n > 100, "{name}: {n} pixels");
     }
 }
