@@ -10,7 +10,7 @@
 //! the map, one strip per variable of every other factor (heights, image components):
 //! each symbol's interval as a labelled bar on a ticked axis, its mean as a tick.
 
-use super::SkillModel;
+use super::{Skill, SkillModel};
 use crate::plot::{self, colour, font, lighter, objects, Area, PictureError, Units, INK};
 use plotters::prelude::*;
 
@@ -36,6 +36,17 @@ struct Plan {
     pairs: Vec<usize>,
     strips: Vec<(usize, usize)>,
     objects: Vec<(String, usize, usize)>,
+    /// Moves of new skills to draw on the map (a repair's suggestion).
+    arrows: Vec<Arrow>,
+}
+
+/// One object's move by a new skill, in state coordinates (x, y).
+#[derive(Clone, Debug, PartialEq)]
+struct Arrow {
+    from: [f64; 2],
+    to: [f64; 2],
+    skill: String,
+    colour: RGBColor,
 }
 
 impl Plan {
@@ -68,6 +79,7 @@ impl Plan {
             pairs,
             strips,
             objects: objs,
+            arrows: Vec::new(),
         }
     }
 
@@ -86,7 +98,81 @@ pub fn symbols_png(model: &SkillModel) -> Result<Vec<u8>, String> {
 
 /// [`symbols_png`] with a typed error.
 pub fn draw_symbols(model: &SkillModel) -> Result<Vec<u8>, PictureError> {
-    let plan = Plan::new(model);
+    let title = format!(
+        "Symbols: {} over {} factors, {} skills",
+        model.symbols.len(),
+        model.factors.len(),
+        model.skills.len()
+    );
+    draw_figure(model, Plan::new(model), &title)
+}
+
+/// A repair's new skills (`Suggestion::skills`) drawn over `model`'s symbols: the
+/// picture of [`symbols_png`] with an arrow per object a new skill moves, from where its
+/// precondition puts the object to where its outcome does, named after the skill. A new
+/// skill whose move the map cannot show (no position in its precondition, or symbols off
+/// the map) adds no arrow; the title counts all new skills.
+pub fn repair_png(model: &SkillModel, new_skills: &[Skill]) -> Result<Vec<u8>, String> {
+    let mut plan = Plan::new(model);
+    plan.arrows = arrows(model, &plan, new_skills);
+    let names: Vec<&str> = new_skills.iter().map(|s| s.name.as_str()).collect();
+    let n = new_skills.len();
+    let noun = if n == 1 { "skill" } else { "skills" };
+    let title = format!("Repair: {n} new {noun} ({})", names.join(", "));
+    draw_figure(model, plan, &title).map_err(|e| e.to_string())
+}
+
+/// The coordinate `axis` (`x` or `y`) of `object` that symbol `name` gives: its mean
+/// on that variable, when the symbol's factor is on the map and has the variable.
+fn coord(model: &SkillModel, plan: &Plan, name: &str, object: &str, axis: &str) -> Option<f64> {
+    let s = model.symbols.iter().position(|s| s.name == name)?;
+    let f = model.factor_of(s).filter(|&f| plan.on_map[f])?;
+    let var = format!("{object}_{axis}");
+    let j = model.factors[f].variables.iter().position(|v| *v == var)?;
+    model.symbols[s].grounding.mean_sd().0.get(j).copied()
+}
+
+/// The arrows of `skills`: per partition, precondition combination, outcome and object,
+/// the object's (x, y) from the combination's symbols to the outcome's (a coordinate
+/// the outcome does not set stays), when both are known and differ.
+fn arrows(model: &SkillModel, plan: &Plan, skills: &[Skill]) -> Vec<Arrow> {
+    let mut out = Vec::new();
+    for skill in skills {
+        for part in &skill.partitions {
+            for combo in &part.precondition {
+                for outcome in &part.outcomes {
+                    for (i, (o, _, _)) in plan.objects.iter().enumerate() {
+                        let at = |names: &[String], axis: &str| {
+                            names.iter().find_map(|n| coord(model, plan, n, o, axis))
+                        };
+                        // A coordinate the precondition leaves open is where a symbol
+                        // the outcome makes false puts it (the place the object leaves).
+                        let was =
+                            |axis| at(combo, axis).or_else(|| at(&outcome.becomes_false, axis));
+                        let (Some(x0), Some(y0)) = (was("x"), was("y")) else {
+                            continue;
+                        };
+                        let x1 = at(&outcome.becomes_true, "x").unwrap_or(x0);
+                        let y1 = at(&outcome.becomes_true, "y").unwrap_or(y0);
+                        let a = Arrow {
+                            from: [x0, y0],
+                            to: [x1, y1],
+                            skill: skill.name.clone(),
+                            colour: colour(o, i),
+                        };
+                        if (x0, y0) != (x1, y1) && !out.contains(&a) {
+                            out.push(a);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The picture of `model`'s symbols as `plan` lays them out, under `title`.
+fn draw_figure(model: &SkillModel, plan: Plan, title: &str) -> Result<Vec<u8>, PictureError> {
     let map_h = if plan.on_map.iter().any(|&m| m) {
         MAP_H
     } else {
@@ -98,15 +184,14 @@ pub fn draw_symbols(model: &SkillModel) -> Result<Vec<u8>, PictureError> {
     let h = head + comp_h + map_h + pairs_h + plan.strips.len() * STRIP_H + 8;
     plot::render(W, h, |root| {
         root.fill(&WHITE)?;
-        let title = format!(
-            "Symbols: {} over {} factors, {} skills",
-            model.symbols.len(),
-            model.factors.len(),
-            model.skills.len()
-        );
-        let note = "Boxes and bands: each symbol's grounding (its bounds, else mean +/- 5 sd); \
-                    dot: its mean; label: its name.";
-        plot::title(root, &title, note)?;
+        let note = if plan.arrows.is_empty() {
+            "Boxes and bands: each symbol's grounding (its bounds, else mean +/- 5 sd); \
+             dot: its mean; label: its name."
+        } else {
+            "Arrows: where each new skill moves an object (from its precondition's symbols \
+             to its outcome's); boxes and bands: the symbols' groundings."
+        };
+        plot::title(root, title, note)?;
         let (_, body) = root.split_vertically(head as u32);
         let (comp_area, body) = body.split_vertically(comp_h as u32);
         if let Some(p) = &model.projection {
@@ -385,6 +470,7 @@ fn draw_map(model: &SkillModel, plan: &Plan, area: &Area) -> Result<(), PictureE
         }
     }
     draw_labels(&mut map, &labels)?;
+    draw_arrows(&mut map, &plan.arrows)?;
     let entries: Vec<(String, RGBColor)> = plan
         .objects
         .iter()
@@ -442,6 +528,37 @@ fn draw_band(
         colour: dark,
         half: 0.0,
     });
+    Ok(())
+}
+
+/// The new skills' moves: a thick line with a head at its end, the skill's name at its
+/// middle.
+fn draw_arrows(map: &mut plot::Map, arrows: &[Arrow]) -> Result<(), PictureError> {
+    for a in arrows {
+        let p = map.at(a.from[0], a.from[1]);
+        let q = map.at(a.to[0], a.to[1]);
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let len = (dx * dx + dy * dy).sqrt();
+        if len <= 0.0 {
+            continue;
+        }
+        // The head: 14 px back from the end, 6 px to each side.
+        let (ux, uy) = (dx / len, dy / len);
+        let (back, side) = (14.0 * map.per_pixel, 6.0 * map.per_pixel);
+        let base = (q.0 - ux * back, q.1 - uy * back);
+        let head = vec![
+            q,
+            (base.0 - uy * side, base.1 + ux * side),
+            (base.0 + uy * side, base.1 - ux * side),
+        ];
+        map.chart
+            .draw_series([PathElement::new(vec![p, base], INK.stroke_width(3))])?;
+        map.chart.draw_series([Polygon::new(head, INK.filled())])?;
+        let mid = ((p.0 + q.0) / 2.0, (p.1 + q.1) / 2.0);
+        map.chart.draw_series([EmptyElement::at(mid)
+            + Circle::new((0, 0), 4, a.colour.filled())
+            + Text::new(a.skill.clone(), (8, -8), font(14.0, INK))])?;
+    }
     Ok(())
 }
 
@@ -615,5 +732,34 @@ mod tests {
         };
         let labels = [l(0.0, 0.01), l(0.001, 0.01), l(0.5, 0.01), l(0.0, 0.0)];
         assert_eq!(label_lines(&labels), [0, 1, 0, 0]);
+    }
+}
+
+#[cfg(test)]
+mod repair_tests {
+    use super::*;
+    use crate::domains::by_name;
+
+    #[test]
+    fn a_repair_draws_the_new_skills_moves() {
+        let d = by_name("blocks").expect("blocks");
+        let m = d.ground_truth();
+        let rep = d.expected_repairs();
+        let unreal1 = rep.iter().find(|r| r.task == "unreal1").expect("unreal1");
+        let plan = Plan::new(&m);
+        // c_to_f: green from C (x 0.70, y -0.30) to F (x 0.55, y -0.45).
+        let a = arrows(&m, &plan, &unreal1.add);
+        assert_eq!(a.len(), 1, "{a:?}");
+        assert_eq!(a[0].skill, "c_to_f");
+        for (got, want) in a[0]
+            .from
+            .iter()
+            .chain(&a[0].to)
+            .zip([0.70, -0.30, 0.55, -0.45])
+        {
+            assert!((got - want).abs() < 0.01, "{a:?}");
+        }
+        let png = repair_png(&m, &unreal1.add).expect("draws");
+        assert_ne!(png, symbols_png(&m).expect("draws"), "the arrow is drawn");
     }
 }
