@@ -248,11 +248,8 @@ fn run_domain(ctx: &Ctx<'_>, datasets: &Path) -> Result<DomainResult, CliError> 
         learn.seconds
     ));
     let model_file = ctx.put("learned.skills.json", model.to_json().as_bytes())?;
-    let png = match &model.projection {
-        Some(p) => Some(crate::domains::draw::projection_png(p)),
-        None => crate::skills::figure::symbols_png(&model).ok(),
-    };
-    let symbols_png = match png {
+    // A camera model's picture also shows its image components.
+    let symbols_png = match crate::skills::figure::symbols_png(&model).ok() {
         Some(bytes) => Some(ctx.put("symbols.png", &bytes)?),
         None => None,
     };
