@@ -87,7 +87,7 @@ fn all_sat<M: Manager>(
 }
 
 /// One valuation of `vars` satisfying `f` (the smallest, false before true), if any.
-fn one_sat<M: Manager>(
+pub(super) fn one_sat<M: Manager>(
     m: &M,
     f: &M::F,
     vars: &[(usize, bool)],

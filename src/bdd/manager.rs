@@ -66,6 +66,12 @@ pub trait Manager {
     /// `a` with some variables fixed: `(spec variable, primed, value)`.
     fn restrict(&self, a: &Self::F, fix: &[(usize, bool, bool)]) -> Result<Self::F, BddError>;
 
+    /// Whether `a` holds under `fix`, which gives a value to every variable `a` depends
+    /// on (the default restricts; a library may walk the one path instead).
+    fn eval(&self, a: &Self::F, fix: &[(usize, bool, bool)]) -> Result<bool, BddError> {
+        Ok(!self.is_false(&self.restrict(a, fix)?))
+    }
+
     /// Implication `a → b`, as `¬a ∨ b`.
     fn implies(&self, a: &Self::F, b: &Self::F) -> Result<Self::F, BddError> {
         let na = self.not(a)?;

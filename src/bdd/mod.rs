@@ -10,6 +10,7 @@
 //! initial-state semantics is decided exactly as the explicit solver decides it.
 
 mod biodivine;
+pub mod counter;
 pub mod extract;
 pub mod manager;
 pub mod order;
@@ -51,23 +52,28 @@ pub enum BddError {
         /// The limit in force.
         limit: Duration,
     },
+    /// A counter-strategy would have more nodes than `--max-states` allows.
+    #[error("state limit reached: the counter-strategy has more than {limit} nodes (limit --max-states {limit})")]
+    StateLimit {
+        /// The limit in force.
+        limit: usize,
+    },
     /// Something the BDD backend does not do (yet).
     #[error("not supported by the BDD backend: {0}")]
     Unsupported(String),
 }
 
-/// Solves `spec` symbolically. `opts.max_states` and `opts.max_graph_bytes` do not
-/// apply. With `opts.strategy` a realizable spec gets an explicit strategy (see
-/// [`extract`]; its size follows the reachable part). Counter-strategies are not extracted: with `opts.counter_strategy` the
-/// answer comes from the complete fixpoint (no early stop), so that
-/// `stats.winning_states` is the exact size of the winning region.
+/// Solves `spec` symbolically. With `opts.strategy` a realizable spec gets an explicit
+/// strategy (see [`extract`]; its size follows the reachable part), with
+/// `opts.counter_strategy` an unrealizable one a counter-strategy (see [`counter`]; at
+/// most `opts.max_states` nodes); either makes the fixpoint complete (no early stop),
+/// so that `stats.winning_states` is the exact size of the winning region.
 pub fn solve(spec: &Spec, opts: &SolveOptions) -> Result<Solution, BddError> {
     solve_on(Library::default(), spec, opts)
 }
 
-/// [`solve`], and with `opts.counter_strategy` also the sizes of both players' winning
-/// regions ([`Regions`]): the BDD backend's counter-strategy answer (no explicit
-/// counter-strategy is built).
+/// [`solve`], and with `opts.regions` also the sizes of both players' winning
+/// regions ([`Regions`]).
 pub fn solve_regions(
     spec: &Spec,
     opts: &SolveOptions,
@@ -770,7 +776,8 @@ pub fn solve_layout_with<M: Manager>(
     let build_seconds = start.elapsed().as_secs_f64();
     let t = Instant::now();
     // The early stop only shortens unrealizable runs; a strategy needs the exact region.
-    let early = (!opts.counter_strategy && !opts.strategy).then_some(opts.semantics);
+    let early =
+        (!opts.counter_strategy && !opts.strategy && !opts.regions).then_some(opts.semantics);
     let fp = winning(m, &g, early)?;
     let realizable = !fp.stopped_early && g.init_ok(m, &fp.z, opts.semantics)?;
     let strategy = if realizable && opts.strategy {
@@ -782,7 +789,7 @@ pub fn solve_layout_with<M: Manager>(
     let n = spec.vocab.len() as i32;
     let all_states = 2f64.powi(n);
     let winning_all = m.count_states(&fp.z);
-    let regions = if opts.counter_strategy {
+    let regions = if opts.regions {
         // The fixpoint ran to the end (no early stop), so z is the exact region.
         let reach = reachable(m, &g)?;
         let states = m.count_states(&reach);
@@ -795,6 +802,11 @@ pub fn solve_layout_with<M: Manager>(
             all_states,
             env_winning_all: all_states - winning_all,
         })
+    } else {
+        None
+    };
+    let counter_strategy = if opts.counter_strategy && !realizable {
+        Some(counter::counter_strategy(m, &g, &fp.z, spec, opts)?)
     } else {
         None
     };
@@ -813,7 +825,7 @@ pub fn solve_layout_with<M: Manager>(
             realizable,
             stats,
             strategy,
-            counter_strategy: None,
+            counter_strategy,
         },
         regions,
     ))

@@ -174,7 +174,11 @@ impl Manager for Oxidd {
         fix: &[(usize, bool, bool)],
     ) -> Result<BDDFunction, BddError> {
         let mut c = self.tt();
-        for &(v, p, b) in fix {
+        // Bottom level first: each literal then goes on top of the cube in O(1) (top
+        // first, every conjunction would walk the whole cube built so far).
+        let mut fix = fix.to_vec();
+        fix.sort_unstable_by_key(|&(v, p, _)| std::cmp::Reverse(2 * self.pos[v] + p as usize));
+        for &(v, p, b) in &fix {
             let lit = &self.vars[2 * self.pos[v] + p as usize];
             // `lit.imp_strict(c)` is ¬lit ∧ c.
             c = if b {
@@ -184,5 +188,10 @@ impl Manager for Oxidd {
             };
         }
         self.retry(|| a.restrict(&c))
+    }
+    fn eval(&self, a: &BDDFunction, fix: &[(usize, bool, bool)]) -> Result<bool, BddError> {
+        // One path from the root; variables `fix` leaves out read as false.
+        let level = |v: usize, p: bool| (2 * self.pos[v] + p as usize) as VarNo;
+        Ok(a.eval(fix.iter().map(|&(v, p, b)| (level(v, p), b))))
     }
 }

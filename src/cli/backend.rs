@@ -92,7 +92,9 @@ impl SolveError {
         matches!(
             self,
             SolveError::Game(GameError::StateLimit { .. } | GameError::MemoryLimit { .. })
-                | SolveError::Bdd(bdd::BddError::NodeLimit { .. })
+                | SolveError::Bdd(
+                    bdd::BddError::NodeLimit { .. } | bdd::BddError::StateLimit { .. }
+                )
         )
     }
 }
@@ -138,7 +140,7 @@ pub fn solve_detailed(
 ) -> Result<Solved, SolveError> {
     let by_bdd_in = |layout: Option<bdd::Layout>| -> Result<Solved, SolveError> {
         let o = SolveOptions {
-            counter_strategy: opts.counter_strategy || regions,
+            regions: opts.regions || regions,
             ..opts.clone()
         };
         let (solution, regions) = match layout {

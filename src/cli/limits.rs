@@ -112,7 +112,9 @@ pub fn is_limit(e: &GameError) -> bool {
 pub fn exit_code(e: &CliError) -> i32 {
     match e {
         CliError::Game(g) if is_limit(g) => EXIT_LIMIT,
-        CliError::Bdd(crate::bdd::BddError::NodeLimit { .. }) => EXIT_LIMIT,
+        CliError::Bdd(
+            crate::bdd::BddError::NodeLimit { .. } | crate::bdd::BddError::StateLimit { .. },
+        ) => EXIT_LIMIT,
         _ => super::EXIT_ERROR,
     }
 }

@@ -37,9 +37,9 @@ pub struct SynthArgs {
     /// Resource limits.
     #[command(flatten)]
     pub limits: Limits,
-    /// The solver: `explicit` (reachable states), `bdd` (symbolic; answers,
-    /// strategies, and instead of a counter-strategy the sizes of both winning regions
-    /// over the reachable states, `regions` in `--json`) or `auto` (picks one).
+    /// The solver: `explicit` (reachable states), `bdd` (symbolic; answers, strategies
+    /// and counter-strategies over the states they reach, and the sizes of both winning
+    /// regions over the reachable states, `regions` in `--json`) or `auto` (picks one).
     #[arg(long, value_enum, default_value_t = Backend::Explicit)]
     pub backend: Backend,
 }
@@ -69,12 +69,7 @@ pub fn run(args: &SynthArgs) -> Result<i32, CliError> {
         counter_strategy: args.counter_strategy.is_some() || args.dot.is_some(),
         ..args.limits.solve_options(start)
     };
-    if args.backend == Backend::Bdd && args.counter_strategy.is_some() {
-        return Err(CliError::Other(
-            "the BDD backend does not extract counter-strategies; use --backend explicit".into(),
-        ));
-    }
-    // A BDD run counts both winning regions: its answer to `--counter-strategy`.
+    // A BDD run also counts both winning regions.
     let solved = backend::solve_detailed(&spec, args.backend, &opts, true)?;
     let (solution, used, regions) = (solved.solution, solved.used, solved.regions);
     let seconds = start.elapsed().as_secs_f64();

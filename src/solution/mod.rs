@@ -35,6 +35,9 @@ pub struct SolveOptions {
     pub strategy: bool,
     /// Build a counter-strategy when unrealizable.
     pub counter_strategy: bool,
+    /// The BDD backend: also count both players' winning regions (`bdd::Regions`; the
+    /// fixpoint then runs to the end). The explicit solver ignores it.
+    pub regions: bool,
     /// Stop (with a time limit error) once this instant has passed; checked every
     /// few hundred states and edges while exploring, every few thousand decisions of a
     /// successor search, and once per fixpoint iteration.
@@ -92,6 +95,7 @@ impl Default for SolveOptions {
             max_graph_bytes: DEFAULT_MAX_GRAPH_BYTES,
             strategy: false,
             counter_strategy: false,
+            regions: false,
             deadline: None,
         }
     }
