@@ -287,7 +287,7 @@ fn bdd_and_auto_backends_give_the_same_exit_codes() {
     let spec = taskrepair::spec::Spec::read_file(&r).unwrap();
     taskrepair::check::check_strategy(&spec, &st, taskrepair::game::InitSemantics::Slugs)
         .expect("the BDD strategy passes the checker");
-    // No counter-strategies from the BDD backend: a clear error.
+    // ... and counter-strategies that re-read and pass the checker.
     let c = dir.join("counter.json");
     let o = run(&[
         "synth",
@@ -297,12 +297,12 @@ fn bdd_and_auto_backends_give_the_same_exit_codes() {
         "--counter-strategy",
         c.to_str().unwrap(),
     ]);
-    assert_eq!(code(&o), 1);
-    assert!(
-        text(&o.stderr).contains("counter-strategies"),
-        "{}",
-        text(&o.stderr)
-    );
+    assert_eq!(code(&o), 20, "{}", text(&o.stderr));
+    let cs = taskrepair::game::CounterStrategy::from_json(&std::fs::read_to_string(&c).unwrap())
+        .expect("re-reads as a CounterStrategy");
+    let spec = taskrepair::spec::Spec::read_file(&u).unwrap();
+    taskrepair::check::check_counter_strategy(&spec, &cs, taskrepair::game::InitSemantics::Slugs)
+        .expect("the BDD counter-strategy passes the checker");
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! Differential tests: the explicit and the BDD solver give the same answer on random
 //! specs under both initial-state semantics (and count the same reachable and losing
-//! states), both solvers' strategies on them pass the
+//! states), both solvers' strategies and counter-strategies on them pass the
 //! independent checker, and every spec fuzzing ever found (`tests/fuzz-regressions/`)
 //! stays agreed on.
 
@@ -47,10 +47,22 @@ fn agree(spec: &Spec) -> Result<(), String> {
             let st = bs.strategy.ok_or("bdd: realizable but no strategy")?;
             check_strategy(spec, &st, semantics).map_err(|e| format!("bdd strategy: {e}"))?;
         }
-        // Both winning regions counted over the reachable states: the BDD backend's
-        // counter-strategy answer against the explicit solver's losing states.
-        let (_, regions) =
-            bdd::solve_regions(spec, &opts).map_err(|e| format!("bdd regions: {e}"))?;
+        // Both winning regions counted over the reachable states against the explicit
+        // solver's losing states, and the BDD backend's counter-strategy checked.
+        let with_regions = SolveOptions {
+            regions: true,
+            ..opts.clone()
+        };
+        let (bc, regions) =
+            bdd::solve_regions(spec, &with_regions).map_err(|e| format!("bdd regions: {e}"))?;
+        match (&bc.counter_strategy, bc.realizable) {
+            (Some(cs), false) => {
+                check_counter_strategy(spec, cs, semantics)
+                    .map_err(|e| format!("bdd counter-strategy: {e}"))?;
+            }
+            (None, true) => {}
+            _ => return Err("bdd: a counter-strategy exactly when unrealizable".into()),
+        };
         let r = regions.ok_or("bdd: no regions with counter_strategy")?;
         let explicit_losing = (e.stats.states - e.stats.winning_states) as f64;
         if r.states != e.stats.states as f64 || r.env_winning != explicit_losing {

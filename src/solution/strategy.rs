@@ -96,6 +96,19 @@ fn slugs_json<N: Serialize>(
     serde_json::to_string_pretty(&doc).unwrap_or_default()
 }
 
+/// The nodes of a `nodes` object keyed by id, in id order.
+fn numbered<N>(nodes: std::collections::BTreeMap<String, N>) -> Result<Vec<N>, serde_json::Error> {
+    let mut out: Vec<(u32, N)> = Vec::with_capacity(nodes.len());
+    for (k, n) in nodes {
+        let id: u32 = k
+            .parse()
+            .map_err(|_| serde::de::Error::custom(format!("node key '{k}' is not a number")))?;
+        out.push((id, n));
+    }
+    out.sort_by_key(|(i, _)| *i);
+    Ok(out.into_iter().map(|(_, n)| n).collect())
+}
+
 /// Renders `[0,1]`-style state vectors as `a=1 b=0` for labels.
 fn label(vars: &[String], state: &[u8]) -> String {
     let mut s = String::new();
@@ -135,18 +148,10 @@ impl Strategy {
             nodes: std::collections::BTreeMap<String, StrategyNode>,
         }
         let doc: Doc = serde_json::from_str(text)?;
-        let mut nodes: Vec<(u32, StrategyNode)> = Vec::new();
-        for (k, n) in doc.nodes {
-            let id: u32 = k
-                .parse()
-                .map_err(|_| serde::de::Error::custom(format!("node key '{k}' is not a number")))?;
-            nodes.push((id, n));
-        }
-        nodes.sort_by_key(|(i, _)| *i);
         Ok(Strategy {
             variables: doc.variables,
             initial: doc.initial,
-            nodes: nodes.into_iter().map(|(_, n)| n).collect(),
+            nodes: numbered(doc.nodes)?,
         })
     }
 
@@ -195,6 +200,25 @@ impl CounterStrategy {
             Some(self.n_env),
             &self.nodes,
         )
+    }
+
+    /// Reads the JSON written by [`CounterStrategy::to_json`] (extra fields per node,
+    /// such as the readable `values`, are ignored).
+    pub fn from_json(text: &str) -> Result<CounterStrategy, serde_json::Error> {
+        #[derive(Deserialize)]
+        struct Doc {
+            variables: Vec<String>,
+            n_env: usize,
+            initial: Vec<u32>,
+            nodes: std::collections::BTreeMap<String, CounterNode>,
+        }
+        let doc: Doc = serde_json::from_str(text)?;
+        Ok(CounterStrategy {
+            variables: doc.variables,
+            n_env: doc.n_env,
+            initial: doc.initial,
+            nodes: numbered(doc.nodes)?,
+        })
     }
 
     /// Graphviz DOT; dead ends are drawn red and octagonal.
