@@ -165,7 +165,8 @@ fn every_unrealizable_conformance_example_gets_a_verified_core() {
 #[test]
 fn a_game_too_large_to_reuse_is_explained_by_bdds() {
     // 12x12 is past the explicit probe's budget, so every question goes to the BDD
-    // backend (whether 8x8 reuses its explored game depends on the measured costs).
+    // backend (whether 8x8 reuses its explored game depends on the measured costs), and
+    // so does the play.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance/families");
     for name in [
         "moving_obstacle_8x8_1glitches",
@@ -192,6 +193,10 @@ fn a_game_too_large_to_reuse_is_explained_by_bdds() {
             core.iter().any(|l| l.contains("(robx < obsx)")),
             "{name}: {core:?}"
         );
+        // The play is told on both: on 12x12 from the BDD backend's counter-strategy
+        // (the explicit game does not fit the story's slice).
+        let steps = doc["story"]["steps"].as_array().map_or(0, |s| s.len());
+        assert!(steps > 0, "{name}: no play told: {}", text(&o.stderr));
     }
 }
 

@@ -53,8 +53,9 @@ pub struct ExplainArgs {
     pub limits: Limits,
     /// The solver of the questions a reused explicit game does not answer, and of the
     /// verification: `explicit`, `bdd` or `auto` (explicit on small games, BDDs on large
-    /// ones). The play is told from an explicit counter-strategy, on games of up to a
-    /// million states.
+    /// ones). The play is told from the explicit game's counter-strategy on games of up
+    /// to a million states, else (with `bdd` or `auto`) from the BDD backend's, of up
+    /// to a million nodes.
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     pub backend: Backend,
 }
@@ -169,6 +170,24 @@ pub fn run(args: &ExplainArgs) -> Result<i32, CliError> {
     };
     let story = match story::tell(&core_spec, &named, &readable, &src.words, &story_opts) {
         Ok(s) => s,
+        Err(e) if is_limit(&e) && args.backend != Backend::Explicit => {
+            // The explicit game does not fit: the BDD backend's counter-strategy, which
+            // holds only the states its plays reach.
+            let bdd_opts = SolveOptions {
+                max_states: opts.solve.max_states.min(EXPLICIT_STATES),
+                counter_strategy: true,
+                ..opts.solve.clone()
+            };
+            match backend::solve(&core_spec, Backend::Bdd, &bdd_opts) {
+                Ok((sol, _)) => sol
+                    .counter_strategy
+                    .map(|cs| story::tell_counter(&core_spec, &named, &readable, &src.words, &cs)),
+                Err(b) => {
+                    eprintln!("note: no play told: the explicit game needs more ({e}), and the BDD counter-strategy too ({b})");
+                    None
+                }
+            }
+        }
         Err(e) if is_limit(&e) => {
             eprintln!("note: no play told: the explicit counter-strategy needs more ({e})");
             None

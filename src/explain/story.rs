@@ -3,8 +3,8 @@
 //! no reply there) or a cycle that avoids a goal.
 
 use super::lines::{Candidate, Kind};
-use crate::game::extract::{counter_play, CounterPlay};
-use crate::game::{self, fixpoint, GameError, Graph, SolveOptions};
+use crate::game::extract::counter_play;
+use crate::game::{self, fixpoint, CounterStrategy, GameError, SolveOptions};
 use crate::logic::enumerate::{Enumerator, Target};
 use crate::logic::{NodeId, Program, VarId};
 use crate::spec::readable::{Readable, Value};
@@ -84,10 +84,26 @@ pub fn tell(
     };
     let names: Vec<String> = spec.vocab.iter().map(|(_, v)| v.name.clone()).collect();
     let play = counter_play(&g, &win, &names, &start, dead);
-    let walk = walk(&play);
-    Ok(Some(story_of(
-        spec, candidates, readable, words, &g, &play, &walk,
+    Ok(Some(tell_counter(
+        spec,
+        candidates,
+        readable,
+        words,
+        &play.strategy,
     )))
+}
+
+/// [`tell`] from a counter-strategy already built (e.g. by the BDD backend, where the
+/// explicit game does not fit), in the explicit [`CounterStrategy`] shape.
+pub fn tell_counter(
+    spec: &Spec,
+    candidates: &[Candidate],
+    readable: &Readable,
+    words: &[(String, NodeId)],
+    cs: &CounterStrategy,
+) -> Story {
+    let walk = walk(cs);
+    story_of(spec, candidates, readable, words, cs, &walk)
 }
 
 /// The nodes of one play in which the system does its best. Where the environment
@@ -95,8 +111,7 @@ pub fn tell(
 /// farthest from a forced dead end). Where the system can avoid dead ends for ever, the
 /// play is the shortest lasso over such nodes in which the system acts at least once
 /// (its values change): a play where it only waits would not show why trying fails.
-fn walk(play: &CounterPlay) -> Walk {
-    let cs = &play.strategy;
+fn walk(cs: &CounterStrategy) -> Walk {
     let Some(&first) = cs.initial.first() else {
         return Walk {
             path: Vec::new(),
@@ -165,11 +180,7 @@ fn walk(play: &CounterPlay) -> Walk {
 /// `path` continued by the shortest way from its last node back to any of its nodes
 /// over nodes `free` allows (or, if none leads back, the first free successors until
 /// a node repeats).
-fn shortest_lasso(
-    cs: &crate::game::CounterStrategy,
-    path: Vec<u32>,
-    free: &dyn Fn(u32) -> bool,
-) -> Walk {
+fn shortest_lasso(cs: &CounterStrategy, path: Vec<u32>, free: &dyn Fn(u32) -> bool) -> Walk {
     let n = cs.nodes.len();
     let Some(&last) = path.last() else {
         return Walk {
@@ -234,7 +245,7 @@ fn shortest_lasso(
 
 /// The play from `first` in which every system reply is the one farthest from a
 /// forced dead end, up to the dead end.
-fn delay_dead_end(cs: &crate::game::CounterStrategy, first: u32, forced: &[Option<u32>]) -> Walk {
+fn delay_dead_end(cs: &CounterStrategy, first: u32, forced: &[Option<u32>]) -> Walk {
     let mut path = vec![first];
     loop {
         let at = *path.last().unwrap_or(&first) as usize;
@@ -266,7 +277,7 @@ struct Walk {
 
 /// Per node of the counter-strategy: in how many steps the environment forces a dead
 /// end whatever the system replies (`None`: the system can avoid dead ends for ever).
-fn dead_end_distance(cs: &crate::game::CounterStrategy) -> Vec<Option<u32>> {
+fn dead_end_distance(cs: &CounterStrategy) -> Vec<Option<u32>> {
     let n = cs.nodes.len();
     let mut dist: Vec<Option<u32>> = cs
         .nodes
@@ -306,11 +317,10 @@ fn story_of(
     candidates: &[Candidate],
     readable: &Readable,
     words: &[(String, NodeId)],
-    g: &Graph,
-    play: &CounterPlay,
+    cs: &CounterStrategy,
     walk: &Walk,
 ) -> Story {
-    let cs = &play.strategy;
+    let n_words = spec.vocab.words();
     let path = &walk.path;
     let live: Vec<u32> = path
         .iter()
@@ -322,7 +332,7 @@ fn story_of(
         .map(|(n, f)| (n.clone(), Program::compile(&spec.arena, *f)))
         .collect();
     let in_words = |bits: &[u8]| -> Vec<String> {
-        let packed = pack(g, bits);
+        let packed = pack(n_words, bits);
         let mut scratch = Vec::new();
         said.iter()
             .filter(|(_, p)| p.eval(&packed, &packed, &mut scratch))
@@ -353,11 +363,12 @@ fn story_of(
             let initial = live.is_empty();
             let blocking = match live.last() {
                 Some(&prev) => {
-                    let c = play.moves[prev as usize];
-                    let cur = g.states.get(g.choice_state[c as usize]);
-                    blocking_lines(spec, candidates, false, cur, g.choice_move(c))
+                    let p = &cs.nodes[prev as usize];
+                    let cur = pack(n_words, &p.state);
+                    let next = pack(n_words, p.env_move.as_deref().unwrap_or(&[]));
+                    blocking_lines(spec, candidates, false, &cur, &next)
                 }
-                None => blocking_lines(spec, candidates, true, &pack(g, &node.state), &[]),
+                None => blocking_lines(spec, candidates, true, &pack(n_words, &node.state), &[]),
             };
             Ending::DeadEnd {
                 env: readable.values(&node.state),
@@ -386,9 +397,9 @@ fn story_of(
 }
 
 /// A valuation `bits` (0/1 per variable, environment first; missing ones false) packed
-/// as a state.
-fn pack(g: &Graph, bits: &[u8]) -> Vec<u64> {
-    let mut words = vec![0u64; g.states.words()];
+/// as a state of `n_words` words.
+fn pack(n_words: usize, bits: &[u8]) -> Vec<u64> {
+    let mut words = vec![0u64; n_words];
     for (i, &b) in bits.iter().enumerate() {
         if b == 1 {
             words[i / 64] |= 1 << (i % 64);
