@@ -77,8 +77,8 @@ fn epre<M: Manager>(m: &M, g: &Game<M>, t: &M::F) -> Result<(M::F, M::F), BddErr
     Ok((moves, states))
 }
 
-/// The transitions goal j's play may take below level `lower` inside `y`:
-/// `(L' ∨ ¬Js_j) ∧ Y'`.
+/// The transitions the play blocking goal j may take: into `y`, and into the level
+/// below (`lower_next`, primed) whenever goal j holds: `(L' ∨ ¬Js_j) ∧ Y'`.
 fn staying<M: Manager>(
     m: &M,
     g: &Game<M>,
