@@ -190,8 +190,9 @@ impl Manager for Oxidd {
         self.retry(|| a.restrict(&c))
     }
     fn eval(&self, a: &BDDFunction, fix: &[(usize, bool, bool)]) -> Result<bool, BddError> {
-        // One path from the root; variables `fix` leaves out read as false.
-        let level = |v: usize, p: bool| (2 * self.pos[v] + p as usize) as VarNo;
-        Ok(a.eval(fix.iter().map(|&(v, p, b)| (level(v, p), b))))
+        // One path from the root; variables `fix` leaves out read as false. Variable
+        // numbers, not levels: they stay put when the order changes.
+        let var_no = |v: usize, p: bool| (2 * self.pos[v] + p as usize) as VarNo;
+        Ok(a.eval(fix.iter().map(|&(v, p, b)| (var_no(v, p), b))))
     }
 }
