@@ -148,7 +148,9 @@ fn reordering_agrees(r: &RandomSpec) -> Result<(), TestCaseError> {
             };
             let (st, _) = bdd::solve_reordering(&spec, &with, bdd::Reordering::Always)
                 .map_err(|e| TestCaseError::fail(e.to_string()))?;
-            let st = st.strategy.ok_or_else(|| TestCaseError::fail("no strategy"))?;
+            let st = st
+                .strategy
+                .ok_or_else(|| TestCaseError::fail("no strategy"))?;
             check_strategy(&spec, &st, semantics)
                 .map_err(|e| TestCaseError::fail(format!("sifted strategy: {e}")))?;
         }

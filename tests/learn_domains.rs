@@ -292,7 +292,11 @@ fn learned_plates_preconditions_match_the_oracle_on_fresh_images() {
     }
     // The target is 5 s on an idle 2-core machine; machines of this kind differ up to
     // 3x in speed and CI may share its cores, so the test allows three times that.
-    assert!(report.times.total.as_secs_f64() < 15.0, "{:?}", report.times);
+    assert!(
+        report.times.total.as_secs_f64() < 15.0,
+        "{:?}",
+        report.times
+    );
     let d = by_name("plates").expect("domain");
     let mut rng = seeded(99);
     let n = plates_fresh();

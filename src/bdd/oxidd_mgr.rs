@@ -8,8 +8,6 @@ use super::manager::{Manager, Quant};
 use super::sift::{self, SiftReport};
 use super::BddError;
 use crate::solution::Deadline;
-use std::cell::Cell;
-use std::time::Instant;
 use oxidd::bcdd::{BCDDFunction as BDDFunction, BCDDManagerRef as BDDManagerRef};
 use oxidd::util::num::F64;
 use oxidd::util::SatCountCache;
@@ -17,6 +15,8 @@ use oxidd::{
     BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, Manager as _,
     ManagerRef, Subst, VarNo,
 };
+use std::cell::Cell;
+use std::time::Instant;
 
 /// An OxiDD BDD manager with the spec's interleaved layout.
 pub struct Oxidd {
@@ -195,9 +195,8 @@ impl Oxidd {
             _ => (SIFT_SHARE * self.created.elapsed().as_secs_f64() - self.stats.get().seconds)
                 .max(SIFT_MIN_SECONDS),
         };
-        let stop = move || {
-            deadline.is_some_and(|d| d.passed()) || t.elapsed().as_secs_f64() > budget
-        };
+        let stop =
+            move || deadline.is_some_and(|d| d.passed()) || t.elapsed().as_secs_f64() > budget;
         let report = self._mref.with_manager_exclusive(|m| {
             m.gc();
             sift::sift(m, self.capacity, &stop)
@@ -228,7 +227,9 @@ impl Oxidd {
         if self.reordering == Reordering::Always {
             self.reorder_now();
         }
-        let total = self._mref.with_manager_shared(|m| m.approx_num_inner_nodes());
+        let total = self
+            ._mref
+            .with_manager_shared(|m| m.approx_num_inner_nodes());
         if total < self.next_check.get() {
             return Ok(());
         }

@@ -1,11 +1,12 @@
 //! Choosing the solver: `--backend explicit|bdd|auto`.
 //!
 //! `auto` first tries the explicit solver on a small exploration budget (games with few
-//! reachable states, such as those built from skills, are solved there in milliseconds,
-//! and only it extracts counter-strategies); a spec whose reachable graph outgrows the
-//! budget goes to the BDD solver if its safety sections translate quickly into BDDs
-//! (grids, counters: the classic benchmark families), else back to the explicit solver
-//! without a budget (large skill games, where BDDs blow up).
+//! reachable states, such as those built from skills, are solved there in milliseconds);
+//! a spec whose reachable graph outgrows the budget goes to the BDD solver if its safety
+//! sections translate into BDDs within a probe store (grids, counters: the classic
+//! benchmark families), else back to the explicit solver without that budget (large
+//! skill games, where BDDs blow up), and to the BDD solver after all if that graph
+//! outgrows the state or memory budget.
 
 use super::CliError;
 use crate::bdd;
@@ -21,8 +22,8 @@ pub enum Backend {
     Explicit,
     /// The symbolic (BDD) solver.
     Bdd,
-    /// Explicit on a small budget, BDD beyond it (or explicit whenever a strategy or
-    /// counter-strategy is asked for).
+    /// Explicit on a small budget, BDD beyond it when the BDD translation is
+    /// tractable, else explicit.
     Auto,
 }
 
@@ -173,9 +174,8 @@ pub fn solve_detailed(
         Backend::Explicit => Ok(explicit(opts)?),
         Backend::Bdd => by_bdd(),
         Backend::Auto => {
-            if opts.strategy || opts.counter_strategy {
-                return Ok(explicit(opts)?);
-            }
+            // Both backends extract strategies and counter-strategies (the BDD one
+            // enumerating only the states they reach), so the choice is the same.
             let small = SolveOptions {
                 max_states: opts.max_states.min(AUTO_MAX_STATES),
                 max_graph_bytes: opts.max_graph_bytes.min(AUTO_MAX_GRAPH_BYTES),

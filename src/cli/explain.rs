@@ -248,7 +248,7 @@ fn explain_source(
     };
     let story = match story::tell(&core_spec, &named, &readable, &src.words, &story_opts) {
         Ok(s) => s,
-        Err(e) if is_limit(&e) && args.backend != Backend::Explicit => {
+        Err(e) if is_limit(&e) && solver.0 != Backend::Explicit => {
             // The explicit game does not fit: the BDD backend's counter-strategy, which
             // holds only the states its plays reach.
             let bdd_opts = SolveOptions {
