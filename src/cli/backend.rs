@@ -63,7 +63,13 @@ pub const AUTO_BDD_PROBE_FACTOR: u32 = 20;
 
 /// The shortest and longest BDD probe of `auto`, whatever the explicit budget took.
 pub const AUTO_BDD_PROBE_RANGE: (Duration, Duration) =
-    (Duration::from_millis(500), Duration::from_secs(5));
+    (Duration::from_millis(1500), Duration::from_secs(5));
+
+/// Graph bytes the explicit solver may use under `auto` once the BDD probe failed:
+/// skill games fit in far less; a spec whose graph grows past it goes to the BDD solver
+/// (genbuf_8 and up: the explicit graph passes 2 GB within a minute, BDDs answer in
+/// seconds).
+pub const AUTO_EXPLICIT_BYTES: usize = 1 << 30;
 
 /// Why a backend could not answer.
 #[derive(Debug, thiserror::Error)]
@@ -195,7 +201,10 @@ pub fn solve_detailed(
                 Some(layout) => by_bdd_in(Some(layout)),
                 // Explicit it is; if its graph outgrows the budget after all, the BDD
                 // solver still gets its turn rather than the user a limit.
-                None => match explicit(opts) {
+                None => match explicit(&SolveOptions {
+                    max_graph_bytes: opts.max_graph_bytes.min(AUTO_EXPLICIT_BYTES),
+                    ..opts.clone()
+                }) {
                     Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => by_bdd(),
                     other => Ok(other?),
                 },
