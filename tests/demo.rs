@@ -69,6 +69,10 @@ fn demo_learns_synthesizes_explains_repairs_and_reports() {
             assert!(sim.runs_all_goals > 0, "{}/{}: {sim:?}", d.domain, t.task);
             // The suggested skills ran as scripted moves in the repaired runs.
             assert!(sim.scripted_moves > 0, "{}/{}: {sim:?}", d.domain, t.task);
+            // The applied repair is drawn: a PNG the report links.
+            let png = a.png.as_ref().expect("the repair drawn");
+            let bytes = std::fs::read(out.join(png)).expect("repair picture");
+            assert!(bytes.starts_with(b"\x89PNG"), "{png}");
             let jsonl = std::fs::read_to_string(out.join(&t.repairs[0].jsonl)).expect("jsonl");
             assert!(jsonl
                 .lines()

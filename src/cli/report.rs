@@ -273,6 +273,12 @@ fn figures(t: &mut String, s: &DemoSummary) {
             }
             if let Some(a) = &task.applied {
                 let _ = writeln!(t, "  - repaired model: [{}]({})", a.model, a.model);
+                if let Some(p) = &a.png {
+                    let _ = writeln!(
+                        t,
+                        "  - the applied repair on the domain (each new skill's move):\n\n    ![{p}]({p})\n"
+                    );
+                }
                 if let Some(p) = a.simulation.as_ref().and_then(|s| s.png.as_ref()) {
                     let _ = writeln!(
                         t,

@@ -170,4 +170,8 @@ pub struct Applied {
     pub simulation: Option<SimFigures>,
     /// Suggestions simulated before this one was kept (their runs missed a goal).
     pub simulated_before: usize,
+    /// The suggestion drawn over the model's symbols (`<task>.repair.png`: where each
+    /// new skill takes an object from and to), when it could be drawn.
+    #[serde(default)]
+    pub png: Option<String>,
 }

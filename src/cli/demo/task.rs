@@ -374,7 +374,19 @@ fn apply(
         repaired.to_json().as_bytes(),
     )?;
     let (spec, result) = looped.write(ctx, &name)?;
+    let png = match crate::skills::figure::repair_png(posed.model, &s.skills) {
+        Ok(bytes) => Some(ctx.put(&format!("{}.repair.png", t.name), &bytes)?),
+        Err(e) => {
+            ctx.line(&format!(
+                "{}/{}: no repair picture: {e}",
+                ctx.domain.name(),
+                t.name
+            ));
+            None
+        }
+    };
     let a = Applied {
+        png,
         method: method.to_string(),
         index: s.index,
         words: s.words.clone(),
