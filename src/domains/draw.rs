@@ -140,9 +140,12 @@ fn draw_run_map(
     let vars = domain.state_variables();
     let objs = objects(&vars);
     let places = domain.places();
+    // The states of the timeline's steps and the last one (a run cut by a time limit
+    // may have millions: the picture stays the same size and as fast to draw).
+    let cut = run.states.len().saturating_sub(1).min(TIMELINE_STEPS + 1);
+    let drawn: Vec<&Vec<f64>> = run.states[..cut].iter().chain(run.states.last()).collect();
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
-    let points = run
-        .states
+    let points = drawn
         .iter()
         .flat_map(|s| objs.iter().map(|&(_, ix, iy)| [s[ix], s[iy]]));
     for p in points.chain(places.iter().map(|p| p.xy)) {
@@ -168,8 +171,7 @@ fn draw_run_map(
         // Each object's path is offset by 2 px from the previous one's, so that moves
         // of objects sharing places stay visible.
         let d = (2.0 * i as f64 - 2.0) * map.per_pixel;
-        let pts: Vec<(f64, f64)> = run
-            .states
+        let pts: Vec<(f64, f64)> = drawn
             .iter()
             .map(|s| map.at(s[*ix], s[*iy]))
             .map(|(a, b)| (a + d, b + d))

@@ -303,6 +303,17 @@ impl Context<'_> {
         let mut labels = Vec::new();
         let mut n = 0usize;
         let mut overflow = false;
+        // One chunk can hold millions of reply sets, each a short search that resets
+        // its workspace's interruption: look at the clock before each one.
+        if past(self.deadline) {
+            return Replies {
+                targets,
+                hashes: Vec::new(),
+                labels,
+                interrupted: true,
+                overflow,
+            };
+        }
         if !self.guard_holds(cur, xn, guard_ws) {
             return Replies {
                 targets,

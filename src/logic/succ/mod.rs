@@ -610,6 +610,13 @@ impl FastEnumerator {
             {
                 i += 1;
             }
+            // The clock is looked at every 4096 steps, solutions counted as steps: a
+            // search whose work is mostly flips after solutions makes few decisions.
+            ws.steps = ws.steps.wrapping_add(1);
+            if ws.steps.is_multiple_of(4096) && ws.stop_at.is_some_and(|t| Instant::now() >= t) {
+                ws.interrupted = true;
+                return false;
+            }
             if i == n {
                 if !f(&ws.value[..self.words]) {
                     return false;
@@ -619,12 +626,6 @@ impl FastEnumerator {
                     None => return true,
                 }
             } else {
-                ws.steps = ws.steps.wrapping_add(1);
-                if ws.steps.is_multiple_of(4096) && ws.stop_at.is_some_and(|t| Instant::now() >= t)
-                {
-                    ws.interrupted = true;
-                    return false;
-                }
                 ws.decisions.push(Decision {
                     trail_mark: ws.trail.len() as u32,
                     sat_mark: ws.sat_trail.len() as u32,
