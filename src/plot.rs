@@ -344,6 +344,16 @@ pub(crate) mod tests {
         (info.width, info.height, buf)
     }
 
+    /// How many dark pixels (text, frames) the rectangle of the picture holds.
+    pub(crate) fn dark_in(png: &[u8], (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> usize {
+        let (w, _, px) = decode(png);
+        let w = w as usize;
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (y * w + x) * 3))
+            .filter(|&i| px[i..i + 3].iter().all(|&v| v < 90))
+            .count()
+    }
+
     #[test]
     fn the_bundled_font_loads_and_draws_dark_text() {
         assert_eq!(load_font(), Ok(()));

@@ -56,7 +56,8 @@ pub enum Reordering {
     /// Never: the order given at creation stays.
     Off,
     /// CUDD's policy: sift when the live nodes first pass [`FIRST_REORDER`], then
-    /// each time they pass twice the count the last sifting left.
+    /// each time they pass twice the count the last sifting left (four times after a
+    /// pass that gained little), within [`SIFT_SHARE`] of the manager's time.
     #[default]
     Auto,
     /// Sift after every operation (for tests: no answer may depend on the order).
@@ -185,6 +186,11 @@ impl Oxidd {
         })
     }
 
+    /// Seconds of sifting [`SIFT_SHARE`] still allows (negative: over the share).
+    fn sift_seconds_left(&self) -> f64 {
+        SIFT_SHARE * self.created.elapsed().as_secs_f64() - self.stats.get().seconds
+    }
+
     /// Collects garbage and sifts now.
     pub fn reorder_now(&self) -> SiftReport {
         let t = Instant::now();
@@ -192,8 +198,7 @@ impl Oxidd {
         // This pass may take what keeps the total within the share (Always: no cap).
         let budget = match self.reordering {
             Reordering::Always => f64::INFINITY,
-            _ => (SIFT_SHARE * self.created.elapsed().as_secs_f64() - self.stats.get().seconds)
-                .max(SIFT_MIN_SECONDS),
+            _ => self.sift_seconds_left().max(SIFT_MIN_SECONDS),
         };
         let stop =
             move || deadline.is_some_and(|d| d.passed()) || t.elapsed().as_secs_f64() > budget;
@@ -245,7 +250,7 @@ impl Oxidd {
         }
         let live = if self.reordering == Reordering::Auto
             && live >= self.threshold.get()
-            && self.stats.get().seconds <= SIFT_SHARE * self.created.elapsed().as_secs_f64()
+            && self.sift_seconds_left() >= 0.0
         {
             let r = self.reorder_now();
             // A pass that found little makes the next one wait longer.
@@ -354,10 +359,22 @@ impl Manager for Oxidd {
     ) -> Result<BDDFunction, BddError> {
         let mut c = self.tt();
         // Bottom level first: each literal then goes on top of the cube in O(1) (top
-        // first, every conjunction would walk the whole cube built so far).
-        let mut fix = fix.to_vec();
-        fix.sort_unstable_by_key(|&(v, p, _)| std::cmp::Reverse(2 * self.pos[v] + p as usize));
-        for &(v, p, b) in &fix {
+        // first, every conjunction would walk the whole cube built so far). Levels, not
+        // variable numbers: sifting moves variables.
+        let mut fix: Vec<(usize, bool, bool, u32)> = self._mref.with_manager_shared(|m| {
+            fix.iter()
+                .map(|&(v, p, b)| {
+                    (
+                        v,
+                        p,
+                        b,
+                        m.var_to_level((2 * self.pos[v] + p as usize) as VarNo),
+                    )
+                })
+                .collect()
+        });
+        fix.sort_unstable_by_key(|&(_, _, _, level)| std::cmp::Reverse(level));
+        for &(v, p, b, _) in &fix {
             let lit = &self.vars[2 * self.pos[v] + p as usize];
             // `lit.imp_strict(c)` is ¬lit ∧ c.
             c = if b {

@@ -354,7 +354,7 @@ pub fn projection_png(p: &crate::skills::Projection) -> Result<Vec<u8>, String> 
 mod tests {
     use super::*;
     use crate::domains::by_name;
-    use crate::plot::tests::decode;
+    use crate::plot::tests::{dark_in, decode};
     use rand::SeedableRng;
 
     /// A run of `steps` steps of `domain` that always takes the first executable skill,
@@ -380,16 +380,6 @@ mod tests {
             run.inputs.push(vec![u8::from(t % 3 == 0)]);
         }
         run
-    }
-
-    /// Whether some pixel in the rectangle is dark (text or a frame).
-    fn dark_in(png: &[u8], (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> usize {
-        let (w, _, px) = decode(png);
-        let w = w as usize;
-        (y0..y1)
-            .flat_map(|y| (x0..x1).map(move |x| (y * w + x) * 3))
-            .filter(|&i| px[i..i + 3].iter().all(|&v| v < 90))
-            .count()
     }
 
     #[test]

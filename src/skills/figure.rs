@@ -663,17 +663,7 @@ fn draw_strip(
 mod tests {
     use super::*;
     use crate::domains::by_name;
-    use crate::plot::tests::decode;
-
-    /// How many dark pixels (text, frames) the rectangle of the picture holds.
-    fn dark_in(png: &[u8], (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> usize {
-        let (w, _, px) = decode(png);
-        let w = w as usize;
-        (y0..y1)
-            .flat_map(|y| (x0..x1).map(move |x| (y * w + x) * 3))
-            .filter(|&i| px[i..i + 3].iter().all(|&v| v < 90))
-            .count()
-    }
+    use crate::plot::tests::{dark_in, decode};
 
     #[test]
     fn symbol_pictures_have_a_title_a_map_and_strips() {
