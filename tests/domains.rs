@@ -110,7 +110,7 @@ fn plates_dataset_reads_back_as_camera_images() {
     let t = read_transitions(&root.join("transitions.csv")).expect("reads");
     let d = by_name("plates").expect("domain");
     assert!(t.images);
-    assert_eq!(t.rows.len(), 100);
+    assert_eq!(t.rows.len(), taskrepair::domains::plates::TRANSITIONS);
     assert_eq!(t.skills, d.skills());
     let mut distinct = std::collections::HashSet::new();
     for (i, r) in t.rows.iter().enumerate() {
@@ -129,9 +129,9 @@ fn plates_dataset_reads_back_as_camera_images() {
             distinct.insert(img.pixels);
         }
     }
-    // One reading per step: 100 rows in 5 episodes of 20 give 105 images, all different
-    // (fresh pixel noise every time).
-    assert_eq!(distinct.len(), 105);
+    // One reading per step: 500 rows in 25 episodes of 20 give 525 images, all
+    // different (fresh pixel noise every time).
+    assert_eq!(distinct.len(), 525);
 }
 
 fn at(e: taskrepair::domains::dataset::DatasetError) -> (usize, usize, DatasetErrorKind) {

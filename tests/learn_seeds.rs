@@ -7,15 +7,15 @@
 //! no safety violation, no sensing step matching no symbol or several, no skill the
 //! oracle refused, and every goal reached in every run.
 //!
-//! One thing no learner can do is model an outcome its data never showed: when a skill
-//! that can fail (plates' clean → set, p = 0.15) never failed in the data (8–10 rows
-//! of a green skill), the model says it always works and the closed loop meets the
-//! failure as a safety violation. The test finds such outcomes from the simulator
-//! (the effects each start of the data can have, against those the data show) and
-//! then asserts everything but the violations, which it reports.
+//! One thing no learner can do is model an outcome its data never showed: a skill that
+//! can fail (plates' clean → set, p = 0.15) and never failed in the data would be
+//! modelled as always working. The plates data are sized so that this does not happen
+//! (`domains::plates::TRANSITIONS`); the test still counts such outcomes from the
+//! simulator (the effects each start of the data can have, against those the data
+//! show) and reports them beside the violations, which fail the seed either way.
 //!
-//! `learn_seeds_ci_*` run 3 seeds per domain; the ignored `learn_seeds_thirty` runs
-//! seeds 2–31 and prints the per-domain worst case
+//! `learn_seeds_ci_*` run 3 seeds per domain; the ignored `learn_seeds_thirty_*` run
+//! seeds 2–31 of one domain each and print the per-domain worst case
 //! (`cargo test --release --test learn_seeds -- --ignored --nocapture`).
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -67,17 +67,34 @@ fn learn_seeds_ci_plates() {
     );
 }
 
-/// Seeds 2–31 per domain, 300 runs each; prints every seed's figures and the worst case.
+/// Seeds of the full sweep: thirty other than the bundled 1.
+const THIRTY: std::ops::RangeInclusive<u64> = 2..=31;
+
+/// Seeds 2–31 of blocks, 300 runs each; prints every seed's figures and the worst case.
 #[test]
 #[ignore]
-fn learn_seeds_thirty() {
-    let seeds: Vec<u64> = (2..=31).collect();
-    let failed: Vec<(&str, Vec<u64>)> = ["blocks", "vials", "plates"]
-        .into_iter()
-        .map(|name| (name, sweep(name, &seeds, 300)))
-        .filter(|(_, f)| !f.is_empty())
-        .collect();
-    assert!(failed.is_empty(), "failed seeds: {failed:?}");
+fn learn_seeds_thirty_blocks() {
+    thirty("blocks");
+}
+
+/// Seeds 2–31 of plates, as [`learn_seeds_thirty_blocks`].
+#[test]
+#[ignore]
+fn learn_seeds_thirty_plates() {
+    thirty("plates");
+}
+
+/// Seeds 2–31 of vials, as [`learn_seeds_thirty_blocks`].
+#[test]
+#[ignore]
+fn learn_seeds_thirty_vials() {
+    thirty("vials");
+}
+
+fn thirty(name: &str) {
+    let seeds: Vec<u64> = THIRTY.collect();
+    let failed = sweep(name, &seeds, 300);
+    assert!(failed.is_empty(), "{name}: failed seeds {failed:?}");
 }
 
 /// What one seed gave.
@@ -206,8 +223,11 @@ fn one_seed(d: &dyn Domain, seed: u64, runs: usize) -> SeedFigures {
         f.failures
             .push("no-symbol, ambiguous or refused steps".into());
     }
-    if f.unseen_outcomes == 0 && f.violations > 0 {
-        f.failures.push("safety violations".into());
+    if f.violations > 0 {
+        f.failures.push(format!(
+            "safety violations ({} outcomes the data never show)",
+            f.unseen_outcomes
+        ));
     }
     f
 }

@@ -518,7 +518,7 @@ mod tests {
         let plates = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/plates");
         let ds = read_dataset(&plates).expect("reads");
         assert_eq!(ds.image, Some((120, 72)));
-        assert_eq!(ds.data.rows.len(), 100);
+        assert_eq!(ds.data.rows.len(), crate::domains::plates::TRANSITIONS);
         assert!(ds.data.rows.iter().all(|r| r.pre.len() == 120 * 72));
     }
 }

@@ -136,46 +136,58 @@ fn blur_axis(
     along_x: bool,
     transpose: bool,
 ) -> Vec<f64> {
-    let r = (3.0 * sd).ceil() as i64;
-    let k: Vec<f64> = (-r..=r)
-        .map(|i| (-((i * i) as f64) / (2.0 * sd * sd)).exp())
-        .collect();
-    let len = if along_x { width } else { height } as i64;
-    let norm: Vec<f64> = (0..len)
-        .map(|p| {
-            (-r..=r)
-                .filter(|o| (0..len).contains(&(p + o)))
-                .map(|o| k[(o + r) as usize])
-                .sum()
-        })
-        .collect();
+    let len = if along_x { width } else { height };
+    let taps = blur_taps(len, sd, transpose);
     let mut out = vec![0.0; v.len()];
     for y in 0..height {
         for x in 0..width {
-            let p = if along_x { x } else { y } as i64;
+            let p = if along_x { x } else { y };
+            let (first, weights) = &taps[p];
             let mut acc = 0.0;
-            for o in -r..=r {
-                let q = p + o;
-                if !(0..len).contains(&q) {
-                    continue;
-                }
-                let (qx, qy) = if along_x {
-                    (q as usize, y)
+            for (i, w) in weights.iter().enumerate() {
+                let q = first + i;
+                let at = if along_x {
+                    y * width + q
                 } else {
-                    (x, q as usize)
+                    q * width + x
                 };
-                let w = k[(o + r) as usize]
-                    / if transpose {
-                        norm[q as usize]
-                    } else {
-                        norm[p as usize]
-                    };
-                acc += w * v[qy * width + qx];
+                acc += w * v[at];
             }
             out[y * width + x] = acc;
         }
     }
     out
+}
+
+/// Per position along an axis of `len` pixels, the first position it reads and the
+/// weights of the Gaussian taps from there (radius 3 sd, cut at the borders), each
+/// divided by the norm of the output position's taps, or with `transpose` of the
+/// input position's (the adjoint of the renormalised blur).
+fn blur_taps(len: usize, sd: f64, transpose: bool) -> Vec<(usize, Vec<f64>)> {
+    let r = (3.0 * sd).ceil() as i64;
+    let k: Vec<f64> = (-r..=r)
+        .map(|i| (-((i * i) as f64) / (2.0 * sd * sd)).exp())
+        .collect();
+    let len = len as i64;
+    let window = |p: i64| (p - r).max(0)..(p + r + 1).min(len);
+    let norm: Vec<f64> = (0..len)
+        .map(|p| window(p).map(|q| k[(q - p + r) as usize]).sum())
+        .collect();
+    (0..len)
+        .map(|p| {
+            let weights = window(p)
+                .map(|q| {
+                    let d = if transpose {
+                        norm[q as usize]
+                    } else {
+                        norm[p as usize]
+                    };
+                    k[(q - p + r) as usize] / d
+                })
+                .collect();
+            (window(p).start as usize, weights)
+        })
+        .collect()
 }
 
 fn blur(v: &[f64], width: usize, height: usize, sd: f64, transpose: bool) -> Vec<f64> {
@@ -186,8 +198,122 @@ fn blur(v: &[f64], width: usize, height: usize, sd: f64, transpose: bool) -> Vec
     blur_axis(&a, width, height, sd, false, transpose)
 }
 
+/// The dot product, summed in [`LANES`] interleaved partial sums (a fixed order, so
+/// the same on every machine) that the compiler can keep in vector registers.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let mut acc = [0.0; LANES];
+    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..LANES {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
+/// Partial sums of [`dot`].
+const LANES: usize = 8;
+
+/// The Gram matrix of `rows` (their pairwise dot products), each pair computed once,
+/// rows in parallel.
+fn gram(rows: &[Vec<f64>]) -> DMatrix<f64> {
+    let m = rows.len();
+    let upper: Vec<Vec<f64>> = (0..m)
+        .into_par_iter()
+        .map(|i| (i..m).map(|j| dot(&rows[i], &rows[j])).collect())
+        .collect();
+    DMatrix::from_fn(m, m, |i, j| {
+        let (a, b) = if i <= j { (i, j) } else { (j, i) };
+        upper[a][b - a]
+    })
+}
+
+/// The transitions' differences as the whitening reads them: at most
+/// [`MAX_DIFFERENCES`] (every stride-th), each mean-free and blurred, with their
+/// skills and their Gram matrix. Computed once for the full fit; a held-out fold's
+/// differences are some of these, so it takes them and its Gram matrix's entries
+/// from here ([`Differences::only`]) instead of blurring and multiplying again.
+struct Differences {
+    /// Blurred differences, of all kept transitions.
+    blurred: std::sync::Arc<Vec<Vec<f64>>>,
+    /// The full Gram matrix of `blurred`.
+    full_gram: std::sync::Arc<DMatrix<f64>>,
+    /// Which of `blurred` this set holds, in order.
+    picked: Vec<usize>,
+    /// The transition (row of the data) of each of `blurred`.
+    rows: std::sync::Arc<Vec<usize>>,
+    /// The skill of each of `blurred`.
+    skills: std::sync::Arc<Vec<usize>>,
+}
+
+impl Differences {
+    /// Every stride-th of `differences` (skill `skills[t]` for difference t), blurred.
+    fn new(differences: &[Vec<f64>], skills: &[usize], size: (usize, usize)) -> Differences {
+        let (width, height) = size;
+        let stride = differences.len().div_ceil(MAX_DIFFERENCES).max(1);
+        let rows: Vec<usize> = (0..differences.len()).step_by(stride).collect();
+        let blurred: Vec<Vec<f64>> = rows
+            .par_iter()
+            .map(|&t| blur(&mean_free(&differences[t]), width, height, BLUR_SD, false))
+            .collect();
+        let full_gram = gram(&blurred);
+        Differences {
+            picked: (0..rows.len()).collect(),
+            skills: std::sync::Arc::new(rows.iter().map(|&t| skills[t]).collect()),
+            rows: std::sync::Arc::new(rows),
+            blurred: std::sync::Arc::new(blurred),
+            full_gram: std::sync::Arc::new(full_gram),
+        }
+    }
+
+    /// Those of the differences whose transitions `keep` accepts.
+    fn only(&self, keep: impl Fn(usize) -> bool) -> Differences {
+        Differences {
+            picked: self
+                .picked
+                .iter()
+                .copied()
+                .filter(|&i| keep(self.rows[i]))
+                .collect(),
+            ..self.share()
+        }
+    }
+
+    fn share(&self) -> Differences {
+        Differences {
+            blurred: self.blurred.clone(),
+            full_gram: self.full_gram.clone(),
+            picked: self.picked.clone(),
+            rows: self.rows.clone(),
+            skills: self.skills.clone(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.picked.len()
+    }
+
+    /// The blurred differences, in order.
+    fn iter(&self) -> impl Iterator<Item = &Vec<f64>> {
+        self.picked.iter().map(|&i| &self.blurred[i])
+    }
+
+    /// Their skills, in order.
+    fn skills(&self) -> Vec<usize> {
+        self.picked.iter().map(|&i| self.skills[i]).collect()
+    }
+
+    /// Their Gram matrix.
+    fn gram(&self) -> DMatrix<f64> {
+        let p = &self.picked;
+        DMatrix::from_fn(p.len(), p.len(), |a, b| self.full_gram[(p[a], p[b])])
+    }
 }
 
 /// Negentropy approximation of a sample, standardised first: (E[log cosh ŷ] − γ)².
@@ -435,10 +561,9 @@ struct Whitening {
 /// Whitening from the differences' second moments, through their m × m Gram matrix:
 /// eigenvector u with eigenvalue λ gives the pixel direction Dᵀu / √λ, along which the
 /// differences have mean square λ / m.
-fn whiten(diffs: &[Vec<f64>], d: usize, ics: usize) -> Result<Whitening, LearnError> {
+fn whiten(diffs: &Differences, d: usize, ics: usize) -> Result<Whitening, LearnError> {
     let m = diffs.len();
-    let gram = DMatrix::from_fn(m, m, |i, j| dot(&diffs[i], &diffs[j]));
-    let eig = SymmetricEigen::new(gram);
+    let eig = SymmetricEigen::new(diffs.gram());
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
     let spectrum: Vec<f64> = order
@@ -617,23 +742,37 @@ pub fn fit(
     components: usize,
     k: f64,
 ) -> Result<(Projection, IcaFit), LearnError> {
+    check_inputs(images, differences, skills, size.0, size.1, components)?;
+    let diffs = Differences::new(differences, skills, size);
+    fit_prepared(images, &diffs, size, components, k)
+}
+
+/// [`fit`] on differences already blurred, of inputs already checked.
+fn fit_prepared(
+    images: &[Vec<f64>],
+    diffs: &Differences,
+    size: (usize, usize),
+    components: usize,
+    k: f64,
+) -> Result<(Projection, IcaFit), LearnError> {
     let (width, height) = size;
-    let d = check_inputs(images, differences, skills, width, height, components)?;
+    let d = width * height;
     let ics = components - 1;
+    if images.is_empty() || diffs.len() == 0 || ics > diffs.len().min(images.len()) {
+        return Err(LearnError::Input(format!(
+            "{components} components asked of {} images and {} differences",
+            images.len(),
+            diffs.len()
+        )));
+    }
     let n = images.len();
     let raw_mean: Vec<f64> = (0..d)
         .map(|j| images.iter().map(|im| im[j]).sum::<f64>() / n as f64)
         .collect();
     let sd = BLUR_SD;
-    let stride = differences.len().div_ceil(MAX_DIFFERENCES).max(1);
-    let diffs: Vec<Vec<f64>> = differences
-        .iter()
-        .step_by(stride)
-        .map(|v| blur(&mean_free(v), width, height, sd, false))
-        .collect();
-    let diff_skills: Vec<usize> = skills.iter().copied().step_by(stride).collect();
+    let diff_skills = diffs.skills();
     let m = diffs.len();
-    let w = whiten(&diffs, d, ics)?;
+    let w = whiten(diffs, d, ics)?;
     let z: Vec<Vec<f64>> = w
         .white
         .iter()
@@ -741,6 +880,7 @@ fn held_out(
     images: &[Vec<f64>],
     rows: &[(usize, usize, usize)],
     full: &Projection,
+    diffs: &Differences,
     components: usize,
     k: f64,
 ) -> Result<(Vec<Vec<f64>>, usize), LearnError> {
@@ -748,7 +888,7 @@ fn held_out(
     // result does not depend on the thread count).
     let folds: Vec<Option<HeldFold>> = (0..HELD_OUT_FOLDS)
         .into_par_iter()
-        .map(|f| held_fold(images, rows, full, components, k, f))
+        .map(|f| held_fold(images, rows, full, diffs, components, k, f))
         .collect::<Result<_, _>>()?;
     let mut values: Vec<Option<Vec<f64>>> = vec![None; images.len()];
     let mut fitted = 0;
@@ -780,6 +920,7 @@ fn held_fold(
     images: &[Vec<f64>],
     rows: &[(usize, usize, usize)],
     full: &Projection,
+    diffs: &Differences,
     components: usize,
     k: f64,
     f: usize,
@@ -791,13 +932,10 @@ fn held_fold(
         held[pre] = true;
         held[post] = true;
     }
-    let train: Vec<&(usize, usize, usize)> = rows
-        .iter()
-        .filter(|&&(pre, _, post)| !held[pre] && !held[post])
-        .collect();
+    let trains = |t: usize| !held[rows[t].0] && !held[rows[t].2];
     let mut seen = vec![false; images.len()];
     let mut own: Vec<usize> = Vec::new();
-    for &&(pre, _, post) in &train {
+    for &(pre, _, post) in rows.iter().filter(|r| !held[r.0] && !held[r.2]) {
         for i in [pre, post] {
             if !seen[i] {
                 seen[i] = true;
@@ -805,20 +943,9 @@ fn held_fold(
             }
         }
     }
-    let diffs: Vec<Vec<f64>> = train
-        .iter()
-        .map(|&&(pre, _, post)| {
-            images[post]
-                .iter()
-                .zip(&images[pre])
-                .map(|(a, b)| a - b)
-                .collect()
-        })
-        .collect();
-    let skills: Vec<usize> = train.iter().map(|r| r.1).collect();
     let own_images: Vec<Vec<f64>> = own.iter().map(|&i| images[i].clone()).collect();
     let size = (full.width, full.height);
-    let Ok((pf, _)) = fit(&own_images, &diffs, &skills, size, components, k) else {
+    let Ok((pf, _)) = fit_prepared(&own_images, &diffs.only(trains), size, components, k) else {
         return Ok(None);
     };
     let Some(map) = affine_map(&pf, full, &own_images)? else {
@@ -906,15 +1033,11 @@ pub fn reduce(
         .map(|r| r.post.iter().zip(&r.pre).map(|(a, b)| a - b).collect())
         .collect();
     let skills: Vec<usize> = data.rows.iter().map(|r| r.skill).collect();
-    let (p, mut fit) = fit(
-        &images,
-        &differences,
-        &skills,
-        (width, height),
-        components,
-        k,
-    )?;
-    let (values, folds) = held_out(&images, &by_row, &p, components, k)?;
+    check_inputs(&images, &differences, &skills, width, height, components)?;
+    let diffs = Differences::new(&differences, &skills, (width, height));
+    drop(differences);
+    let (p, mut fit) = fit_prepared(&images, &diffs, (width, height), components, k)?;
+    let (values, folds) = held_out(&images, &by_row, &p, &diffs, components, k)?;
     fit.held_out_folds = folds;
     let rows = data
         .rows

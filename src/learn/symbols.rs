@@ -301,19 +301,116 @@ fn same_distribution(a: &Group, b: &Group, opts: &LearnOptions) -> bool {
 }
 
 /// How much wider than the sample sd the grounding box is drawn: the one-sided 95%
-/// upper confidence bound of an sd estimated from `n` points, sqrt((n − 1) / χ²_0.05(n − 1))
-/// (Wilson–Hilferty's approximation of the quantile). A sample sd from a few dozen
-/// points is often 20–30% low, and a box of 5 such sds then misses real readings at
-/// its edges (seen in closed loop: one vial reading in 180,000, plate images in 2 of
-/// 6,000 steps); the bound makes that rare without changing the symbol's density.
+/// upper confidence bound of an sd estimated from `n` points, sqrt((n − 1) / χ²_0.05(n − 1)).
+/// A sample sd from a few dozen points is often 20–30% low, and a box of 5 such sds
+/// then misses real readings at its edges (seen in closed loop: one vial reading in
+/// 180,000, plate images in 2 of 6,000 steps); the bound makes that rare without
+/// changing the symbol's density.
 fn sd_upper_factor(n: usize) -> f64 {
     if n < 3 {
         return 3.0;
     }
     let k = (n - 1) as f64;
+    (k / chi2_lower_quantile(k)).sqrt().clamp(1.0, 3.0)
+}
+
+/// The 5% quantile of χ² with `dof` degrees of freedom (Wilson–Hilferty's
+/// approximation), for one-sided 95% upper confidence bounds of scale estimates.
+fn chi2_lower_quantile(dof: f64) -> f64 {
     let z = -1.644_853_6;
-    let q = k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3);
-    (k / q).sqrt().clamp(1.0, 3.0)
+    dof * (1.0 - 2.0 / (9.0 * dof) + z * (2.0 / (9.0 * dof)).sqrt()).powi(3)
+}
+
+/// The share of readings a box side may leave out: a Gaussian's mass beyond 5 sd on
+/// one side, so that a box covers every reading distribution as the paper's 5-sd box
+/// covers a Gaussian one.
+const SIDE_MISS: f64 = 2.866_515_7e-7;
+
+/// The share of a sample taken as its tail ([`tail_quantile`]): the top 10%, the
+/// usual threshold of a peaks-over-threshold fit.
+const TAIL_SHARE: f64 = 0.1;
+
+/// The fewest tail points [`tail_quantile`] fits a scale to.
+const TAIL_MIN: usize = 10;
+
+/// The value `values` exceed with probability `miss`: the largest tenth is fitted
+/// with an exponential tail over the threshold (peaks over threshold; its scale at
+/// its 95% upper confidence bound) and extrapolated to that share. An exponential
+/// tail reaches beyond a Gaussian's or a bounded one's, and it is what a reading
+/// quadratic in a Gaussian jitter has (an image component reading a jittered plate:
+/// a shift either way lowers it). `None` with too few values.
+fn tail_quantile(values: &mut [f64], miss: f64) -> Option<f64> {
+    let k = ((values.len() as f64 * TAIL_SHARE).ceil() as usize).max(TAIL_MIN);
+    if values.len() <= k {
+        return None;
+    }
+    values.sort_by(|a, b| b.total_cmp(a));
+    let threshold = values[k];
+    let excess: f64 = values[..k].iter().map(|v| v - threshold).sum();
+    // The sum of k exponential excesses is Gamma(k, β), and 2·sum/β is χ² with 2k
+    // degrees of freedom.
+    let scale = 2.0 * excess / chi2_lower_quantile(2.0 * k as f64);
+    Some(threshold + scale * (k as f64 / (values.len() as f64 * miss)).ln())
+}
+
+/// The readings near one symbol ([`near_readings`]) and the upper-bound factor of
+/// their sd ([`sd_upper_factor`]).
+struct Near {
+    centre: Vec<f64>,
+    sd: Vec<f64>,
+    points: Vec<Vec<f64>>,
+    upper: f64,
+}
+
+impl Near {
+    /// The distances from the centre of the points on one side of component `i`.
+    fn side(&self, i: usize, above: bool) -> Vec<f64> {
+        self.points
+            .iter()
+            .map(|x| {
+                if above {
+                    x[i] - self.centre[i]
+                } else {
+                    self.centre[i] - x[i]
+                }
+            })
+            .filter(|v| *v > 0.0)
+            .collect()
+    }
+
+    /// How far one side of component `i`'s box reaches from the centre: 5
+    /// upper-bound semi-deviations of that side (at least the sd), and at least
+    /// `reach` upper-bound sds.
+    fn side_reach(&self, i: usize, above: bool, reach: Option<f64>) -> f64 {
+        let dev = self.side(i, above);
+        let spread = if dev.len() < 2 {
+            self.sd[i]
+        } else {
+            let semi = (dev.iter().map(|v| v * v).sum::<f64>() / dev.len() as f64).sqrt();
+            semi.max(self.sd[i])
+        };
+        let boxed = SD_SPAN * self.upper * spread;
+        reach.map_or(boxed, |q| boxed.max(q * self.upper * self.sd[i]))
+    }
+}
+
+/// The reach, in sds, that leaves out at most [`SIDE_MISS`] of a factor's readings on
+/// each side, from the readings of all its symbols pooled: each point's distance from
+/// its symbol's centre in that symbol's sds, on every component ([`tail_quantile`]).
+/// One sensor's readings of one object have one noise shape, each symbol scaling it,
+/// and a symbol's own few dozen readings cannot show a tail one reading in 10,000
+/// reaches (on the plates, 5 semi-deviations missed that often).
+fn pooled_reach(near: &[Near]) -> Option<f64> {
+    let mut z: Vec<f64> = near
+        .iter()
+        .flat_map(|n| {
+            n.points
+                .iter()
+                .flat_map(move |x| (0..x.len()).map(move |i| (x[i] - n.centre[i]).abs() / n.sd[i]))
+        })
+        .filter(|v| v.is_finite())
+        .collect();
+    tail_quantile(&mut z, 2.0 * SIDE_MISS)
 }
 
 /// Every distinct reading of the data (pre- and post-states of all rows) projected on
@@ -379,61 +476,148 @@ fn near_readings(
     cur
 }
 
+/// The readings each symbol may count as its own: every reading goes to the symbol
+/// nearest to it in units of that symbol's plain box (the largest distance over the
+/// components, as a box measures), so that a symbol whose readings spread widens its
+/// reach only over its own (on blocks, the box of a block stacked 12 sds above the
+/// table otherwise grew over the table's readings until it held them all).
+fn owned_readings(
+    groups: &[Group],
+    centres: &[Vec<f64>],
+    readings: &[Vec<f64>],
+) -> Vec<Vec<Vec<f64>>> {
+    let mut owned = vec![Vec::new(); groups.len()];
+    for x in readings {
+        let distance = |g: usize| -> f64 {
+            (0..x.len())
+                .map(|i| (x[i] - centres[g][i]).abs() / (SD_SPAN * groups[g].sd[i]))
+                .fold(0.0, f64::max)
+        };
+        let nearest = (0..groups.len()).min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+        if let Some(g) = nearest {
+            owned[g].push(x.clone());
+        }
+    }
+    owned
+}
+
 /// Widens each symbol's box to 5 upper-bound sds (see [`sd_upper_factor`]), the sd and
 /// centre taken from every reading of the factor near the symbol (within
 /// [`READING_REACH`] plain boxes), not only from the post-states of the outcomes that
 /// make it true: the states the data saw it in before a skill ran are readings of it
 /// too, not used to fit it (on the plates, a symbol's 9 post-states spread a third as
 /// much as fresh images of it, while with its pre-states it had 40 readings). Each
-/// side of the box takes the semi-deviation of the readings on that side: an image
-/// component reading a jittered plate is skewed (a shift either way lowers it), and
-/// symmetric boxes missed fresh images on the long side (1 to 6 steps in 30,000). The
-/// sd is never below the density's own. Where two widened boxes of the factor would
+/// side of the box takes the semi-deviation of the readings on that side, and reaches
+/// at least as far as that side's tail says ([`tail_reach`]): an image component
+/// reading a jittered plate is skewed (a shift either way lowers it), and symmetric
+/// boxes missed fresh images on the long side (1 to 6 steps in 30,000). The sd is
+/// never below the density's own. Where two widened boxes of the factor would
 /// overlap, both keep the plain box (sensing must stay unambiguous).
 fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
-    let wide: Vec<Bounds> = groups
+    let centres: Vec<Vec<f64>> = groups
         .iter()
         .map(|g| {
-            let d = g.bounds.low.len();
-            let centre: Vec<f64> = (0..d)
+            (0..g.bounds.low.len())
                 .map(|i| (g.bounds.high[i] + g.bounds.low[i]) / 2.0)
-                .collect();
-            let (c, sd, near) = near_readings(readings, &centre, &g.sd, g.data.len());
-            let f = sd_upper_factor(near.len().max(g.data.len()));
-            let side = |i: usize, above: bool| -> f64 {
-                let dev: Vec<f64> = near
-                    .iter()
-                    .map(|x| x[i] - c[i])
-                    .filter(|v| (*v > 0.0) == above && *v != 0.0)
-                    .collect();
-                if dev.len() < 2 {
-                    return sd[i];
-                }
-                let semi = (dev.iter().map(|v| v * v).sum::<f64>() / dev.len() as f64).sqrt();
-                semi.max(sd[i])
-            };
-            Bounds {
-                low: (0..d)
-                    .map(|i| c[i] - SD_SPAN * f * side(i, false))
-                    .collect(),
-                high: (0..d).map(|i| c[i] + SD_SPAN * f * side(i, true)).collect(),
+                .collect()
+        })
+        .collect();
+    let owned = owned_readings(groups, &centres, readings);
+    let near: Vec<Near> = groups
+        .iter()
+        .zip(centres.iter().zip(&owned))
+        .map(|(g, (centre, mine))| {
+            let (centre, sd, points) = near_readings(mine, centre, &g.sd, g.data.len());
+            let upper = sd_upper_factor(points.len().max(g.data.len()));
+            Near {
+                centre,
+                sd,
+                points,
+                upper,
             }
         })
         .collect();
-    let mut keep_plain = vec![false; groups.len()];
+    let reach = pooled_reach(&near);
+    let wide: Vec<Bounds> = near
+        .iter()
+        .map(|n| {
+            let d = n.centre.len();
+            Bounds {
+                low: (0..d)
+                    .map(|i| n.centre[i] - n.side_reach(i, false, reach))
+                    .collect(),
+                high: (0..d)
+                    .map(|i| n.centre[i] + n.side_reach(i, true, reach))
+                    .collect(),
+            }
+        })
+        .collect();
+    let mut wide = wide;
     for i in 0..groups.len() {
         for j in i + 1..groups.len() {
             if boxes_overlap(&wide[i], &wide[j]) {
-                keep_plain[i] = true;
-                keep_plain[j] = true;
+                let (a, b) = (&near[i].centre, &near[j].centre);
+                let (plain_a, plain_b) = (&groups[i].bounds, &groups[j].bounds);
+                let (left, right) = wide.split_at_mut(j);
+                if !separate(&mut left[i], &mut right[0], (a, b), (plain_a, plain_b)) {
+                    // Centres that no component tells apart: the plain boxes, which
+                    // the merge left apart.
+                    left[i] = plain_a.clone();
+                    right[0] = plain_b.clone();
+                }
             }
         }
     }
-    for (g, (w, plain)) in groups.iter_mut().zip(wide.into_iter().zip(keep_plain)) {
-        if !plain {
-            g.bounds = w;
-        }
+    for (g, w) in groups.iter_mut().zip(wide) {
+        g.bounds = w;
     }
+}
+
+/// Makes two overlapping widened boxes `a` and `b` (of symbols centred at `centres`)
+/// meet instead: on the component where the centres lie furthest apart for the
+/// reach of their facing sides, both facing sides end at the point that splits the
+/// gap in proportion to those reaches (kept between the plain boxes `plain`, which
+/// do not overlap), so each symbol keeps the same share of its reach. Readings
+/// between two symbols belong to the nearer in its own spread, not to neither (on
+/// blocks, a block's z on the table and on another block are 12 sds apart, and both
+/// boxes going back to their plain 5 sds left one reading in 7,000 unsensed).
+/// Returns false when no component separates the centres.
+fn separate(
+    a: &mut Bounds,
+    b: &mut Bounds,
+    centres: (&[f64], &[f64]),
+    plain: (&Bounds, &Bounds),
+) -> bool {
+    let (ca, cb) = centres;
+    let reach = |bx: &Bounds, c: &[f64], k: usize, up: bool| {
+        if up {
+            bx.high[k] - c[k]
+        } else {
+            c[k] - bx.low[k]
+        }
+    };
+    let best = (0..ca.len())
+        .filter(|&k| ca[k] != cb[k])
+        .map(|k| {
+            let up = ca[k] < cb[k];
+            let (ra, rb) = (reach(a, ca, k, up), reach(b, cb, k, !up));
+            (k, (cb[k] - ca[k]).abs() / (ra + rb), ra / (ra + rb))
+        })
+        .max_by(|x, y| x.1.total_cmp(&y.1));
+    let Some((k, _, share)) = best else {
+        return false;
+    };
+    let split = ca[k] + (cb[k] - ca[k]) * share;
+    if ca[k] < cb[k] {
+        let split = split.clamp(plain.0.high[k], plain.1.low[k].max(plain.0.high[k]));
+        a.high[k] = a.high[k].min(split);
+        b.low[k] = b.low[k].max(split);
+    } else {
+        let split = split.clamp(plain.1.high[k], plain.0.low[k].max(plain.1.high[k]));
+        a.low[k] = a.low[k].max(split);
+        b.high[k] = b.high[k].min(split);
+    }
+    !boxes_overlap(a, b)
 }
 
 /// Whether two open boxes intersect.

@@ -49,6 +49,13 @@ pub const SKILLS: [&str; 6] = [
     "green_dirty_to_clean",
 ];
 
+/// Transitions in the data set. The paper's robot recorded 100; from 100 rows a
+/// clean → set skill runs about 10 times and so, failing with p = 0.15, shows no failure
+/// at all on one seed in four (49 of 200 seeds), and no learner can model an outcome it
+/// never saw. From 500 rows each clean → set skill runs at least 43 times on each of
+/// 200 seeds and fails at least once on every one of them.
+pub const TRANSITIONS: usize = 500;
+
 /// Probability that a clean → set skill fails, leaving both plates where they were.
 pub const FAILURE_PROBABILITY: f64 = 0.15;
 
@@ -180,6 +187,10 @@ impl Domain for Plates {
             }
         }
         out
+    }
+
+    fn transitions(&self) -> usize {
+        TRANSITIONS
     }
 
     fn skills(&self) -> Vec<String> {
