@@ -198,10 +198,12 @@ fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
 /// 2 (joining pays, 3x), factory about 350 (joining costs 7x); 4 separates them.
 pub const JOINT_FACTOR: usize = 4;
 
-/// Node store of an order probe: big enough for the relations of every family
-/// instance under a good order, small enough to allocate in milliseconds and to give
-/// up soon on a bad one.
-const PROBE_NODES: usize = 1 << 20;
+/// Node stores of the order probe, smallest first: every candidate order is translated
+/// in the smallest, and those that outgrow it in the next, until one fits. A bad order
+/// then costs about what the best one does (on the small Cinderella rungs the best
+/// relation has 1.8 k nodes, and filling one store of 1 Mi nodes with a bad one cost
+/// ten times the whole solve); the largest bounds the probe of a spec no order suits.
+const PROBE_STORES: [usize; 4] = [1 << 14, 1 << 16, 1 << 18, 1 << 20];
 
 /// How the variables are laid out for one spec.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -229,69 +231,85 @@ pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> Option<Layout
 }
 
 /// Picks the starting variable order (sifting refines it during the solve, see
-/// [`sift`]; a good start saves most of that work): for specs of more than 16 variables the candidates system-first
-/// ([`order::sys_first_order`]), related integers bit-interleaved
-/// ([`order::interleaved_order`]) and FORCE ([`order::force_order`]) are each
-/// translated in a small probe store, and the one with the smallest ρe ∧ ρs wins (a
-/// candidate whose translation outgrows the store, or twice the best so far plus 64 Ki
-/// nodes, loses). On the families this picks interleaved for moving obstacle (1.9 k
+/// [`sift`]; a good start saves most of that work): for specs of more than 16
+/// variables the candidates system-first ([`order::sys_first_order`]), related
+/// integers bit-interleaved ([`order::interleaved_order`]) and FORCE
+/// ([`order::force_order`]) are translated in the probe stores ([`PROBE_STORES`]),
+/// and of those that fit the smallest store any fits, the one with the smallest
+/// ρe ∧ ρs wins. On the families this picks interleaved for moving obstacle (1.9 k
 /// against FORCE's 18 k and system-first's 78 k nodes on 20x20) and system-first for
 /// factory (46 k against 847 k on 9x3).
 pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, BddError> {
-    let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
     let force = order::force_order(spec);
-    if n <= 16 {
+    if spec.vocab.len() <= 16 {
         return Ok(Layout {
             pos: force,
             joint: None,
             probed_nodes: None,
         });
     }
-    let mut best: Option<(usize, Vec<usize>)> = None;
-    // Each candidate after the first is probed in a store bounded by twice the best
-    // so far (plus room for the variables), so a bad one gives up early: system-first first (factory: the
-    // interleaved order of the arms blows up to the whole probe store, 0.7 s),
-    // then interleaved (moving obstacle: 1.9 k nodes on 24x24, so FORCE, 22 k, is cut
-    // off at once).
+    let mut candidates: Vec<Vec<usize>> = Vec::new();
     for pos in [
         order::sys_first_order(spec),
         order::interleaved_order(spec),
         force.clone(),
     ] {
-        if best.as_ref().is_some_and(|(_, p)| *p == pos) {
-            continue;
-        }
-        let cap = best.as_ref().map_or(PROBE_NODES, |(size, _)| {
-            PROBE_NODES.min(2 * size + (1 << 16))
-        });
-        let m = Oxidd::new(n, n_env, Some(pos.clone()), cap, 1)?;
-        let size = match Game::new_until(&m, spec, deadline) {
-            Ok(g) => match m.and(&g.env_safety, &g.sys_safety) {
-                Ok(j) => m.nodes(&j),
-                Err(BddError::OutOfMemory) => continue,
-                Err(e) => return Err(e),
-            },
-            Err(BddError::OutOfMemory) => continue,
-            // Out of time with a candidate in hand: take it.
-            Err(BddError::TimeLimit { .. }) if best.is_some() => break,
-            Err(e) => return Err(e),
-        };
-        if best.as_ref().is_none_or(|(b, _)| size < *b) {
-            best = Some((size, pos));
+        if !candidates.contains(&pos) {
+            candidates.push(pos);
         }
     }
-    Ok(match best {
-        Some((size, pos)) => Layout {
-            pos,
-            joint: None,
-            probed_nodes: Some(size),
-        },
-        None => Layout {
-            pos: force,
-            joint: None,
-            probed_nodes: None,
-        },
+    for cap in PROBE_STORES {
+        let mut best: Option<(usize, Vec<usize>)> = None;
+        let mut left = Vec::new();
+        for pos in candidates {
+            match probe_order(spec, &pos, cap, deadline) {
+                Ok(Some(size)) => {
+                    if best.as_ref().is_none_or(|(b, _)| size < *b) {
+                        best = Some((size, pos));
+                    }
+                }
+                Ok(None) => left.push(pos),
+                // Out of time with a candidate in hand: take it.
+                Err(BddError::TimeLimit { .. }) if best.is_some() => break,
+                Err(e) => return Err(e),
+            }
+        }
+        if let Some((size, pos)) = best {
+            return Ok(Layout {
+                pos,
+                joint: None,
+                probed_nodes: Some(size),
+            });
+        }
+        candidates = left;
+    }
+    Ok(Layout {
+        pos: force,
+        joint: None,
+        probed_nodes: None,
     })
+}
+
+/// The nodes of ρe ∧ ρs of `spec` under the order `pos`, translated in a store of
+/// `cap` nodes; `None` when they outgrow it.
+fn probe_order(
+    spec: &Spec,
+    pos: &[usize],
+    cap: usize,
+    deadline: Option<Deadline>,
+) -> Result<Option<usize>, BddError> {
+    let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
+    let m = match Oxidd::new(n, n_env, Some(pos.to_vec()), cap, 1) {
+        Err(BddError::OutOfMemory) => return Ok(None),
+        other => other?,
+    };
+    let joint =
+        Game::new_until(&m, spec, deadline).and_then(|g| m.and(&g.env_safety, &g.sys_safety));
+    match joint {
+        Ok(j) => Ok(Some(m.nodes(&j))),
+        Err(BddError::OutOfMemory) => Ok(None),
+        Err(e) => Err(e),
+    }
 }
 
 /// The time-limit error of `phase` if `deadline` has passed.

@@ -51,24 +51,27 @@ pub const AUTO_MAX_STATES: usize = 20_000;
 /// BDD solver's 0.8 s.
 pub const AUTO_MAX_GRAPH_BYTES: usize = 2 << 20;
 
-/// How long `auto` lets [`bdd::looks_tractable`] probe the BDD translation after the
-/// explicit budget ran out, as a multiple of the time the explicit solver took for its
-/// budget: the probe is decided by nodes (a translation that fits the probe store is
-/// tractable) and the time only guards against translations that crawl, so the slice
-/// scales with how fast this machine is right now. The classic families translate in
-/// milliseconds under one of the candidate orders; larger skill games (pickplace_3x6,
-/// 4x8) not in seconds, and go back to the explicit solver (4x8: 2.1 s explicit, BDD
-/// over 60 s).
-pub const AUTO_BDD_PROBE_FACTOR: u32 = 20;
+/// How long `auto` lets [`bdd::looks_tractable`] probe the BDD translation after an
+/// explicit round ran out of its budget, as a multiple of the time that round took:
+/// the two backends take turns ([`solve_auto`]), so whichever answers, the other's
+/// tries cost a bounded multiple of its time. The probe is decided by nodes (a
+/// translation that fits the probe store is tractable) and the time only stops
+/// translations that crawl (skill games: pickplace_4x8 does not translate within
+/// 1 Mi nodes in 12 s), so the slice scales with how fast this machine is right now.
+pub const AUTO_BDD_PROBE_FACTOR: u32 = 8;
 
-/// The shortest and longest BDD probe of `auto`, whatever the explicit budget took.
+/// The shortest and longest BDD probe of one `auto` round, whatever the explicit
+/// round took.
 pub const AUTO_BDD_PROBE_RANGE: (Duration, Duration) =
-    (Duration::from_millis(1500), Duration::from_secs(5));
+    (Duration::from_millis(100), Duration::from_secs(30));
 
-/// Graph bytes the explicit solver may use under `auto` once the BDD probe failed:
-/// skill games fit in far less; a spec whose graph grows past it goes to the BDD solver
-/// (genbuf_8 and up: the explicit graph passes 2 GB within a minute, BDDs answer in
-/// seconds).
+/// How much each `auto` round multiplies the explicit solver's state and graph
+/// budgets by: geometric, so the rounds before the last cost at most a seventh of it.
+pub const AUTO_ROUND_GROWTH: usize = 8;
+
+/// Graph bytes the explicit solver may use under `auto` in its last round: skill games
+/// fit in far less; a spec whose graph grows past it goes to the BDD solver (genbuf_8
+/// and up: the explicit graph passes 2 GB within a minute, BDDs answer in seconds).
 pub const AUTO_EXPLICIT_BYTES: usize = 1 << 30;
 
 /// Why a backend could not answer.
@@ -179,36 +182,59 @@ pub fn solve_detailed(
     match backend {
         Backend::Explicit => Ok(explicit(opts)?),
         Backend::Bdd => by_bdd(),
-        Backend::Auto => {
-            // Both backends extract strategies and counter-strategies (the BDD one
-            // enumerating only the states they reach), so the choice is the same.
-            let small = SolveOptions {
-                max_states: opts.max_states.min(AUTO_MAX_STATES),
-                max_graph_bytes: opts.max_graph_bytes.min(AUTO_MAX_GRAPH_BYTES),
-                ..opts.clone()
-            };
-            let t = Instant::now();
-            match explicit(&small) {
-                Ok(s) => return Ok(s),
-                Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {}
-                Err(GameError::Unsupported(_)) => return by_bdd(),
-                Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
-            }
-            let (lo, hi) = AUTO_BDD_PROBE_RANGE;
-            let slice = (t.elapsed() * AUTO_BDD_PROBE_FACTOR).clamp(lo, hi);
-            let probe = Deadline::after(Instant::now(), slice).sooner(opts.deadline);
-            match bdd::looks_tractable(spec, Some(probe)) {
-                Some(layout) => by_bdd_in(Some(layout)),
-                // Explicit it is; if its graph outgrows the budget after all, the BDD
-                // solver still gets its turn rather than the user a limit.
-                None => match explicit(&SolveOptions {
-                    max_graph_bytes: opts.max_graph_bytes.min(AUTO_EXPLICIT_BYTES),
-                    ..opts.clone()
-                }) {
-                    Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => by_bdd(),
-                    other => Ok(other?),
-                },
-            }
+        Backend::Auto => solve_auto(spec, opts, &by_bdd_in, &explicit),
+    }
+}
+
+/// `auto`: the explicit solver and a probe of the BDD translation take turns, the
+/// explicit budget growing [`AUTO_ROUND_GROWTH`]-fold per round from
+/// [`AUTO_MAX_STATES`] and [`AUTO_MAX_GRAPH_BYTES`] up to [`AUTO_EXPLICIT_BYTES`], and
+/// each probe getting [`AUTO_BDD_PROBE_FACTOR`] times the round's explicit time. The
+/// first backend to answer (explicit) or to look tractable (the BDD solver then
+/// solves from the probe's order) wins; after the last round the BDD solver gets
+/// the spec. Both backends extract strategies and counter-strategies (the BDD one
+/// enumerating only the states they reach), so the choice does not depend on what
+/// was asked.
+fn solve_auto(
+    spec: &Spec,
+    opts: &SolveOptions,
+    by_bdd_in: &dyn Fn(Option<bdd::Layout>) -> Result<Solved, SolveError>,
+    explicit: &dyn Fn(&SolveOptions) -> Result<Solved, GameError>,
+) -> Result<Solved, SolveError> {
+    let (mut states, mut bytes) = (AUTO_MAX_STATES, AUTO_MAX_GRAPH_BYTES);
+    loop {
+        let last = bytes >= AUTO_EXPLICIT_BYTES;
+        let round = SolveOptions {
+            max_states: if last {
+                opts.max_states
+            } else {
+                opts.max_states.min(states)
+            },
+            max_graph_bytes: opts.max_graph_bytes.min(bytes.min(AUTO_EXPLICIT_BYTES)),
+            ..opts.clone()
+        };
+        let t = Instant::now();
+        match explicit(&round) {
+            Ok(s) => return Ok(s),
+            Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {}
+            Err(GameError::Unsupported(_)) => return by_bdd_in(None),
+            Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
         }
+        // The user's own budget was the limit: a larger round would stop there too.
+        if last
+            || (round.max_states == opts.max_states
+                && round.max_graph_bytes == opts.max_graph_bytes)
+        {
+            return by_bdd_in(None);
+        }
+        let (lo, hi) = AUTO_BDD_PROBE_RANGE;
+        let slice = (t.elapsed() * AUTO_BDD_PROBE_FACTOR).clamp(lo, hi);
+        let probe = Deadline::after(Instant::now(), slice).sooner(opts.deadline);
+        if let Some(layout) = bdd::looks_tractable(spec, Some(probe)) {
+            return by_bdd_in(Some(layout));
+        }
+        // A passed deadline ends the next explicit round at once, with its error.
+        states = states.saturating_mul(AUTO_ROUND_GROWTH);
+        bytes = bytes.saturating_mul(AUTO_ROUND_GROWTH);
     }
 }
