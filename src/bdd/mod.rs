@@ -236,7 +236,8 @@ pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> Option<Layout
 /// integers bit-interleaved ([`order::interleaved_order`]) and FORCE
 /// ([`order::force_order`]) are translated in the probe stores ([`PROBE_STORES`]),
 /// and of those that fit the smallest store any fits, the one with the smallest
-/// ρe ∧ ρs wins. On the families this picks interleaved for moving obstacle (1.9 k
+/// ρe ∧ ρs wins (once one fits, the others get a store of twice its size: they must
+/// beat it, and factory_13x3's losers filled 1 Mi nodes). On the families this picks interleaved for moving obstacle (1.9 k
 /// against FORCE's 18 k and system-first's 78 k nodes on 20x20) and system-first for
 /// factory (46 k against 847 k on 9x3).
 pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, BddError> {
@@ -262,6 +263,11 @@ pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, 
         let mut best: Option<(usize, Vec<usize>)> = None;
         let mut left = Vec::new();
         for pos in candidates {
+            // Once one fits, the others must beat it: twice its size (plus room for
+            // the variables) bounds their store.
+            let cap = best
+                .as_ref()
+                .map_or(cap, |(size, _)| cap.min(2 * size + (1 << 16)));
             match probe_order(spec, &pos, cap, deadline) {
                 Ok(Some(size)) => {
                     if best.as_ref().is_none_or(|(b, _)| size < *b) {
