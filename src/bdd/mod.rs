@@ -149,17 +149,18 @@ pub enum Library {
 /// Node capacities tried in turn with OxiDD, whose node store has a fixed size: a run
 /// whose live nodes pass half the store starts again in the next one (from the order
 /// sifting reached), since near capacity OxiDD collects garbage over and over (each
-/// collection clears the apply cache). The apply cache has as many entries as the
-/// store has nodes, and a smaller cache recomputes: cinderella_n5c3_13_by_9 took 2-3x
-/// longer from a 1 Mi-node first store than from 16 Mi, and moving_obstacle_16x16
-/// likewise with a cache of a quarter of the nodes. Allocating a store costs time in
-/// proportion to its size (the cache is zeroed), so the first size grows with the
-/// number of variables (64 Ki up to 16 variables, 4 Mi up to 26, else 16 Mi).
+/// collection clears the apply cache). The apply cache has a quarter as many entries
+/// as the store has nodes (`oxidd_mgr::CACHE_SHARE`), and a smaller cache recomputes:
+/// cinderella_n5c3_13_by_9 took 2-3x longer from a 1 Mi-node first store than from
+/// 16 Mi. Allocating a store costs time in proportion to its size (the cache is
+/// zeroed), so the first size grows with the number of variables (64 Ki up to 16
+/// variables, 4 Mi up to 26, else 16 Mi).
 const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
 
 /// Bytes one OxiDD node costs with its share of the unique table and of the apply
-/// cache (as many entries as nodes): measured as the peak RSS over the store size on
-/// factory_assembly_9x3 (643 MB at 16 Mi nodes, ~40 bytes), rounded up.
+/// cache: measured as the peak RSS over the store size on factory_assembly_9x3 with a
+/// cache as large as the store (643 MB at 16 Mi nodes, ~40 bytes), rounded up; with
+/// the quarter-size cache a store costs less, so budgets computed with it are safe.
 pub const BYTES_PER_NODE: usize = 48;
 
 /// The node stores to try, smallest first, for a spec of `n` variables under a budget

@@ -71,6 +71,14 @@ pub const FIRST_REORDER: usize = 4004;
 /// `capacity / GC_SHARE` new nodes.
 const GC_SHARE: usize = 4;
 
+/// Nodes per apply-cache entry. Every garbage collection clears the whole cache, so its
+/// size is a cost paid per collection and per sifting pass, besides its memory: a
+/// quarter of the store answered the 28 classic and 21 family instances in 0.91x the
+/// time of a cache as large as the store (no instance over 1.03x) at half to a third of
+/// the peak RSS (cinderella_n6_k2_c13_b6: 461 to 220 MB); a sixteenth recomputed too
+/// much (cinderella_n6_k2_c13_b6 1.7x, amba_4 1.2x slower).
+const CACHE_SHARE: usize = 4;
+
 /// The share of a manager's lifetime that [`Reordering::Auto`] may spend sifting: a
 /// pass starts only while the time spent so far is below it, and stops when it would
 /// pass it. Sifting pays on orders that are far off (factory, moving obstacle from
@@ -110,9 +118,7 @@ impl Oxidd {
     ) -> Result<Oxidd, BddError> {
         let pos = pos.unwrap_or_else(|| (0..n_vars).collect());
         let levels = VarNo::try_from(2 * n_vars).map_err(|_| BddError::TooManyVariables(n_vars))?;
-        // As many cache entries as nodes: on moving_obstacle_16x16 a cache of a quarter of
-        // the nodes made the solve 2-3x slower (recomputed and-exists).
-        let cache = nodes.max(1 << 16);
+        let cache = (nodes / CACHE_SHARE).max(1 << 16);
         let mref = oxidd::bcdd::new_manager(nodes, cache, threads);
         let vars: Vec<BDDFunction> = oom(mref.with_manager_exclusive(|m| {
             m.add_vars(levels);
