@@ -2,27 +2,22 @@
 //! examples, the smallest unrealizable benchmark-family instance, and encoded skill
 //! tasks. Each agrees with Slugs' answer and passes the independent checker.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::conformance::dir as conformance;
+use std::path::Path;
 use taskrepair::bdd;
 use taskrepair::check::check_counter_strategy;
 use taskrepair::game::{InitSemantics, SolveOptions};
 use taskrepair::spec::Spec;
 
-fn conformance() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance")
-}
-
-/// The rows of an expected.tsv: file, then the Slugs and robotics answers.
+/// The rows of an expected.tsv: file, then whether Slugs and its robotics semantics
+/// answer realizable.
 fn rows(tsv: &Path) -> Vec<(String, bool, bool)> {
-    let text = std::fs::read_to_string(tsv).expect("expected.tsv readable");
-    text.lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let c: Vec<&str> = l.split('\t').collect();
-            let real = |a: &str| a.starts_with("realizable");
-            (c[0].to_string(), real(c[1]), real(c[2]))
-        })
+    let real = |a: &str| a.starts_with("realizable");
+    common::conformance::rows(tsv)
+        .into_iter()
+        .map(|r| (r.file, real(&r.slugs), real(&r.robotics)))
         .collect()
 }
 

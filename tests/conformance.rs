@@ -10,7 +10,9 @@
 //! outputs, grids); the BDD backend answers them (the `bdd_*` tests below, every row
 //! in both semantics, the slowest in the ignored `bdd_large_instances_agree_with_slugs`).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use taskrepair::bdd;
 use taskrepair::check::{check_counter_strategy, check_strategy};
 use taskrepair::game::{solve, GameError, InitSemantics, SolveOptions};
@@ -60,37 +62,7 @@ fn beyond_ci(file: &str) -> bool {
     SLOW_EXPLICIT.contains(&file) || NEEDS_SYMBOLIC.contains(&file)
 }
 
-fn conformance() -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance");
-    assert!(
-        p.is_dir(),
-        "conformance data missing at {}: CI must have shared/ beside the repository",
-        p.display()
-    );
-    p
-}
-
-struct Row {
-    file: String,
-    slugs: String,
-    robotics: String,
-}
-
-fn rows(tsv: &Path) -> Vec<Row> {
-    let text = std::fs::read_to_string(tsv).expect("expected.tsv readable");
-    text.lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let c: Vec<&str> = l.split('\t').collect();
-            Row {
-                file: c[0].to_string(),
-                slugs: c[1].to_string(),
-                robotics: c[2].to_string(),
-            }
-        })
-        .collect()
-}
+use common::conformance::{dir as conformance, rows, Row};
 
 fn expect_realizable(answer: &str) -> bool {
     if answer.starts_with("realizable") {

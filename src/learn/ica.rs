@@ -240,16 +240,18 @@ fn gram(rows: &[Vec<f64>]) -> DMatrix<f64> {
 /// differences are some of these, so it takes them and its Gram matrix's entries
 /// from here ([`Differences::only`]) instead of blurring and multiplying again.
 struct Differences {
-    /// Blurred differences, of all kept transitions.
-    blurred: std::sync::Arc<Vec<Vec<f64>>>,
-    /// The full Gram matrix of `blurred`.
-    full_gram: std::sync::Arc<DMatrix<f64>>,
-    /// Which of `blurred` this set holds, in order.
+    all: std::sync::Arc<Blurred>,
+    /// Which of `all` this set holds, in order.
     picked: Vec<usize>,
-    /// The transition (row of the data) of each of `blurred`.
-    rows: std::sync::Arc<Vec<usize>>,
-    /// The skill of each of `blurred`.
-    skills: std::sync::Arc<Vec<usize>>,
+}
+
+/// Every kept difference, blurred, with its transition, its skill and the Gram matrix.
+struct Blurred {
+    differences: Vec<Vec<f64>>,
+    /// The transition (row of the data) of each difference.
+    rows: Vec<usize>,
+    skills: Vec<usize>,
+    gram: DMatrix<f64>,
 }
 
 impl Differences {
@@ -262,36 +264,27 @@ impl Differences {
             .par_iter()
             .map(|&t| blur(&mean_free(&differences[t]), width, height, BLUR_SD, false))
             .collect();
-        let full_gram = gram(&blurred);
         Differences {
             picked: (0..rows.len()).collect(),
-            skills: std::sync::Arc::new(rows.iter().map(|&t| skills[t]).collect()),
-            rows: std::sync::Arc::new(rows),
-            blurred: std::sync::Arc::new(blurred),
-            full_gram: std::sync::Arc::new(full_gram),
+            all: std::sync::Arc::new(Blurred {
+                gram: gram(&blurred),
+                skills: rows.iter().map(|&t| skills[t]).collect(),
+                differences: blurred,
+                rows,
+            }),
         }
     }
 
     /// Those of the differences whose transitions `keep` accepts.
     fn only(&self, keep: impl Fn(usize) -> bool) -> Differences {
         Differences {
+            all: self.all.clone(),
             picked: self
                 .picked
                 .iter()
                 .copied()
-                .filter(|&i| keep(self.rows[i]))
+                .filter(|&i| keep(self.all.rows[i]))
                 .collect(),
-            ..self.share()
-        }
-    }
-
-    fn share(&self) -> Differences {
-        Differences {
-            blurred: self.blurred.clone(),
-            full_gram: self.full_gram.clone(),
-            picked: self.picked.clone(),
-            rows: self.rows.clone(),
-            skills: self.skills.clone(),
         }
     }
 
@@ -301,18 +294,18 @@ impl Differences {
 
     /// The blurred differences, in order.
     fn iter(&self) -> impl Iterator<Item = &Vec<f64>> {
-        self.picked.iter().map(|&i| &self.blurred[i])
+        self.picked.iter().map(|&i| &self.all.differences[i])
     }
 
     /// Their skills, in order.
     fn skills(&self) -> Vec<usize> {
-        self.picked.iter().map(|&i| self.skills[i]).collect()
+        self.picked.iter().map(|&i| self.all.skills[i]).collect()
     }
 
     /// Their Gram matrix.
     fn gram(&self) -> DMatrix<f64> {
         let p = &self.picked;
-        DMatrix::from_fn(p.len(), p.len(), |a, b| self.full_gram[(p[a], p[b])])
+        DMatrix::from_fn(p.len(), p.len(), |a, b| self.all.gram[(p[a], p[b])])
     }
 }
 

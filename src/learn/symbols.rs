@@ -493,8 +493,10 @@ fn owned_readings(
                 .map(|i| (x[i] - centres[g][i]).abs() / (SD_SPAN * groups[g].sd[i]))
                 .fold(0.0, f64::max)
         };
-        let nearest = (0..groups.len()).min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
-        if let Some(g) = nearest {
+        let nearest = (0..groups.len())
+            .map(|g| (g, distance(g)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((g, _)) = nearest {
             owned[g].push(x.clone());
         }
     }

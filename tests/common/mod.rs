@@ -2,5 +2,6 @@
 
 #![allow(dead_code)]
 
+pub mod conformance;
 pub mod fuzz;
 pub mod mutate;
