@@ -146,16 +146,16 @@ pub enum Library {
     Biodivine,
 }
 
-/// Node capacities tried in turn with OxiDD, whose node store has a fixed size: a run
-/// whose live nodes pass half the store starts again in the next one (from the order
-/// sifting reached), since near capacity OxiDD collects garbage over and over (each
-/// collection clears the apply cache). The apply cache has a quarter as many entries
-/// as the store has nodes (`oxidd_mgr::CACHE_SHARE`), and a smaller cache recomputes:
-/// cinderella_n5c3_13_by_9 took 2-3x longer from a 1 Mi-node first store than from
-/// 16 Mi. Allocating a store costs time in proportion to its size (the cache is
-/// zeroed), so the first size grows with the number of variables (64 Ki up to 16
-/// variables, 4 Mi up to 26, else 16 Mi).
-const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
+/// The largest OxiDD node store, where a run goes when it outgrows its first (OxiDD's
+/// store has a fixed size): a run whose live nodes pass half its store starts again
+/// in a larger one (from the order sifting reached), since near capacity OxiDD
+/// collects garbage over and over (each collection clears the apply cache). The
+/// restart goes straight to the largest store the budget allows, up to this: a
+/// fixpoint that outgrew the first store is a heavy one, a larger apply cache pays on
+/// it (a quarter of the store, `oxidd_mgr::CACHE_SHARE`; Cinderella's large rungs ran
+/// markedly faster in 64 Mi nodes than in 16 Mi), and every further restart would
+/// repeat the work done so far. Pages of the store are only resident once used.
+const LARGEST_STORE: usize = 1 << 26;
 
 /// Bytes one OxiDD node costs with its share of the unique table and of the apply
 /// cache: measured as the peak RSS over the store size on factory_assembly_9x3 with a
@@ -164,20 +164,19 @@ const OXIDD_CAPACITIES: [usize; 3] = [1 << 22, 1 << 24, 1 << 26];
 pub const BYTES_PER_NODE: usize = 48;
 
 /// The node stores to try, smallest first, for a spec of `n` variables under a budget
-/// of `limit_bytes`: the first by the number of variables, then the larger steps of
-/// [`OXIDD_CAPACITIES`], each only if it fits the budget (a budget below the first size
-/// gives one store of what it allows).
+/// of `limit_bytes`: a first one by the number of variables, then what the budget
+/// allows up to [`LARGEST_STORE`] (a budget below the first size gives one store of
+/// what it allows).
+///
+/// The first store is small because collecting garbage and entering a sifting pass
+/// cost time in proportion to the store, not to the live nodes: GenBuf's live nodes
+/// stay in the tens of thousands, and in a 16 Mi-node store its collections (each
+/// clearing a 4 Mi-entry cache) cost more than the fixpoint between them.
 fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
     let allowed = limit_bytes / BYTES_PER_NODE;
     // Small specs (the fuzzer's, the differential tests', the 8x8 grids): allocating
     // a large store costs more than solving them.
-    let first = if n <= 16 {
-        1 << 16
-    } else if n <= 26 {
-        1 << 22
-    } else {
-        1 << 24
-    };
+    let first = if n <= 16 { 1 << 16 } else { 1 << 20 };
     if allowed < first {
         // Below a few thousand nodes not even the variables and cubes fit.
         return if allowed >= 1 << 12 {
@@ -186,12 +185,9 @@ fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
             vec![]
         };
     }
+    let largest = allowed.min(LARGEST_STORE);
     std::iter::once(first)
-        .chain(
-            OXIDD_CAPACITIES
-                .into_iter()
-                .filter(|&c| c > first && c <= allowed),
-        )
+        .chain((largest > first).then_some(largest))
         .collect()
 }
 
@@ -387,6 +383,7 @@ fn solve_layout_on(
             // (measured on a shared 2-core machine), and one thread keeps the
             // comparison with single-threaded Slugs fair.
             let threads = 1;
+            let started = Instant::now();
             let mut tried = 0;
             let caps = capacities(n, opts.max_graph_bytes);
             for (k, &cap) in caps.iter().enumerate() {
@@ -401,7 +398,11 @@ fn solve_layout_on(
                     // The next, larger store starts from the order sifting reached.
                     Err(BddError::OutOfMemory) => {
                         if std::env::var_os("TASKREPAIR_TRACE_SIFT").is_some() {
-                            eprintln!("store of {cap} nodes full after {:?}", m.reorder_stats());
+                            eprintln!(
+                                "store of {cap} nodes full after {:?} at {:.3} s",
+                                m.reorder_stats(),
+                                started.elapsed().as_secs_f64()
+                            );
                         }
                         pos = Some(m.current_order())
                     }

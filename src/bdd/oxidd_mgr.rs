@@ -67,8 +67,11 @@ pub enum Reordering {
 /// Live nodes at which [`Reordering::Auto`] first sifts (CUDD's `DD_FIRST_REORDER`).
 pub const FIRST_REORDER: usize = 4004;
 
-/// [`Reordering::Auto`] looks at the live nodes (collecting garbage) at most once per
-/// `capacity / GC_SHARE` new nodes.
+/// The live nodes are looked at (collecting garbage, which clears the apply cache) at
+/// most once per `capacity / GC_SHARE` new nodes, so that a look costs a small share of
+/// making the nodes between looks; the stores a spec starts in are small enough (see
+/// `capacities` in the parent module) that this also lets [`Reordering::Auto`] see
+/// its threshold passed early in the fixpoint.
 const GC_SHARE: usize = 4;
 
 /// Nodes per apply-cache entry. Every garbage collection clears the whole cache, so its
@@ -78,6 +81,12 @@ const GC_SHARE: usize = 4;
 /// the peak RSS (cinderella_n6_k2_c13_b6: 461 to 220 MB); a sixteenth recomputed too
 /// much (cinderella_n6_k2_c13_b6 1.7x, amba_4 1.2x slower).
 const CACHE_SHARE: usize = 4;
+
+/// Apply-cache entries of any store at least this large: a small store does not mean
+/// a short fixpoint (moving obstacle keeps few live nodes over many iterations and
+/// recomputes with a quarter cache), and clearing a cache of this size at each
+/// collection is cheap.
+const MIN_CACHE: usize = 1 << 20;
 
 /// The share of a manager's lifetime that [`Reordering::Auto`] may spend sifting: a
 /// pass starts only while the time spent so far is below it, and stops when it would
@@ -118,7 +127,7 @@ impl Oxidd {
     ) -> Result<Oxidd, BddError> {
         let pos = pos.unwrap_or_else(|| (0..n_vars).collect());
         let levels = VarNo::try_from(2 * n_vars).map_err(|_| BddError::TooManyVariables(n_vars))?;
-        let cache = (nodes / CACHE_SHARE).max(1 << 16);
+        let cache = (nodes / CACHE_SHARE).max(nodes.min(MIN_CACHE)).max(1 << 16);
         let mref = oxidd::bcdd::new_manager(nodes, cache, threads);
         let vars: Vec<BDDFunction> = oom(mref.with_manager_exclusive(|m| {
             m.add_vars(levels);
@@ -245,8 +254,6 @@ impl Oxidd {
             return Ok(());
         }
         // The store's count includes dead nodes: collect them to see the live ones.
-        // A collection clears the whole apply cache (as large as the store), so the
-        // next look waits for a quarter of the store in new nodes.
         let live = self._mref.with_manager_shared(|m| {
             m.gc();
             m.num_inner_nodes()
@@ -266,20 +273,31 @@ impl Oxidd {
         } else {
             live
         };
+        // The threshold is a live count, and the store's count (live and dead) only
+        // reaches it after that many: the next look waits for the later of the two.
         self.next_check
-            .set(live + self.threshold.get().max(self.capacity / GC_SHARE));
+            .set(self.threshold.get().max(live + self.capacity / GC_SHARE));
         Ok(())
     }
 
     /// Runs `op`; if the node store is full, collects garbage on this thread and tries
     /// once more. OxiDD collects in a background thread woken near capacity, which on
     /// a loaded machine may not run before the store fills: without this, the same
-    /// spec ran out of a 64 Mi-node store under load and fit in 16 Mi when idle.
+    /// spec ran out of a 64 Mi-node store under load and fit in 16 Mi when idle. A
+    /// growing store whose live nodes are past [`Oxidd::grow_at`] after the collection
+    /// reports [`BddError::OutOfMemory`] at once: the run starts again in a larger
+    /// store anyway, and the retry would only fill this one a second time.
     fn retry<T>(&self, op: impl Fn() -> oxidd::util::AllocResult<T>) -> Result<T, BddError> {
         let v = match op() {
             Ok(v) => v,
             Err(_) => {
-                self._mref.with_manager_shared(|m| m.gc());
+                let live = self._mref.with_manager_shared(|m| {
+                    m.gc();
+                    m.num_inner_nodes()
+                });
+                if self.grow_at.is_some_and(|g| live > g) {
+                    return Err(BddError::OutOfMemory);
+                }
                 oom(op())?
             }
         };

@@ -113,7 +113,7 @@ where
         for end in ends {
             while pos != end {
                 let next = if end > pos { pos + 1 } else { pos - 1 };
-                if !self.swap(pos.min(next)) {
+                if !self.swap(pos.min(next), true) {
                     self.settle(pos, best.1);
                     return false;
                 }
@@ -130,12 +130,14 @@ where
         self.settle(pos, best.1)
     }
 
-    /// Moves the block at `pos` back to `to`; false if a swap had no room (the block
-    /// then stays where it got to, which is still a valid order).
+    /// Moves the block at `pos` back to `to`, even when `stop` asks to end (a pass cut
+    /// short then never leaves a block where the store was larger than at its best
+    /// position, and the moves back are at most the moves out); false if a swap had no
+    /// room (the block then stays where it got to, which is still a valid order).
     fn settle(&mut self, mut pos: usize, to: usize) -> bool {
         while pos != to {
             let next = if to > pos { pos + 1 } else { pos - 1 };
-            if !self.swap(pos.min(next)) {
+            if !self.swap(pos.min(next), false) {
                 return false;
             }
             pos = next;
@@ -144,10 +146,10 @@ where
     }
 
     /// Swaps the blocks at positions `b` and `b + 1` if the store has room for the
-    /// most the swap can create (see the module comment) and `stop` does not ask to
-    /// end; false otherwise.
-    fn swap(&mut self, b: usize) -> bool {
-        if (self.stop)() {
+    /// most the swap can create (see the module comment) and, when `honour_stop`,
+    /// `stop` does not ask to end; false otherwise.
+    fn swap(&mut self, b: usize, honour_stop: bool) -> bool {
+        if honour_stop && (self.stop)() {
             return false;
         }
         let bound = 6 * block_size(&*self.m, b) + SLACK;

@@ -105,8 +105,10 @@ fn capacities_follow_the_budget() {
         .all(|&c| c * BYTES_PER_NODE <= 12 << 30));
     assert_eq!(
         capacities(40, 100 << 20),
-        vec![(100 << 20) / BYTES_PER_NODE]
+        vec![1 << 20, (100 << 20) / BYTES_PER_NODE]
     );
+    assert_eq!(capacities(40, 12 << 30), vec![1 << 20, 1 << 26]);
+    assert_eq!(capacities(40, 40 << 20), vec![(40 << 20) / BYTES_PER_NODE]);
     assert!(capacities(40, 0).is_empty());
 }
 
