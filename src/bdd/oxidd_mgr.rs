@@ -39,6 +39,8 @@ pub struct Oxidd {
     threshold: Cell<usize>,
     /// Store size (live and dead nodes) at which the live count is looked at next.
     next_check: Cell<usize>,
+    /// Store size (live and dead nodes) after the last operation, so before the next.
+    last_count: Cell<usize>,
     /// Sifting stops once this passes (the operation that follows reports it).
     deadline: Option<Deadline>,
     /// Live nodes beyond which operations report [`BddError::OutOfMemory`] (`None`:
@@ -165,6 +167,7 @@ impl Oxidd {
             reordering: Reordering::Off,
             threshold: Cell::new(FIRST_REORDER),
             next_check: Cell::new(FIRST_REORDER.max(nodes / GC_SHARE)),
+            last_count: Cell::new(0),
             deadline: None,
             grow_at: None,
             stats: Cell::new(ReorderStats::default()),
@@ -250,6 +253,7 @@ impl Oxidd {
         let total = self
             ._mref
             .with_manager_shared(|m| m.approx_num_inner_nodes());
+        self.last_count.set(total);
         if total < self.next_check.get() {
             return Ok(());
         }
@@ -273,6 +277,7 @@ impl Oxidd {
         } else {
             live
         };
+        self.last_count.set(live);
         // The threshold is a live count, and the store's count (live and dead) only
         // reaches it after that many: the next look waits for the later of the two.
         self.next_check
@@ -283,14 +288,21 @@ impl Oxidd {
     /// Runs `op`; if the node store is full, collects garbage on this thread and tries
     /// once more. OxiDD collects in a background thread woken near capacity, which on
     /// a loaded machine may not run before the store fills: without this, the same
-    /// spec ran out of a 64 Mi-node store under load and fit in 16 Mi when idle. A
-    /// growing store whose live nodes are past [`Oxidd::grow_at`] after the collection
-    /// reports [`BddError::OutOfMemory`] at once: the run starts again in a larger
-    /// store anyway, and the retry would only fill this one a second time.
+    /// spec ran out of a 64 Mi-node store under load and fit in 16 Mi when idle.
+    ///
+    /// A growing store (one the run may leave for a larger) reports
+    /// [`BddError::OutOfMemory`] without retrying when the retry would fill it again:
+    /// when the store was at most half full before the operation (the operation made
+    /// more than half a store of nodes, and a collection frees at most the dead nodes
+    /// from before it), or when the live nodes are past [`Oxidd::grow_at`] after the
+    /// collection.
     fn retry<T>(&self, op: impl Fn() -> oxidd::util::AllocResult<T>) -> Result<T, BddError> {
         let v = match op() {
             Ok(v) => v,
             Err(_) => {
+                if self.grow_at.is_some() && self.last_count.get() <= self.capacity / 2 {
+                    return Err(BddError::OutOfMemory);
+                }
                 let live = self._mref.with_manager_shared(|m| {
                     m.gc();
                     m.num_inner_nodes()
