@@ -751,28 +751,8 @@ pub fn winning<M: Manager>(
                     .zip(&g.sys_safety_not_assumption)
                     .enumerate()
                 {
-                    let mut x = start.map_or_else(|| m.tt(), |s| s[i].clone());
-                    loop {
-                        g.check(SOLVING)?;
-                        let x_next = m.to_next(&x)?;
-                        let nx = match &reach_live {
-                            Some(a) => {
-                                let b = m.and_exists(sys_not_je, &x_next, Quant::NextSys)?;
-                                let e = m.or(a, &b)?;
-                                g.cox_of_reply(m, &e)?
-                            }
-                            None => {
-                                let not_je = m.not(je)?;
-                                let stay = m.and(&x_next, &not_je)?;
-                                let t = m.or(&live, &stay)?;
-                                g.cox(m, &t)?
-                            }
-                        };
-                        if m.same(&nx, &x) {
-                            break;
-                        }
-                        x = nx;
-                    }
+                    let from = start.map_or_else(|| m.tt(), |s| s[i].clone());
+                    let x = nu_x(m, g, &live, reach_live.as_ref(), je, sys_not_je, from)?;
                     good = m.or(&good, &x)?;
                     ring.push(x);
                 }
@@ -803,6 +783,43 @@ pub fn winning<M: Manager>(
             });
         }
         z = new_z;
+    }
+}
+
+/// One assumption's `νX. cox(live ∨ (X' ∧ ¬Je))`, iterated from `from` (true, or the
+/// previous outer iteration's X: a post-fixpoint of this operator). With `reach_live`
+/// (`∃y'. ρs ∧ live`, given when ρe does not read y') only `∃y'. (ρs ∧ ¬Je) ∧ X'`
+/// is recomputed per step.
+fn nu_x<M: Manager>(
+    m: &M,
+    g: &Game<M>,
+    live: &M::F,
+    reach_live: Option<&M::F>,
+    je: &M::F,
+    sys_not_je: &M::F,
+    from: M::F,
+) -> Result<M::F, BddError> {
+    let mut x = from;
+    loop {
+        g.check(SOLVING)?;
+        let x_next = m.to_next(&x)?;
+        let nx = match reach_live {
+            Some(a) => {
+                let b = m.and_exists(sys_not_je, &x_next, Quant::NextSys)?;
+                let e = m.or(a, &b)?;
+                g.cox_of_reply(m, &e)?
+            }
+            None => {
+                let not_je = m.not(je)?;
+                let stay = m.and(&x_next, &not_je)?;
+                let t = m.or(live, &stay)?;
+                g.cox(m, &t)?
+            }
+        };
+        if m.same(&nx, &x) {
+            return Ok(x);
+        }
+        x = nx;
     }
 }
 

@@ -258,13 +258,7 @@ impl Oxidd {
             return Ok(());
         }
         // The store's count includes dead nodes: collect them to see the live ones.
-        let live = self._mref.with_manager_shared(|m| {
-            m.gc();
-            m.num_inner_nodes()
-        });
-        if self.grow_at.is_some_and(|g| live > g) {
-            return Err(BddError::OutOfMemory);
-        }
+        let live = self.collect_live()?;
         let live = if self.reordering == Reordering::Auto
             && live >= self.threshold.get()
             && self.sift_seconds_left() >= 0.0
@@ -285,6 +279,19 @@ impl Oxidd {
         Ok(())
     }
 
+    /// Collects garbage and returns the live nodes, or [`BddError::OutOfMemory`] when
+    /// they are past [`Oxidd::grow_at`] (the run goes on in a larger store).
+    fn collect_live(&self) -> Result<usize, BddError> {
+        let live = self._mref.with_manager_shared(|m| {
+            m.gc();
+            m.num_inner_nodes()
+        });
+        if self.grow_at.is_some_and(|g| live > g) {
+            return Err(BddError::OutOfMemory);
+        }
+        Ok(live)
+    }
+
     /// Runs `op`; if the node store is full, collects garbage on this thread and tries
     /// once more. OxiDD collects in a background thread woken near capacity, which on
     /// a loaded machine may not run before the store fills: without this, the same
@@ -303,13 +310,7 @@ impl Oxidd {
                 if self.grow_at.is_some() && self.last_count.get() <= self.capacity / 2 {
                     return Err(BddError::OutOfMemory);
                 }
-                let live = self._mref.with_manager_shared(|m| {
-                    m.gc();
-                    m.num_inner_nodes()
-                });
-                if self.grow_at.is_some_and(|g| live > g) {
-                    return Err(BddError::OutOfMemory);
-                }
+                self.collect_live()?;
                 oom(op())?
             }
         };

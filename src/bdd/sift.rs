@@ -113,7 +113,7 @@ where
         for end in ends {
             while pos != end {
                 let next = if end > pos { pos + 1 } else { pos - 1 };
-                if !self.swap(pos.min(next), true) {
+                if (self.stop)() || !self.swap(pos.min(next)) {
                     self.settle(pos, best.1);
                     return false;
                 }
@@ -137,7 +137,7 @@ where
     fn settle(&mut self, mut pos: usize, to: usize) -> bool {
         while pos != to {
             let next = if to > pos { pos + 1 } else { pos - 1 };
-            if !self.swap(pos.min(next), false) {
+            if !self.swap(pos.min(next)) {
                 return false;
             }
             pos = next;
@@ -146,12 +146,8 @@ where
     }
 
     /// Swaps the blocks at positions `b` and `b + 1` if the store has room for the
-    /// most the swap can create (see the module comment) and, when `honour_stop`,
-    /// `stop` does not ask to end; false otherwise.
-    fn swap(&mut self, b: usize, honour_stop: bool) -> bool {
-        if honour_stop && (self.stop)() {
-            return false;
-        }
+    /// most the swap can create (see the module comment); false otherwise.
+    fn swap(&mut self, b: usize) -> bool {
         let bound = 6 * block_size(&*self.m, b) + SLACK;
         if self.m.approx_num_inner_nodes() + bound > self.capacity {
             return false;

@@ -762,7 +762,6 @@ fn fit_prepared(
     let raw_mean: Vec<f64> = (0..d)
         .map(|j| images.iter().map(|im| im[j]).sum::<f64>() / n as f64)
         .collect();
-    let sd = BLUR_SD;
     let diff_skills = diffs.skills();
     let m = diffs.len();
     let w = whiten(diffs, d, ics)?;
@@ -772,54 +771,8 @@ fn fit_prepared(
         .map(|wv| diffs.iter().map(|df| dot(wv, df)).collect())
         .collect();
     let r = rotation(&z, &diff_skills, k);
-    let rot = &r.rot;
-
-    // Pixel rows of the components, made orthogonal to the constant image (so that they
-    // read the mean-free image from the raw one), ordered by the share of the
-    // differences they carry, each signed so that its largest weight is positive.
-    let mut ic_rows: Vec<(f64, usize, Vec<f64>)> = (0..ics)
-        .map(|c| {
-            let mut row = vec![0.0; d];
-            for (a, wv) in w.white.iter().enumerate() {
-                let r = rot[(c, a)];
-                for (x, wj) in row.iter_mut().zip(wv) {
-                    *x += r * wj;
-                }
-            }
-            let mut row = blur(&row, width, height, sd, true);
-            let rm = mean(&row);
-            row.iter_mut().for_each(|x| *x -= rm);
-            let energy: f64 = (0..ics).map(|a| rot[(c, a)].powi(2) * w.kept[a]).sum();
-            let peak = row
-                .iter()
-                .copied()
-                .max_by(|p, q| p.abs().total_cmp(&q.abs()))
-                .unwrap_or(0.0);
-            if peak < 0.0 {
-                row.iter_mut().for_each(|x| *x = -*x);
-            }
-            (energy, c, row)
-        })
-        .collect();
-    ic_rows.sort_by(|p, q| q.0.total_cmp(&p.0));
-    // Groups in the order of the sorted components.
-    let position: Vec<usize> = {
-        let mut pos = vec![0; ics];
-        for (i, (_, c, _)) in ic_rows.iter().enumerate() {
-            pos[*c] = i;
-        }
-        pos
-    };
-    let mut groups: Vec<Vec<usize>> = r
-        .groups
-        .iter()
-        .map(|g| {
-            let mut v: Vec<usize> = g.iter().map(|&c| position[c]).collect();
-            v.sort_unstable();
-            v
-        })
-        .collect();
-    groups.sort();
+    let ic_rows = component_rows(&w, &r.rot, ics, size);
+    let groups = groups_in_row_order(&r.groups, &ic_rows);
     let mut rows = vec![vec![1.0 / d as f64; d]];
     rows.extend(ic_rows.into_iter().map(|(_, _, r)| r));
     let mut p = Projection {
@@ -854,6 +807,68 @@ fn fit_prepared(
             held_out_folds: 0,
         },
     ))
+}
+
+/// Pixel rows of the `ics` components of rotation `rot` over whitening `w`, made
+/// orthogonal to the constant image (so that they read the mean-free image from the
+/// raw one), ordered by the share of the differences they carry, each signed so that
+/// its largest weight is positive; with each row its share and its component.
+fn component_rows(
+    w: &Whitening,
+    rot: &DMatrix<f64>,
+    ics: usize,
+    size: (usize, usize),
+) -> Vec<(f64, usize, Vec<f64>)> {
+    let (width, height) = size;
+    let d = width * height;
+    let mut ic_rows: Vec<(f64, usize, Vec<f64>)> = (0..ics)
+        .map(|c| {
+            let mut row = vec![0.0; d];
+            for (a, wv) in w.white.iter().enumerate() {
+                let r = rot[(c, a)];
+                for (x, wj) in row.iter_mut().zip(wv) {
+                    *x += r * wj;
+                }
+            }
+            let mut row = blur(&row, width, height, BLUR_SD, true);
+            let rm = mean(&row);
+            row.iter_mut().for_each(|x| *x -= rm);
+            let energy: f64 = (0..ics).map(|a| rot[(c, a)].powi(2) * w.kept[a]).sum();
+            let peak = row
+                .iter()
+                .copied()
+                .max_by(|p, q| p.abs().total_cmp(&q.abs()))
+                .unwrap_or(0.0);
+            if peak < 0.0 {
+                row.iter_mut().for_each(|x| *x = -*x);
+            }
+            (energy, c, row)
+        })
+        .collect();
+    ic_rows.sort_by(|p, q| q.0.total_cmp(&p.0));
+    ic_rows
+}
+
+/// The rotation's component `groups` renumbered to the order of `ic_rows`
+/// ([`component_rows`]), each sorted and in sorted order.
+fn groups_in_row_order(
+    groups: &[Vec<usize>],
+    ic_rows: &[(f64, usize, Vec<f64>)],
+) -> Vec<Vec<usize>> {
+    let mut position = vec![0; ic_rows.len()];
+    for (i, (_, c, _)) in ic_rows.iter().enumerate() {
+        position[*c] = i;
+    }
+    let mut groups: Vec<Vec<usize>> = groups
+        .iter()
+        .map(|g| {
+            let mut v: Vec<usize> = g.iter().map(|&c| position[c]).collect();
+            v.sort_unstable();
+            v
+        })
+        .collect();
+    groups.sort();
+    groups
 }
 
 /// Folds of the held-out reading of the training images ([`reduce`]).
@@ -925,10 +940,10 @@ fn held_fold(
         held[pre] = true;
         held[post] = true;
     }
-    let trains = |t: usize| !held[rows[t].0] && !held[rows[t].2];
+    let trains = |&(pre, _, post): &(usize, usize, usize)| !held[pre] && !held[post];
     let mut seen = vec![false; images.len()];
     let mut own: Vec<usize> = Vec::new();
-    for &(pre, _, post) in rows.iter().filter(|r| !held[r.0] && !held[r.2]) {
+    for &(pre, _, post) in rows.iter().filter(|r| trains(r)) {
         for i in [pre, post] {
             if !seen[i] {
                 seen[i] = true;
@@ -938,7 +953,13 @@ fn held_fold(
     }
     let own_images: Vec<Vec<f64>> = own.iter().map(|&i| images[i].clone()).collect();
     let size = (full.width, full.height);
-    let Ok((pf, _)) = fit_prepared(&own_images, &diffs.only(trains), size, components, k) else {
+    let Ok((pf, _)) = fit_prepared(
+        &own_images,
+        &diffs.only(|t| trains(&rows[t])),
+        size,
+        components,
+        k,
+    ) else {
         return Ok(None);
     };
     let Some(map) = affine_map(&pf, full, &own_images)? else {

@@ -510,7 +510,7 @@ fn owned_readings(
 /// too, not used to fit it (on the plates, a symbol's 9 post-states spread a third as
 /// much as fresh images of it, while with its pre-states it had 40 readings). Each
 /// side of the box takes the semi-deviation of the readings on that side, and reaches
-/// at least as far as that side's tail says ([`tail_reach`]): an image component
+/// at least as far as that side's tail says ([`pooled_reach`]): an image component
 /// reading a jittered plate is skewed (a shift either way lowers it), and symmetric
 /// boxes missed fresh images on the long side (1 to 6 steps in 30,000). The sd is
 /// never below the density's own. Where two widened boxes of the factor would
@@ -540,7 +540,7 @@ fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
         })
         .collect();
     let reach = pooled_reach(&near);
-    let wide: Vec<Bounds> = near
+    let mut wide: Vec<Bounds> = near
         .iter()
         .map(|n| {
             let d = n.centre.len();
@@ -554,7 +554,6 @@ fn widen_boxes(groups: &mut [Group], readings: &[Vec<f64>]) {
             }
         })
         .collect();
-    let mut wide = wide;
     for i in 0..groups.len() {
         for j in i + 1..groups.len() {
             if boxes_overlap(&wide[i], &wide[j]) {
