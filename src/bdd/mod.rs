@@ -15,11 +15,13 @@ pub mod extract;
 pub mod manager;
 pub mod order;
 mod oxidd_mgr;
+mod probe;
 pub mod sift;
 
 pub use biodivine::Biodivine;
 pub use manager::{Manager, Quant};
 pub use oxidd_mgr::{Oxidd, ReorderStats, Reordering, FIRST_REORDER};
+pub use probe::{choose_layout, Layout, LayoutProbe, Verdict};
 
 use crate::logic::{FormulaArena, Node, NodeId, Player};
 use crate::solution::{Deadline, InitSemantics, Solution, SolveOptions, SolveStats};
@@ -194,126 +196,6 @@ fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
 /// [`Game::joint_is_small`]'s bound on `|ρe ∧ ρs| / |ρs|`: moving obstacle has about
 /// 2 (joining pays, 3x), factory about 350 (joining costs 7x); 4 separates them.
 pub const JOINT_FACTOR: usize = 4;
-
-/// Node stores of the order probe, smallest first: every candidate order is translated
-/// in the smallest, and those that outgrow it in the next, until one fits. A bad order
-/// then costs about what the best one does (on the small Cinderella rungs the best
-/// relation has 1.8 k nodes, and filling one store of 1 Mi nodes with a bad one cost
-/// ten times the whole solve); the largest bounds the probe of a spec no order suits.
-const PROBE_STORES: [usize; 4] = [1 << 14, 1 << 16, 1 << 18, 1 << 20];
-
-/// How the variables are laid out for one spec.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Layout {
-    /// Position of each spec variable in the order.
-    pub pos: Vec<usize>,
-    /// Whether ρe joins the system's side of cox (`None`: decide after translating).
-    pub joint: Option<bool>,
-    /// Nodes of ρe ∧ ρs under the chosen order, when probed (`None`: not probed, or
-    /// no candidate fitted the probe store).
-    pub probed_nodes: Option<usize>,
-}
-
-/// Whether the BDD backend looks able to handle `spec`: it has at most 16 variables,
-/// or one candidate order translates the safety sections within the probe store
-/// (1 Mi nodes) before `deadline`. Used by `--backend auto` after the explicit
-/// solver's small budget ran out: specs built from many skills (pickplace_3x6 and up)
-/// do not translate in seconds, and go back to the explicit solver.
-/// The layout found is returned, so that the solve that follows does not probe again.
-pub fn looks_tractable(spec: &Spec, deadline: Option<Deadline>) -> Option<Layout> {
-    match choose_layout(spec, deadline) {
-        Ok(l) if spec.vocab.len() <= 16 || l.probed_nodes.is_some() => Some(l),
-        _ => None,
-    }
-}
-
-/// Picks the starting variable order (sifting refines it during the solve, see
-/// [`sift`]; a good start saves most of that work): for specs of more than 16
-/// variables the candidates system-first ([`order::sys_first_order`]), related
-/// integers bit-interleaved ([`order::interleaved_order`]) and FORCE
-/// ([`order::force_order`]) are translated in the probe stores ([`PROBE_STORES`]),
-/// and of those that fit the smallest store any fits, the one with the smallest
-/// ρe ∧ ρs wins (once one fits, the others get a store of twice its size: they must
-/// beat it, and factory_13x3's losers filled 1 Mi nodes). On the families this picks interleaved for moving obstacle (1.9 k
-/// against FORCE's 18 k and system-first's 78 k nodes on 20x20) and system-first for
-/// factory (46 k against 847 k on 9x3).
-pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, BddError> {
-    let force = order::force_order(spec);
-    if spec.vocab.len() <= 16 {
-        return Ok(Layout {
-            pos: force,
-            joint: None,
-            probed_nodes: None,
-        });
-    }
-    let mut candidates: Vec<Vec<usize>> = Vec::new();
-    for pos in [
-        order::sys_first_order(spec),
-        order::interleaved_order(spec),
-        force.clone(),
-    ] {
-        if !candidates.contains(&pos) {
-            candidates.push(pos);
-        }
-    }
-    for cap in PROBE_STORES {
-        let mut best: Option<(usize, Vec<usize>)> = None;
-        let mut left = Vec::new();
-        for pos in candidates {
-            // Once one fits, the others must beat it: twice its size (plus room for
-            // the variables) bounds their store.
-            let cap = best
-                .as_ref()
-                .map_or(cap, |(size, _)| cap.min(2 * size + (1 << 16)));
-            match probe_order(spec, &pos, cap, deadline) {
-                Ok(Some(size)) => {
-                    if best.as_ref().is_none_or(|(b, _)| size < *b) {
-                        best = Some((size, pos));
-                    }
-                }
-                Ok(None) => left.push(pos),
-                // Out of time with a candidate in hand: take it.
-                Err(BddError::TimeLimit { .. }) if best.is_some() => break,
-                Err(e) => return Err(e),
-            }
-        }
-        if let Some((size, pos)) = best {
-            return Ok(Layout {
-                pos,
-                joint: None,
-                probed_nodes: Some(size),
-            });
-        }
-        candidates = left;
-    }
-    Ok(Layout {
-        pos: force,
-        joint: None,
-        probed_nodes: None,
-    })
-}
-
-/// The nodes of ρe ∧ ρs of `spec` under the order `pos`, translated in a store of
-/// `cap` nodes; `None` when they outgrow it.
-fn probe_order(
-    spec: &Spec,
-    pos: &[usize],
-    cap: usize,
-    deadline: Option<Deadline>,
-) -> Result<Option<usize>, BddError> {
-    let (n, n_env) = (spec.vocab.len(), spec.vocab.n_env());
-    let m = match Oxidd::new(n, n_env, Some(pos.to_vec()), cap, 1) {
-        Err(BddError::OutOfMemory) => return Ok(None),
-        other => other?,
-    };
-    let joint =
-        Game::new_until(&m, spec, deadline).and_then(|g| m.and(&g.env_safety, &g.sys_safety));
-    match joint {
-        Ok(j) => Ok(Some(m.nodes(&j))),
-        Err(BddError::OutOfMemory) => Ok(None),
-        Err(e) => Err(e),
-    }
-}
 
 /// The time-limit error of `phase` if `deadline` has passed.
 pub(crate) fn check_deadline(

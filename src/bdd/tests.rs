@@ -154,6 +154,38 @@ fn both_candidate_orders_and_the_joined_cox_agree_on_a_larger_spec() {
 }
 
 #[test]
+fn a_probe_cut_by_its_deadline_resumes_to_the_layout_of_an_uncut_one() {
+    let mut text = String::from("[INPUT]\nx: 0...63\nb\nd1\nd2\n[OUTPUT]\ny: 0...63\nc\ne1\ne2\n");
+    text.push_str("[ENV_TRANS]\nx' <= x + 1\n[SYS_TRANS]\ny' <= y + 1\nc' <-> b\n");
+    let s = crate::spec::structured::parse(&text, "t.structuredslugs").expect("parses");
+    assert!(s.vocab.len() > 16);
+    let mut probe = LayoutProbe::new(&s);
+    let passed = Deadline::after(std::time::Instant::now(), Duration::ZERO);
+    assert_eq!(probe.run(&s, Some(passed)), Ok(Verdict::OutOfTime));
+    assert!(probe.cut_after().is_some());
+    let whole = choose_layout(&s, None).expect("layout");
+    assert!(whole.probed_nodes.is_some());
+    assert_eq!(probe.run(&s, None), Ok(Verdict::Tractable(whole)));
+}
+
+#[test]
+fn small_specs_are_tractable_without_a_probe() {
+    let s = &small_games()[0].spec;
+    assert!(s.vocab.len() <= 16);
+    let passed = Deadline::after(std::time::Instant::now(), Duration::ZERO);
+    let v = LayoutProbe::new(s)
+        .run(s, Some(passed))
+        .expect("no translation");
+    assert!(matches!(
+        v,
+        Verdict::Tractable(Layout {
+            probed_nodes: None,
+            ..
+        })
+    ));
+}
+
+#[test]
 fn interleaved_order_alternates_the_bits_of_compared_integers() {
     // x and y meet bit by bit in `y = x` (and y' <= y + 1 keeps y alone); z is only
     // compared with itself, so it stays a block of its own, MSB first.

@@ -51,7 +51,7 @@ pub const AUTO_MAX_STATES: usize = 20_000;
 /// BDD solver's 0.8 s.
 pub const AUTO_MAX_GRAPH_BYTES: usize = 2 << 20;
 
-/// How long `auto` lets [`bdd::looks_tractable`] probe the BDD translation after an
+/// How long `auto` lets [`bdd::LayoutProbe`] probe the BDD translation after an
 /// explicit round ran out of its budget, as a multiple of the time that round took:
 /// the two backends take turns ([`solve_auto`]), so whichever answers, the other's
 /// tries cost a bounded multiple of its time. The probe is decided by nodes (a
@@ -202,6 +202,8 @@ fn solve_auto(
     explicit: &dyn Fn(&SolveOptions) -> Result<Solved, GameError>,
 ) -> Result<Solved, SolveError> {
     let (mut states, mut bytes) = (AUTO_MAX_STATES, AUTO_MAX_GRAPH_BYTES);
+    // `None` once the probe found every order too large: the rounds go on unprobed.
+    let mut probe = Some(bdd::LayoutProbe::new(spec));
     loop {
         let last = bytes >= AUTO_EXPLICIT_BYTES;
         let round = SolveOptions {
@@ -227,11 +229,18 @@ fn solve_auto(
         {
             return by_bdd_in(None);
         }
-        let (lo, hi) = AUTO_BDD_PROBE_RANGE;
-        let slice = (t.elapsed() * AUTO_BDD_PROBE_FACTOR).clamp(lo, hi);
-        let probe = Deadline::after(Instant::now(), slice).sooner(opts.deadline);
-        if let Some(layout) = bdd::looks_tractable(spec, Some(probe)) {
-            return by_bdd_in(Some(layout));
+        if let Some(p) = probe.as_mut() {
+            let (lo, hi) = AUTO_BDD_PROBE_RANGE;
+            let slice = (t.elapsed() * AUTO_BDD_PROBE_FACTOR).clamp(lo, hi);
+            // A translation cut after `cut` would be cut again by a slice no longer.
+            if p.cut_after().is_none_or(|cut| slice > cut) {
+                let until = Deadline::after(Instant::now(), slice).sooner(opts.deadline);
+                match p.run(spec, Some(until)) {
+                    Ok(bdd::Verdict::Tractable(layout)) => return by_bdd_in(Some(layout)),
+                    Ok(bdd::Verdict::OutOfTime) => {}
+                    Ok(bdd::Verdict::Intractable) | Err(_) => probe = None,
+                }
+            }
         }
         // A passed deadline ends the next explicit round at once, with its error.
         states = states.saturating_mul(AUTO_ROUND_GROWTH);
