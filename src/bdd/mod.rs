@@ -614,7 +614,13 @@ pub fn winning<M: Manager>(
             loop {
                 g.check(SOLVING)?;
                 let y_next = m.to_next(&y)?;
-                live = m.or(&live, &y_next)?;
+                let grown = m.or(&live, &y_next)?;
+                // An unchanged `live` gives this ring the operators of the last one,
+                // whose greatest fixpoints are already in y: y has converged.
+                if !rings.is_empty() && m.same(&grown, &live) {
+                    break;
+                }
+                live = grown;
                 let mut good = y.clone();
                 // ∃y'. ρs ∧ (live ∨ (X' ∧ ¬Je_i)) splits into a part fixed for this
                 // ring, ∃y'. ρs ∧ live, and ∃y'. (ρs ∧ ¬Je_i) ∧ X': the inner loop only
@@ -681,6 +687,8 @@ fn nu_x<M: Manager>(
     sys_not_je: &M::F,
     from: M::F,
 ) -> Result<M::F, BddError> {
+    // With Je true the operator ignores X: its one value is the fixpoint.
+    let constant = m.same(je, &m.tt());
     let mut x = from;
     loop {
         g.check(SOLVING)?;
@@ -698,8 +706,8 @@ fn nu_x<M: Manager>(
                 g.cox(m, &t)?
             }
         };
-        if m.same(&nx, &x) {
-            return Ok(x);
+        if constant || m.same(&nx, &x) {
+            return Ok(nx);
         }
         x = nx;
     }
