@@ -110,6 +110,141 @@ pub(super) fn one_sat<M: Manager>(
     Ok(Some(vals))
 }
 
+/// The strategy's nodes as they are found, one per (state, goal), and the queue of
+/// those whose moves are still to be enumerated.
+#[derive(Default)]
+struct NodeTable {
+    ids: HashMap<(Vec<bool>, usize), u32>,
+    nodes: Vec<StrategyNode>,
+    todo: Vec<(Vec<bool>, usize, u32)>,
+}
+
+impl NodeTable {
+    /// The node of state `s` with memory `j`, made (and queued) if new.
+    fn node_of(&mut self, s: Vec<bool>, j: usize) -> u32 {
+        let NodeTable { ids, nodes, todo } = self;
+        *ids.entry((s.clone(), j)).or_insert_with(|| {
+            let id = nodes.len() as u32;
+            nodes.push(StrategyNode {
+                rank: j as u32,
+                state: s.iter().map(|&b| b as u8).collect(),
+                trans: Vec::new(),
+            });
+            todo.push((s, j, id));
+            id
+        })
+    }
+}
+
+/// What extraction reads at every state: the game, the winning region, each goal's
+/// candidate sets and the variables to enumerate.
+struct Extractor<'a, M: Manager> {
+    m: &'a M,
+    g: &'a Game<M>,
+    z: &'a M::F,
+    /// `cands[j]`: [`candidates`] of goal j.
+    cands: Vec<Vec<M::F>>,
+    /// Every current variable, for the initial states.
+    cur_all: Vec<(usize, bool)>,
+    /// The environment's next variables, for its moves.
+    next_env: Vec<(usize, bool)>,
+    /// The system's next variables, for its replies.
+    next_sys: Vec<(usize, bool)>,
+}
+
+/// Fixes the current copies of the variables to `s`.
+fn fix_cur(s: &[bool]) -> Vec<(usize, bool, bool)> {
+    s.iter().enumerate().map(|(v, &b)| (v, false, b)).collect()
+}
+
+impl<M: Manager> Extractor<'_, M> {
+    /// The nodes of the winning initial states (memory 0), each once.
+    fn initial(&self, table: &mut NodeTable) -> Result<Vec<u32>, BddError> {
+        let m = self.m;
+        let init = m.and(&self.g.env_init, &self.g.sys_init)?;
+        let init = m.and(&init, self.z)?;
+        let mut starts = Vec::new();
+        all_sat(m, &init, &self.cur_all, &mut starts)?;
+        let mut initial = Vec::new();
+        for s in starts {
+            let id = table.node_of(s, 0);
+            if !initial.contains(&id) {
+                initial.push(id);
+            }
+        }
+        Ok(initial)
+    }
+
+    /// The successors of state `s` with memory `j`: for every environment move, the
+    /// first candidate set's reply, with the memory moved on.
+    fn transitions(
+        &self,
+        s: &[bool],
+        j: usize,
+        table: &mut NodeTable,
+    ) -> Result<Vec<u32>, BddError> {
+        let m = self.m;
+        let fix = fix_cur(s);
+        let here: Vec<M::F> = self.cands[j]
+            .iter()
+            .map(|c| m.restrict(c, &fix))
+            .collect::<Result<_, _>>()?;
+        let moves_f = m.restrict(&self.g.env_safety, &fix)?;
+        let mut moves = Vec::new();
+        all_sat(m, &moves_f, &self.next_env, &mut moves)?;
+        let mut trans = Vec::new();
+        for xn in moves {
+            // No reply only when s is not winning for goal j, which the fixpoint rules
+            // out; leave the move out so that the checker reports it.
+            let Some(yn) = self.reply(&here, &xn)? else {
+                continue;
+            };
+            let mut t = xn;
+            t.extend(yn);
+            let k = self.memory_after(&fix, &t, j)?;
+            trans.push(table.node_of(t, k));
+        }
+        Ok(trans)
+    }
+
+    /// The system's reply to environment move `xn` from the first of the state's
+    /// candidate sets `here` that has one.
+    fn reply(&self, here: &[M::F], xn: &[bool]) -> Result<Option<Vec<bool>>, BddError> {
+        let fix_x: Vec<(usize, bool, bool)> =
+            xn.iter().enumerate().map(|(v, &b)| (v, true, b)).collect();
+        for c in here {
+            let r = self.m.restrict(c, &fix_x)?;
+            if let Some(yn) = one_sat(self.m, &r, &self.next_sys)? {
+                return Ok(Some(yn));
+            }
+        }
+        Ok(None)
+    }
+
+    /// The memory after the transition from the state fixed by `fix` to `t` with
+    /// memory `j`: moved past every goal the transition fulfils, but only into Z (a
+    /// ring state outside Z is only known to reach goal j, not the next one).
+    fn memory_after(
+        &self,
+        fix: &[(usize, bool, bool)],
+        t: &[bool],
+        j: usize,
+    ) -> Result<usize, BddError> {
+        let m = self.m;
+        let goals = self.g.guarantees.len();
+        let mut fix_t = fix.to_vec();
+        fix_t.extend(t.iter().enumerate().map(|(v, &b)| (v, true, b)));
+        let into_z = !m.is_false(&m.restrict(self.z, &fix_cur(t))?);
+        let mut k = j;
+        let mut turns = 0;
+        while into_z && turns < goals && !m.is_false(&m.restrict(&self.g.guarantees[k], &fix_t)?) {
+            k = (k + 1) % goals;
+            turns += 1;
+        }
+        Ok(k)
+    }
+}
+
 /// The strategy from the winning region `z`, over spec variables named `names`
 /// (environment first, `n_env` of them).
 pub fn strategy<M: Manager>(
@@ -125,95 +260,29 @@ pub fn strategy<M: Manager>(
         ));
     }
     let n = names.len();
-    let goals = g.guarantees.len();
-    let cands: Vec<Vec<M::F>> = (0..goals)
-        .map(|j| candidates(m, g, z, j))
-        .collect::<Result<_, _>>()?;
-    let cur_all: Vec<(usize, bool)> = (0..n).map(|v| (v, false)).collect();
-    let next_env: Vec<(usize, bool)> = (0..n_env).map(|v| (v, true)).collect();
-    let next_sys: Vec<(usize, bool)> = (n_env..n).map(|v| (v, true)).collect();
-    let fix_cur = |s: &[bool]| -> Vec<(usize, bool, bool)> {
-        s.iter().enumerate().map(|(v, &b)| (v, false, b)).collect()
+    let ex = Extractor {
+        m,
+        g,
+        z,
+        cands: (0..g.guarantees.len())
+            .map(|j| candidates(m, g, z, j))
+            .collect::<Result<_, _>>()?,
+        cur_all: (0..n).map(|v| (v, false)).collect(),
+        next_env: (0..n_env).map(|v| (v, true)).collect(),
+        next_sys: (n_env..n).map(|v| (v, true)).collect(),
     };
-
-    let mut ids: HashMap<(Vec<bool>, usize), u32> = HashMap::new();
-    let mut nodes: Vec<StrategyNode> = Vec::new();
-    let mut todo: Vec<(Vec<bool>, usize, u32)> = Vec::new();
-    let mut node_of = |s: Vec<bool>, j: usize, nodes: &mut Vec<StrategyNode>, todo: &mut Vec<_>| {
-        *ids.entry((s.clone(), j)).or_insert_with(|| {
-            let id = nodes.len() as u32;
-            nodes.push(StrategyNode {
-                rank: j as u32,
-                state: s.iter().map(|&b| b as u8).collect(),
-                trans: Vec::new(),
-            });
-            todo.push((s, j, id));
-            id
-        })
-    };
-
-    let init = m.and(&g.env_init, &g.sys_init)?;
-    let init = m.and(&init, z)?;
-    let mut starts = Vec::new();
-    all_sat(m, &init, &cur_all, &mut starts)?;
-    let mut initial = Vec::new();
-    for s in starts {
-        let id = node_of(s, 0, &mut nodes, &mut todo);
-        if !initial.contains(&id) {
-            initial.push(id);
-        }
-    }
+    let mut table = NodeTable::default();
+    let initial = ex.initial(&mut table)?;
     let mut head = 0;
-    while head < todo.len() {
+    while let Some((s, j, me)) = table.todo.get(head).cloned() {
         g.check(EXTRACTING)?;
-        let (s, j, me) = todo[head].clone();
         head += 1;
-        let fix = fix_cur(&s);
-        let here: Vec<M::F> = cands[j]
-            .iter()
-            .map(|c| m.restrict(c, &fix))
-            .collect::<Result<_, _>>()?;
-        let moves_f = m.restrict(&g.env_safety, &fix)?;
-        let mut moves = Vec::new();
-        all_sat(m, &moves_f, &next_env, &mut moves)?;
-        let mut trans = Vec::new();
-        for xn in moves {
-            let fix_x: Vec<(usize, bool, bool)> =
-                xn.iter().enumerate().map(|(v, &b)| (v, true, b)).collect();
-            let mut reply = None;
-            for c in &here {
-                let r = m.restrict(c, &fix_x)?;
-                if let Some(yn) = one_sat(m, &r, &next_sys)? {
-                    reply = Some(yn);
-                    break;
-                }
-            }
-            // No reply only when s is not winning for goal j, which the fixpoint rules
-            // out; leave the move out so that the checker reports it.
-            let Some(yn) = reply else { continue };
-            let mut t = xn.clone();
-            t.extend(yn);
-            // Move the memory past every goal this transition fulfils, but only into Z:
-            // a ring state outside Z is only known to reach goal j, not the next one.
-            let mut fix_t = fix.clone();
-            fix_t.extend(t.iter().enumerate().map(|(v, &b)| (v, true, b)));
-            let fix_z: Vec<(usize, bool, bool)> =
-                t.iter().enumerate().map(|(v, &b)| (v, false, b)).collect();
-            let into_z = !m.is_false(&m.restrict(z, &fix_z)?);
-            let mut k = j;
-            let mut turns = 0;
-            while into_z && turns < goals && !m.is_false(&m.restrict(&g.guarantees[k], &fix_t)?) {
-                k = (k + 1) % goals;
-                turns += 1;
-            }
-            let id = node_of(t, k, &mut nodes, &mut todo);
-            trans.push(id);
-        }
-        nodes[me as usize].trans = trans;
+        let trans = ex.transitions(&s, j, &mut table)?;
+        table.nodes[me as usize].trans = trans;
     }
     Ok(Strategy {
         variables: names.to_vec(),
-        nodes,
+        nodes: table.nodes,
         initial,
     })
 }

@@ -608,48 +608,7 @@ pub fn winning<M: Manager>(
         let z_next = m.to_next(&z)?;
         let mut new_z = m.tt();
         for (j, js) in g.guarantees.iter().enumerate() {
-            let mut live = m.and(js, &z_next)?;
-            let mut y = m.ff();
-            let mut rings: Vec<Vec<M::F>> = Vec::new();
-            loop {
-                g.check(SOLVING)?;
-                let y_next = m.to_next(&y)?;
-                let grown = m.or(&live, &y_next)?;
-                // An unchanged `live` gives this ring the operators of the last one,
-                // whose greatest fixpoints are already in y: y has converged.
-                if !rings.is_empty() && m.same(&grown, &live) {
-                    break;
-                }
-                live = grown;
-                let mut good = y.clone();
-                // ∃y'. ρs ∧ (live ∨ (X' ∧ ¬Je_i)) splits into a part fixed for this
-                // ring, ∃y'. ρs ∧ live, and ∃y'. (ρs ∧ ¬Je_i) ∧ X': the inner loop only
-                // recomputes the second (the same sets as Slugs' single product).
-                let reach_live = if g.env_reads_next_sys {
-                    None
-                } else {
-                    Some(m.and_exists(&g.moves, &live, Quant::NextSys)?)
-                };
-                let r = rings.len();
-                let start = prev[j].get(r).or(prev[j].last());
-                let mut ring = Vec::with_capacity(g.assumptions.len());
-                for (i, (je, sys_not_je)) in g
-                    .assumptions
-                    .iter()
-                    .zip(&g.sys_safety_not_assumption)
-                    .enumerate()
-                {
-                    let from = start.map_or_else(|| m.tt(), |s| s[i].clone());
-                    let x = nu_x(m, g, &live, reach_live.as_ref(), je, sys_not_je, from)?;
-                    good = m.or(&good, &x)?;
-                    ring.push(x);
-                }
-                rings.push(ring);
-                if m.same(&good, &y) {
-                    break;
-                }
-                y = good;
-            }
+            let GoalFixpoint { y, rings } = mu_y(m, g, js, &z_next, &prev[j])?;
             prev[j] = rings;
             new_z = m.and(&new_z, &y)?;
             if let Some(sem) = early {
@@ -671,6 +630,66 @@ pub fn winning<M: Manager>(
             });
         }
         z = new_z;
+    }
+}
+
+/// One goal's least fixpoint Y and the Xs of its rings, `rings[r][i]` for ring `r`
+/// and assumption `i`.
+struct GoalFixpoint<F> {
+    y: F,
+    rings: Vec<Vec<F>>,
+}
+
+/// One goal's `μY. ∪_i νX. cox((Js ∧ Z') ∨ Y' ∨ (¬Je_i ∧ X'))`: the converged Y and
+/// its rings' Xs (`rings[r][i]`), each νX started from the previous outer
+/// iteration's ring `prev[r]` (or its last ring past its end; true without one).
+fn mu_y<M: Manager>(
+    m: &M,
+    g: &Game<M>,
+    js: &M::F,
+    z_next: &M::F,
+    prev: &[Vec<M::F>],
+) -> Result<GoalFixpoint<M::F>, BddError> {
+    let mut live = m.and(js, z_next)?;
+    let mut y = m.ff();
+    let mut rings: Vec<Vec<M::F>> = Vec::new();
+    loop {
+        g.check(SOLVING)?;
+        let y_next = m.to_next(&y)?;
+        let grown = m.or(&live, &y_next)?;
+        // An unchanged `live` gives this ring the operators of the last one, whose
+        // greatest fixpoints are already in y: y has converged.
+        if !rings.is_empty() && m.same(&grown, &live) {
+            return Ok(GoalFixpoint { y, rings });
+        }
+        live = grown;
+        // ∃y'. ρs ∧ (live ∨ (X' ∧ ¬Je_i)) splits into a part fixed for this ring,
+        // ∃y'. ρs ∧ live, and ∃y'. (ρs ∧ ¬Je_i) ∧ X': the inner loop only recomputes
+        // the second (the same sets as Slugs' single product).
+        let reach_live = if g.env_reads_next_sys {
+            None
+        } else {
+            Some(m.and_exists(&g.moves, &live, Quant::NextSys)?)
+        };
+        let start = prev.get(rings.len()).or(prev.last());
+        let mut good = y.clone();
+        let mut ring = Vec::with_capacity(g.assumptions.len());
+        for (i, (je, sys_not_je)) in g
+            .assumptions
+            .iter()
+            .zip(&g.sys_safety_not_assumption)
+            .enumerate()
+        {
+            let from = start.map_or_else(|| m.tt(), |s| s[i].clone());
+            let x = nu_x(m, g, &live, reach_live.as_ref(), je, sys_not_je, from)?;
+            good = m.or(&good, &x)?;
+            ring.push(x);
+        }
+        rings.push(ring);
+        if m.same(&good, &y) {
+            return Ok(GoalFixpoint { y, rings });
+        }
+        y = good;
     }
 }
 

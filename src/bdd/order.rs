@@ -74,11 +74,7 @@ pub fn force_order(spec: &Spec) -> Vec<usize> {
             break;
         }
     }
-    let mut out = vec![0usize; n];
-    for (k, &v) in order.iter().enumerate() {
-        out[v] = k;
-    }
-    out
+    positions(&order)
 }
 
 /// Position of each spec variable with the system's variables first, each player's in
@@ -110,53 +106,9 @@ pub fn sys_first_order(spec: &Spec) -> Vec<usize> {
 /// blocks (integers never compared with each other) only the bit order changes, MSB
 /// first, which also helped there (5.5 s to 3.9 s).
 pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
+    let int_of = multi_bit_ints(spec);
+    let mut blocks = related_ints(spec, &int_of);
     let n = spec.vocab.len();
-    // Integer of each bit, for integers of at least two bits.
-    let mut int_of: Vec<Option<usize>> = vec![None; n];
-    for (k, iv) in spec.ints.iter().enumerate() {
-        if iv.bits.len() >= 2 {
-            for b in &iv.bits {
-                if let Some(slot) = int_of.get_mut(b.index()) {
-                    *slot = Some(k);
-                }
-            }
-        }
-    }
-    let mut uf: Vec<usize> = (0..spec.ints.len()).collect();
-    fn find(uf: &mut [usize], mut a: usize) -> usize {
-        while uf[a] != a {
-            uf[a] = uf[uf[a]];
-            a = uf[a];
-        }
-        a
-    }
-    let arena = &spec.arena;
-    let literal_int = |c: &crate::logic::NodeId| -> Option<usize> {
-        match arena.node(*c) {
-            Node::Var { var, .. } => int_of.get(var.index()).copied().flatten(),
-            Node::Not(a) => match arena.node(*a) {
-                Node::Var { var, .. } => int_of.get(var.index()).copied().flatten(),
-                _ => None,
-            },
-            _ => None,
-        }
-    };
-    for id in 0..arena.len() {
-        let id = crate::logic::NodeId(id as u32);
-        let kids = arena.children(id);
-        let mut first: Option<usize> = None;
-        for c in &kids {
-            if let Some(k) = literal_int(c) {
-                match first {
-                    None => first = Some(k),
-                    Some(f) => {
-                        let (a, b) = (find(&mut uf, f), find(&mut uf, k));
-                        uf[a] = b;
-                    }
-                }
-            }
-        }
-    }
     // Declaration order of units: a block at its first declared bit, other
     // variables alone.
     let mut order: Vec<usize> = Vec::with_capacity(n);
@@ -170,9 +122,9 @@ pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
             order.push(v);
             continue;
         };
-        let root = find(&mut uf, k);
+        let root = blocks.find(k);
         let members: Vec<&crate::spec::IntVar> = (0..spec.ints.len())
-            .filter(|&m| spec.ints[m].bits.len() >= 2 && find(&mut uf, m) == root)
+            .filter(|&m| spec.ints[m].bits.len() >= 2 && blocks.find(m) == root)
             .map(|m| &spec.ints[m])
             .collect();
         let width = members.iter().map(|iv| iv.bits.len()).max().unwrap_or(0);
@@ -188,7 +140,78 @@ pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
             }
         }
     }
-    let mut out = vec![0usize; n];
+    positions(&order)
+}
+
+/// The integer (index into `spec.ints`) of each spec variable that is a bit of an
+/// integer of at least two bits.
+fn multi_bit_ints(spec: &Spec) -> Vec<Option<usize>> {
+    let mut int_of: Vec<Option<usize>> = vec![None; spec.vocab.len()];
+    for (k, iv) in spec.ints.iter().enumerate() {
+        if iv.bits.len() >= 2 {
+            for b in &iv.bits {
+                if let Some(slot) = int_of.get_mut(b.index()) {
+                    *slot = Some(k);
+                }
+            }
+        }
+    }
+    int_of
+}
+
+/// Disjoint sets of integers (indices into `spec.ints`), with path halving.
+struct UnionFind(Vec<usize>);
+
+impl UnionFind {
+    /// The representative of `a`'s set.
+    fn find(&mut self, mut a: usize) -> usize {
+        let uf = &mut self.0;
+        while uf[a] != a {
+            uf[a] = uf[uf[a]];
+            a = uf[a];
+        }
+        a
+    }
+
+    /// Merges the sets of `a` and `b`.
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        self.0[ra] = rb;
+    }
+}
+
+/// The blocks of related integers: two integers of `int_of` are related when their
+/// bits (or negated bits) are direct children of one formula node.
+fn related_ints(spec: &Spec, int_of: &[Option<usize>]) -> UnionFind {
+    let mut uf = UnionFind((0..spec.ints.len()).collect());
+    let arena = &spec.arena;
+    let literal_int = |c: &crate::logic::NodeId| -> Option<usize> {
+        let var = match arena.node(*c) {
+            Node::Var { var, .. } => var,
+            Node::Not(a) => match arena.node(*a) {
+                Node::Var { var, .. } => var,
+                _ => return None,
+            },
+            _ => return None,
+        };
+        int_of.get(var.index()).copied().flatten()
+    };
+    for id in 0..arena.len() {
+        let kids = arena.children(crate::logic::NodeId(id as u32));
+        let mut first: Option<usize> = None;
+        for k in kids.iter().filter_map(literal_int) {
+            match first {
+                None => first = Some(k),
+                Some(f) => uf.union(f, k),
+            }
+        }
+    }
+    uf
+}
+
+/// The position of each variable in `order` (the inverse permutation).
+fn positions(order: &[usize]) -> Vec<usize> {
+    let mut out = vec![0usize; order.len()];
     for (k, &v) in order.iter().enumerate() {
         out[v] = k;
     }
