@@ -25,9 +25,21 @@ pub fn amba(masters: usize) -> Result<Instance, ClassicError> {
         });
     }
     let n = masters;
-    let all = |f: &dyn Fn(usize) -> String| (0..n).map(f).collect::<Vec<_>>();
     let mut t = String::new();
-    // Writing to a String cannot fail.
+    // The section writers drop writeln!'s result: writing to a String cannot fail.
+    declarations(&mut t, n);
+    environment(&mut t, n);
+    system_init(&mut t, n);
+    system_trans(&mut t, n);
+    system_liveness(&mut t, n);
+    Ok(Instance {
+        name: format!("amba_{n}"),
+        text: t,
+    })
+}
+
+/// The [INPUT] and [OUTPUT] sections for `n` masters, monitors included.
+fn declarations(t: &mut String, n: usize) {
     let _ = writeln!(t, "[INPUT]\nhready\nhburst0\nhburst1");
     for i in 0..n {
         let _ = writeln!(t, "hbusreq{i}\nhlock{i}");
@@ -41,7 +53,10 @@ pub fn amba(masters: usize) -> Result<Instance, ClassicError> {
     for i in 1..n {
         let _ = writeln!(t, "stG10_{i}");
     }
+}
 
+/// The environment's sections: initial state, A3, and A1 and A2 as liveness.
+fn environment(t: &mut String, n: usize) {
     let _ = writeln!(t, "\n[ENV_INIT]\n!hready\n!hburst0\n!hburst1");
     for i in 0..n {
         let _ = writeln!(t, "!hbusreq{i}\n!hlock{i}");
@@ -53,7 +68,10 @@ pub fn amba(masters: usize) -> Result<Instance, ClassicError> {
     }
     // A2: slaves are ready infinitely often; A1 through its monitor.
     let _ = writeln!(t, "\n[ENV_LIVENESS]\nhready\n!stA1");
+}
 
+/// The system's initial state: master 0 granted and owning the bus.
+fn system_init(t: &mut String, n: usize) {
     let _ = writeln!(
         t,
         "\n[SYS_INIT]\nhmaster = 0\n!hmastlock\nstart\ndecide\n!locked\n!busreq"
@@ -63,7 +81,10 @@ pub fn amba(masters: usize) -> Result<Instance, ClassicError> {
         let _ = writeln!(t, "!hgrant{i}\n!stG10_{i}");
     }
     let _ = writeln!(t, "!stA1\n!stG2\nstG3 = 0");
+}
 
+/// The system's safety: G1 to G8, G10 and the monitors.
+fn system_trans(t: &mut String, n: usize) {
     let incr = "(!hburst0 & !hburst1)";
     let burst4 = "(hburst0 & !hburst1)";
     let _ = writeln!(t, "\n[SYS_TRANS]");
@@ -117,16 +138,18 @@ pub fn amba(masters: usize) -> Result<Instance, ClassicError> {
         let _ = writeln!(t, "(stG10_{i}' & !hbusreq{i}') -> !hgrant{i}'");
     }
     // G10: nobody requesting at a decision, the default master 0 gets the bus.
-    let idle = all(&|i| format!("!hbusreq{i}")).join(" & ");
+    let idle = (0..n)
+        .map(|i| format!("!hbusreq{i}"))
+        .collect::<Vec<_>>()
+        .join(" & ");
     let _ = writeln!(t, "(decide & {idle}) -> hgrant0'");
+}
 
+/// The system's liveness: G2, G3 and G9.
+fn system_liveness(t: &mut String, n: usize) {
     let _ = writeln!(t, "\n[SYS_LIVENESS]\n!stG2\nstG3 = 0");
     for i in 0..n {
         // G9: every request is eventually served.
         let _ = writeln!(t, "!hbusreq{i} | hmaster = {i}");
     }
-    Ok(Instance {
-        name: format!("amba_{n}"),
-        text: t,
-    })
 }

@@ -24,7 +24,20 @@ pub fn genbuf(senders: usize) -> Result<Instance, ClassicError> {
     }
     let n = senders;
     let mut t = String::new();
-    // Writing to a String cannot fail.
+    // The section writers drop writeln!'s result: writing to a String cannot fail.
+    declarations(&mut t, n);
+    environment(&mut t, n);
+    system_init(&mut t, n);
+    system_trans(&mut t, n);
+    system_liveness(&mut t, n);
+    Ok(Instance {
+        name: format!("genbuf_{n}"),
+        text: t,
+    })
+}
+
+/// The [INPUT] and [OUTPUT] sections for `n` senders.
+fn declarations(t: &mut String, n: usize) {
     let _ = writeln!(t, "[INPUT]");
     for i in 0..n {
         let _ = writeln!(t, "StoB_REQ{i}");
@@ -36,7 +49,10 @@ pub fn genbuf(senders: usize) -> Result<Instance, ClassicError> {
     }
     let _ = writeln!(t, "BtoR_REQ0\nBtoR_REQ1\nmay0\nmay1\nENQ\nDEQ\nstG12");
     let _ = writeln!(t, "SLC:0...{}", n - 1);
+}
 
+/// The environment's sections: initial state, A1, A3, A4, the FIFO and A2.
+fn environment(t: &mut String, n: usize) {
     let _ = writeln!(t, "\n[ENV_INIT]");
     for i in 0..n {
         let _ = writeln!(t, "!StoB_REQ{i}");
@@ -65,7 +81,10 @@ pub fn genbuf(senders: usize) -> Result<Instance, ClassicError> {
         t,
         "\n[ENV_LIVENESS]\nBtoR_REQ0 <-> RtoB_ACK0\nBtoR_REQ1 <-> RtoB_ACK1"
     );
+}
 
+/// The system's initial state.
+fn system_init(t: &mut String, n: usize) {
     let _ = writeln!(t, "\n[SYS_INIT]");
     for i in 0..n {
         let _ = writeln!(t, "!BtoS_ACK{i}");
@@ -74,7 +93,10 @@ pub fn genbuf(senders: usize) -> Result<Instance, ClassicError> {
         t,
         "!BtoR_REQ0\n!BtoR_REQ1\nmay0\nmay1\n!ENQ\n!DEQ\n!stG12\nSLC = 0"
     );
+}
 
+/// The system's safety: G2 to G11 and the monitors.
+fn system_trans(t: &mut String, n: usize) {
     let _ = writeln!(t, "\n[SYS_TRANS]");
     for i in 0..n {
         // G2, G3: no acknowledgement before a request; G4: held while requested.
@@ -117,15 +139,14 @@ pub fn genbuf(senders: usize) -> Result<Instance, ClassicError> {
     let _ = writeln!(t, "EMPTY' -> !DEQ'");
     // G12 monitor: data waits in the FIFO since the last DEQ.
     let _ = writeln!(t, "stG12' <-> (!DEQ & (stG12 | !EMPTY))");
+}
 
+/// The system's liveness: G1 and G12.
+fn system_liveness(t: &mut String, n: usize) {
     let _ = writeln!(t, "\n[SYS_LIVENESS]");
     for i in 0..n {
         // G1: every request is acknowledged.
         let _ = writeln!(t, "StoB_REQ{i} <-> BtoS_ACK{i}");
     }
     let _ = writeln!(t, "!stG12");
-    Ok(Instance {
-        name: format!("genbuf_{n}"),
-        text: t,
-    })
 }
