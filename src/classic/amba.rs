@@ -24,18 +24,17 @@ pub fn amba(masters: usize) -> Result<Instance, ClassicError> {
             reason: "the number of masters must be 2 to 16".into(),
         });
     }
-    let n = masters;
-    let mut t = String::new();
-    // The section writers drop writeln!'s result: writing to a String cannot fail.
-    declarations(&mut t, n);
-    environment(&mut t, n);
-    system_init(&mut t, n);
-    system_trans(&mut t, n);
-    system_liveness(&mut t, n);
-    Ok(Instance {
-        name: format!("amba_{n}"),
-        text: t,
-    })
+    Ok(Instance::by_sections(
+        format!("amba_{masters}"),
+        masters,
+        &[
+            declarations,
+            environment,
+            system_init,
+            system_trans,
+            system_liveness,
+        ],
+    ))
 }
 
 /// The [INPUT] and [OUTPUT] sections for `n` masters, monitors included.

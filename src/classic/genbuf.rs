@@ -22,18 +22,17 @@ pub fn genbuf(senders: usize) -> Result<Instance, ClassicError> {
             reason: "the number of senders must be 1 to 32".into(),
         });
     }
-    let n = senders;
-    let mut t = String::new();
-    // The section writers drop writeln!'s result: writing to a String cannot fail.
-    declarations(&mut t, n);
-    environment(&mut t, n);
-    system_init(&mut t, n);
-    system_trans(&mut t, n);
-    system_liveness(&mut t, n);
-    Ok(Instance {
-        name: format!("genbuf_{n}"),
-        text: t,
-    })
+    Ok(Instance::by_sections(
+        format!("genbuf_{senders}"),
+        senders,
+        &[
+            declarations,
+            environment,
+            system_init,
+            system_trans,
+            system_liveness,
+        ],
+    ))
 }
 
 /// The [INPUT] and [OUTPUT] sections for `n` senders.

@@ -25,6 +25,21 @@ pub struct Instance {
     pub text: String,
 }
 
+/// Writes one section of a family's instance of size `n` (section writers drop
+/// `writeln!`'s result: writing to a String cannot fail).
+type SectionWriter = fn(&mut String, usize);
+
+impl Instance {
+    /// The instance `name` of size `n`, its text written by `sections` in turn.
+    fn by_sections(name: String, n: usize, sections: &[SectionWriter]) -> Instance {
+        let mut text = String::new();
+        for write in sections {
+            write(&mut text, n);
+        }
+        Instance { name, text }
+    }
+}
+
 /// Why an instance cannot be generated.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
 pub enum ClassicError {
