@@ -2,6 +2,7 @@
 //! `0/1` state vectors into words, readable rendering of valuations, and a small
 //! allocation-free set of packed keys.
 
+use super::scc::Graph;
 use super::CheckError;
 use crate::logic::enumerate::{Enumerator, Target, Workspace};
 use crate::logic::{get_bit, set_bit, NodeId, Program, VarId, Vocabulary};
@@ -50,26 +51,40 @@ fn compile(spec: &Spec, fs: &[NodeId]) -> Vec<Program> {
         .collect()
 }
 
-impl<'a> Prepared<'a> {
-    /// Compiles the spec and rejects the shapes the checker does not handle.
-    pub fn new(spec: &'a Spec, semantics: InitSemantics) -> Result<Prepared<'a>, CheckError> {
-        let vocab = &spec.vocab;
-        let n_env = vocab.n_env();
-        let n_vars = vocab.len();
-        let words = vocab.words();
-        let env_init: Vec<NodeId> = spec.env_init.iter().map(|l| l.formula).collect();
-        let sys_init: Vec<NodeId> = spec.sys_init.iter().map(|l| l.formula).collect();
-        let env_safety = spec.env_safety();
-        let sys_safety = spec.sys_safety();
-        let assumptions = spec.assumptions();
-        let guarantees = spec.guarantees();
-        let all = env_init
+/// The spec's formulas by role, as arena nodes.
+struct Formulas {
+    env_init: Vec<NodeId>,
+    sys_init: Vec<NodeId>,
+    env_safety: Vec<NodeId>,
+    sys_safety: Vec<NodeId>,
+    assumptions: Vec<NodeId>,
+    guarantees: Vec<NodeId>,
+}
+
+impl Formulas {
+    /// Collects the formulas of `spec`.
+    fn of(spec: &Spec) -> Formulas {
+        Formulas {
+            env_init: spec.env_init.iter().map(|l| l.formula).collect(),
+            sys_init: spec.sys_init.iter().map(|l| l.formula).collect(),
+            env_safety: spec.env_safety(),
+            sys_safety: spec.sys_safety(),
+            assumptions: spec.assumptions(),
+            guarantees: spec.guarantees(),
+        }
+    }
+
+    /// Rejects a formula that mentions a variable outside the vocabulary.
+    fn check_in_vocabulary(&self, spec: &Spec) -> Result<(), CheckError> {
+        let n_vars = spec.vocab.len();
+        let all = self
+            .env_init
             .iter()
-            .chain(&sys_init)
-            .chain(&env_safety)
-            .chain(&sys_safety)
-            .chain(&assumptions)
-            .chain(&guarantees);
+            .chain(&self.sys_init)
+            .chain(&self.env_safety)
+            .chain(&self.sys_safety)
+            .chain(&self.assumptions)
+            .chain(&self.guarantees);
         for f in all {
             if let Some((v, _)) = spec
                 .arena
@@ -83,7 +98,15 @@ impl<'a> Prepared<'a> {
                 )));
             }
         }
-        for (name, fs) in [("ENV_INIT", &env_init), ("SYS_INIT", &sys_init)] {
+        Ok(())
+    }
+
+    /// Rejects primed variables in the initial conditions, and system variables in θe
+    /// under Slugs semantics.
+    fn check_initial(&self, spec: &Spec, semantics: InitSemantics) -> Result<(), CheckError> {
+        let vocab = &spec.vocab;
+        let n_env = vocab.n_env();
+        for (name, fs) in [("ENV_INIT", &self.env_init), ("SYS_INIT", &self.sys_init)] {
             for f in fs {
                 for (v, primed) in spec.arena.support(*f) {
                     if primed {
@@ -102,16 +125,36 @@ impl<'a> Prepared<'a> {
                 }
             }
         }
-        for f in &env_safety {
+        Ok(())
+    }
+
+    /// Rejects primed system variables in ρe.
+    fn check_env_safety(&self, spec: &Spec) -> Result<(), CheckError> {
+        let n_env = spec.vocab.n_env();
+        for f in &self.env_safety {
             for (v, primed) in spec.arena.support(*f) {
                 if primed && v.index() >= n_env {
                     return Err(CheckError::Unsupported(format!(
                         "ENV_TRANS mentions the primed system variable {}'",
-                        vocab.name(v)
+                        spec.vocab.name(v)
                     )));
                 }
             }
         }
+        Ok(())
+    }
+}
+
+impl<'a> Prepared<'a> {
+    /// Compiles the spec and rejects the shapes the checker does not handle.
+    pub fn new(spec: &'a Spec, semantics: InitSemantics) -> Result<Prepared<'a>, CheckError> {
+        let vocab = &spec.vocab;
+        let n_env = vocab.n_env();
+        let words = vocab.words();
+        let fs = Formulas::of(spec);
+        fs.check_in_vocabulary(spec)?;
+        fs.check_initial(spec, semantics)?;
+        fs.check_env_safety(spec)?;
         let mut env_mask = vec![0u64; words];
         for i in 0..n_env {
             set_bit(&mut env_mask, i, true);
@@ -122,20 +165,44 @@ impl<'a> Prepared<'a> {
             spec,
             words,
             n_env,
-            n_vars,
+            n_vars: vocab.len(),
             env_mask,
-            env_init: compile(spec, &env_init),
-            sys_init: compile(spec, &sys_init),
-            env_safety: compile(spec, &env_safety),
-            sys_safety: compile(spec, &sys_safety),
-            assumptions: compile(spec, &assumptions),
-            guarantees: compile(spec, &guarantees),
-            env_moves: Remembered::new(spec, &env_safety, env_vars),
-            sys_replies: Remembered::new(spec, &sys_safety, sys_vars),
+            env_init: compile(spec, &fs.env_init),
+            sys_init: compile(spec, &fs.sys_init),
+            env_safety: compile(spec, &fs.env_safety),
+            sys_safety: compile(spec, &fs.sys_safety),
+            assumptions: compile(spec, &fs.assumptions),
+            guarantees: compile(spec, &fs.guarantees),
+            env_moves: Remembered::new(spec, &fs.env_safety, env_vars),
+            sys_replies: Remembered::new(spec, &fs.sys_safety, sys_vars),
             scratch: Vec::new(),
             ws: Workspace::default(),
             trans_ws: Workspace::default(),
         })
+    }
+
+    /// Adds an edge to `target` to the node `graph` is building, labelled with the
+    /// assumptions (labels `0..na`) and then the guarantees (labels `na..`) that hold
+    /// on the transition (cur, next).
+    pub fn push_labelled_edge(
+        &mut self,
+        graph: &mut Graph,
+        target: usize,
+        cur: &[u64],
+        next: &[u64],
+    ) {
+        let na = self.assumptions.len();
+        let e = graph.push_edge(target as u32);
+        for (k, prog) in self.assumptions.iter().enumerate() {
+            if prog.eval(cur, next, &mut self.scratch) {
+                graph.set_label(e, k);
+            }
+        }
+        for (k, prog) in self.guarantees.iter().enumerate() {
+            if prog.eval(cur, next, &mut self.scratch) {
+                graph.set_label(e, na + k);
+            }
+        }
     }
 
     /// The first conjunct of ρe false on the transition (cur, next), if any (each
@@ -319,6 +386,19 @@ pub(crate) fn check_variables(vocab: &Vocabulary, names: &[String]) -> Result<()
                 names[vocab.len()]
             ),
         });
+    }
+    Ok(())
+}
+
+/// Rejects an initial node index outside the `n` nodes.
+pub(crate) fn check_initial_indices(initial: &[u32], n: usize) -> Result<(), CheckError> {
+    for &i in initial {
+        if i as usize >= n {
+            return Err(CheckError::BadInitialIndex {
+                index: i as usize,
+                nodes: n,
+            });
+        }
     }
     Ok(())
 }
