@@ -20,8 +20,8 @@ pub mod sift;
 
 pub use biodivine::Biodivine;
 pub use manager::{Manager, Quant};
-pub use oxidd_mgr::{Oxidd, ReorderStats, Reordering, FIRST_REORDER};
-pub use probe::{choose_layout, Layout, LayoutProbe, Verdict};
+pub use oxidd_mgr::{Oxidd, ReorderStats, Reordering, FIRST_REORDER, SIFT_SHARE};
+pub use probe::{choose_layout, Layout, LayoutProbe, Verdict, PROBE_STORES, UNPROBED_VARS};
 
 use crate::logic::{FormulaArena, Node, NodeId, Player};
 use crate::solution::{Deadline, InitSemantics, Solution, SolveOptions, SolveStats};

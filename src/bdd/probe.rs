@@ -13,11 +13,11 @@ use std::time::{Duration, Instant};
 /// then costs about what the best one does (on the small Cinderella rungs the best
 /// relation has 1.8 k nodes, and filling one store of 1 Mi nodes with a bad one cost
 /// ten times the whole solve); the largest bounds the probe of a spec no order suits.
-const PROBE_STORES: [usize; 4] = [1 << 14, 1 << 16, 1 << 18, 1 << 20];
+pub const PROBE_STORES: [usize; 4] = [1 << 14, 1 << 16, 1 << 18, 1 << 20];
 
 /// Specs of at most this many variables are not probed: every order translates them
 /// at once, and FORCE is taken.
-const UNPROBED_VARS: usize = 16;
+pub const UNPROBED_VARS: usize = 16;
 
 /// How the variables are laid out for one spec.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -53,7 +53,7 @@ pub const AUTO_MAX_GRAPH_BYTES: usize = 2 << 20;
 
 /// How long `auto` lets [`bdd::LayoutProbe`] probe the BDD translation after an
 /// explicit round ran out of its budget, as a multiple of the time that round took:
-/// the two backends take turns ([`solve_auto`]), so whichever answers, the other's
+/// the two backends take turns (`solve_auto`), so whichever answers, the other's
 /// tries cost a bounded multiple of its time. The probe is decided by nodes (a
 /// translation that fits the probe store is tractable) and the time only stops
 /// translations that crawl (skill games: pickplace_4x8 does not translate within

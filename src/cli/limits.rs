@@ -30,7 +30,7 @@ pub struct Limits {
 }
 
 /// The longest time limit accepted, in seconds (some 30,000 years).
-const MAX_SECONDS: f64 = 1e12;
+pub const MAX_SECONDS: f64 = 1e12;
 
 /// Parses a number of seconds in (0, [`MAX_SECONDS`]).
 pub fn parse_seconds(s: &str) -> Result<f64, String> {
