@@ -20,7 +20,7 @@
 //!   which goes to `[SYS_TRANS_HARD]`: the paper treats φ^s_t,task as hard (section 5.2).
 
 use super::predicates::{ground, GroundedPredicate, Predicate};
-use super::{EncodeError, SkillModel};
+use super::{EncodeError, Partition, SkillModel};
 use crate::logic::{FormulaArena, NodeId, Player, VarId, Vocabulary};
 use crate::spec::{ExtraSection, IntVar, Line, Origin, Section, Spec};
 use hashbrown::HashMap;
@@ -100,97 +100,9 @@ pub fn encode_with_predicates(
     file: &str,
 ) -> Result<Spec, EncodeError> {
     model.validate()?;
-    let symbols: Vec<String> = model.symbols.iter().map(|s| s.name.clone()).collect();
-    let skills: Vec<String> = model.skill_vars().into_iter().map(|v| v.name).collect();
-    // A given skill split into partitions may still be named in the task (e.g. a
-    // fairness `f_to_c -> green_at_C` written before learning split `f_to_c`): the name
-    // stands for "one of its partitions runs".
-    let aliases: HashMap<String, Vec<usize>> = model
-        .skills
-        .iter()
-        .filter(|s| s.partitions.len() > 1 && !skills.contains(&s.name))
-        .map(|s| {
-            let parts = model
-                .skill_vars()
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| model.skills[v.skill].name == s.name)
-                .map(|(k, _)| k)
-                .collect();
-            (s.name.clone(), parts)
-        })
-        .collect();
-    let mut grounded: HashMap<String, GroundedPredicate> = HashMap::new();
-    for (i, p) in predicates.iter().enumerate() {
-        let path = format!("predicates[{i}]");
-        super::check_name(&p.name, &format!("{path}.name"))?;
-        if symbols.contains(&p.name)
-            || skills.contains(&p.name)
-            || aliases.contains_key(&p.name)
-            || grounded.contains_key(&p.name)
-        {
-            return Err(EncodeError::Duplicate(p.name.clone()));
-        }
-        grounded.insert(p.name.clone(), ground(model, p, &path)?);
-    }
-
-    // Declare the model's variables in the task text so that it parses; they go at the
-    // end so that the task's own line numbers stay right in errors.
-    let (ins, outs) = task_declarations(task);
-    for n in &outs {
-        if symbols.contains(n) || grounded.contains_key(n) {
-            return Err(EncodeError::WrongPlayer {
-                name: n.clone(),
-                declared: "an output",
-                expected: "an input (a symbol)",
-            });
-        }
-    }
-    for n in &ins {
-        if skills.contains(n) {
-            return Err(EncodeError::WrongPlayer {
-                name: n.clone(),
-                declared: "an input",
-                expected: "an output (a skill)",
-            });
-        }
-    }
-    let mut text = task.to_string();
-    text.push_str("\n[INPUT]\n");
-    let mut preds: Vec<&String> = grounded.keys().collect();
-    preds.sort();
-    for n in symbols.iter().chain(preds).filter(|n| !ins.contains(n)) {
-        text.push_str(n);
-        text.push('\n');
-    }
-    text.push_str("\n[OUTPUT]\n");
-    let mut alias_names: Vec<&String> = aliases.keys().collect();
-    alias_names.sort();
-    for n in skills
-        .iter()
-        .chain(alias_names)
-        .filter(|n| !outs.contains(n))
-    {
-        text.push_str(n);
-        text.push('\n');
-    }
-    let t = crate::spec::structured::parse(&text, file)?;
-
-    // The final order: symbols, task inputs, skills, task outputs.
-    let mut env = symbols.clone();
-    let mut sys = skills.clone();
-    for (_, v) in t.vocab.iter() {
-        match v.player {
-            Player::Env if !symbols.contains(&v.name) && !grounded.contains_key(&v.name) => {
-                env.push(v.name.clone())
-            }
-            Player::Sys if !skills.contains(&v.name) && !aliases.contains_key(&v.name) => {
-                sys.push(v.name.clone())
-            }
-            _ => {}
-        }
-    }
-    let vocab = Vocabulary::new(env, sys).map_err(EncodeError::Duplicate)?;
+    let names = Names::new(model, predicates)?;
+    let t = names.parse_task(task, file)?;
+    let vocab = names.vocabulary(&t)?;
     let mut remap: HashMap<VarId, VarId> = HashMap::new();
     for (id, v) in t.vocab.iter() {
         // Every task name but the predicates (replaced below) is in the new vocabulary.
@@ -211,185 +123,400 @@ pub fn encode_with_predicates(
         })
         .collect();
 
-    let sym_var: Vec<VarId> = (0..symbols.len()).map(|i| VarId(i as u32)).collect();
-    let n_env = spec.vocab.n_env();
-    let skill_var: Vec<VarId> = (0..skills.len())
-        .map(|i| VarId((n_env + i) as u32))
-        .collect();
-    let sym = |name: &str| -> VarId {
-        // Validation proved every name in the model resolves.
-        sym_var[model.symbol_index(name).unwrap_or(0)]
-    };
-    let a = &mut spec.arena;
+    let vars = ModelVars::new(model, &names, spec.vocab.n_env());
+    vars.write(&mut spec);
+    TaskVars::new(&names, &t, &remap, &vars).write(&t, &mut spec);
+    Ok(spec)
+}
 
-    let mut env_trans = Vec::new();
-    let mut sys_trans = Vec::new();
-    for (k, v) in model.skill_vars().iter().enumerate() {
-        let part = &model.skills[v.skill].partitions[v.partition];
-        // Eq. 2.
+/// The names a task may use besides its own variables, and what each stands for.
+struct Names {
+    /// The model's symbols, in model order.
+    symbols: Vec<String>,
+    /// The model's skill partitions, in model order.
+    skills: Vec<String>,
+    /// Each given skill split into partitions, with the indices of its partitions.
+    aliases: HashMap<String, Vec<usize>>,
+    /// The task's predicates, grounded on the model.
+    grounded: HashMap<String, GroundedPredicate>,
+}
+
+impl Names {
+    /// The model's names, and the predicates grounded on it under names of their own.
+    fn new(model: &SkillModel, predicates: &[Predicate]) -> Result<Self, EncodeError> {
+        let symbols: Vec<String> = model.symbols.iter().map(|s| s.name.clone()).collect();
+        let skills: Vec<String> = model.skill_vars().into_iter().map(|v| v.name).collect();
+        let aliases = split_skill_aliases(model, &skills);
+        let mut names = Names {
+            symbols,
+            skills,
+            aliases,
+            grounded: HashMap::new(),
+        };
+        for (i, p) in predicates.iter().enumerate() {
+            let path = format!("predicates[{i}]");
+            super::check_name(&p.name, &format!("{path}.name"))?;
+            if names.symbols.contains(&p.name)
+                || names.skills.contains(&p.name)
+                || names.aliases.contains_key(&p.name)
+                || names.grounded.contains_key(&p.name)
+            {
+                return Err(EncodeError::Duplicate(p.name.clone()));
+            }
+            names
+                .grounded
+                .insert(p.name.clone(), ground(model, p, &path)?);
+        }
+        Ok(names)
+    }
+
+    /// The task parsed with the model's variables declared, after checking that it
+    /// declares no symbol or predicate as an output and no skill as an input.
+    fn parse_task(&self, task: &str, file: &str) -> Result<Spec, EncodeError> {
+        // Declare the model's variables in the task text so that it parses; they go at
+        // the end so that the task's own line numbers stay right in errors.
+        let (ins, outs) = task_declarations(task);
+        for n in &outs {
+            if self.symbols.contains(n) || self.grounded.contains_key(n) {
+                return Err(EncodeError::WrongPlayer {
+                    name: n.clone(),
+                    declared: "an output",
+                    expected: "an input (a symbol)",
+                });
+            }
+        }
+        for n in &ins {
+            if self.skills.contains(n) {
+                return Err(EncodeError::WrongPlayer {
+                    name: n.clone(),
+                    declared: "an input",
+                    expected: "an output (a skill)",
+                });
+            }
+        }
+        let mut text = task.to_string();
+        text.push_str("\n[INPUT]\n");
+        let mut preds: Vec<&String> = self.grounded.keys().collect();
+        preds.sort();
+        for n in self
+            .symbols
+            .iter()
+            .chain(preds)
+            .filter(|n| !ins.contains(n))
+        {
+            text.push_str(n);
+            text.push('\n');
+        }
+        text.push_str("\n[OUTPUT]\n");
+        let mut alias_names: Vec<&String> = self.aliases.keys().collect();
+        alias_names.sort();
+        for n in self
+            .skills
+            .iter()
+            .chain(alias_names)
+            .filter(|n| !outs.contains(n))
+        {
+            text.push_str(n);
+            text.push('\n');
+        }
+        Ok(crate::spec::structured::parse(&text, file)?)
+    }
+
+    /// The encoded spec's vocabulary, in the final order: symbols, task inputs, skills,
+    /// task outputs (predicates and aliases are replaced, so they are not variables).
+    fn vocabulary(&self, t: &Spec) -> Result<Vocabulary, EncodeError> {
+        let mut env = self.symbols.clone();
+        let mut sys = self.skills.clone();
+        for (_, v) in t.vocab.iter() {
+            match v.player {
+                Player::Env
+                    if !self.symbols.contains(&v.name) && !self.grounded.contains_key(&v.name) =>
+                {
+                    env.push(v.name.clone())
+                }
+                Player::Sys
+                    if !self.skills.contains(&v.name) && !self.aliases.contains_key(&v.name) =>
+                {
+                    sys.push(v.name.clone())
+                }
+                _ => {}
+            }
+        }
+        Vocabulary::new(env, sys).map_err(EncodeError::Duplicate)
+    }
+}
+
+/// A given skill split into partitions may still be named in the task (e.g. a fairness
+/// `f_to_c -> green_at_C` written before learning split `f_to_c`): the name stands for
+/// "one of its partitions runs". Maps each such name to its partitions' indices.
+fn split_skill_aliases(model: &SkillModel, skills: &[String]) -> HashMap<String, Vec<usize>> {
+    model
+        .skills
+        .iter()
+        .filter(|s| s.partitions.len() > 1 && !skills.contains(&s.name))
+        .map(|s| {
+            let parts = model
+                .skill_vars()
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| model.skills[v.skill].name == s.name)
+                .map(|(k, _)| k)
+                .collect();
+            (s.name.clone(), parts)
+        })
+        .collect()
+}
+
+/// The model and the variables of the encoded spec that stand for its symbols and skills.
+struct ModelVars<'m> {
+    /// The model being encoded.
+    model: &'m SkillModel,
+    /// Each symbol's variable, in model order.
+    sym_var: Vec<VarId>,
+    /// Each skill partition's variable, in model order.
+    skill_var: Vec<VarId>,
+}
+
+impl<'m> ModelVars<'m> {
+    /// The symbols first, the skills after the `n_env` inputs.
+    fn new(model: &'m SkillModel, names: &Names, n_env: usize) -> Self {
+        let sym_var: Vec<VarId> = (0..names.symbols.len()).map(|i| VarId(i as u32)).collect();
+        let skill_var: Vec<VarId> = (0..names.skills.len())
+            .map(|i| VarId((n_env + i) as u32))
+            .collect();
+        ModelVars {
+            model,
+            sym_var,
+            skill_var,
+        }
+    }
+
+    /// The variable of the symbol named `name`.
+    fn sym(&self, name: &str) -> VarId {
+        // Validation proved every name in the model resolves.
+        self.sym_var[self.model.symbol_index(name).unwrap_or(0)]
+    }
+
+    /// Fills `spec`'s sections with φ_skills: eqs. 2, 4 and 5, both mutual exclusions
+    /// and the start.
+    fn write(&self, spec: &mut Spec) {
+        let a = &mut spec.arena;
+        let mut env_trans = Vec::new();
+        let mut sys_trans = Vec::new();
+        for (k, v) in self.model.skill_vars().iter().enumerate() {
+            let part = &self.model.skills[v.skill].partitions[v.partition];
+            sys_trans.push(self.precondition(a, part, k));
+            env_trans.push(self.effect(a, part, k));
+        }
+        env_trans.push(self.no_action(a));
+
+        let factor_vars: Vec<Vec<VarId>> = (0..self.model.factors.len())
+            .map(|f| {
+                self.model
+                    .symbols_of(f)
+                    .into_iter()
+                    .map(|i| self.sym_var[i])
+                    .collect()
+            })
+            .collect();
+        let mut env_hard = Vec::new();
+        for vars in &factor_vars {
+            env_hard.extend(at_most_one(a, vars, false));
+            env_hard.extend(at_most_one(a, vars, true));
+        }
+        let mut sys_hard = at_most_one(a, &self.skill_var, false);
+        sys_hard.extend(at_most_one(a, &self.skill_var, true));
+
+        // The start, as the skills' own invariants require it: at most one symbol of
+        // each factor (the transition rules exclude other starts anyway, since the
+        // environment has no move there, but without this line every one of them is a
+        // game state) and no skill running (without it, the robotics semantics would
+        // have to win from every combination of running skills). They belong to the
+        // model, not to a task, so that one task file encodes on any model of its
+        // domain, learned or written.
+        let mut env_init = Vec::new();
+        for vars in &factor_vars {
+            env_init.extend(at_most_one(a, vars, false));
+        }
+        let sys_init = self.none_running(a);
+
+        spec.env_init = env_init.into_iter().map(generated).collect();
+        spec.sys_init = sys_init.into_iter().map(generated).collect();
+        spec.env_trans = env_trans.into_iter().map(generated).collect();
+        spec.sys_trans = sys_trans.into_iter().map(generated).collect();
+        spec.env_trans_hard = env_hard.into_iter().map(generated).collect();
+        spec.sys_trans_hard = sys_hard.into_iter().map(generated).collect();
+    }
+
+    /// Eq. 2 for partition `k`: it may run next only where a precondition holds next.
+    fn precondition(&self, a: &mut FormulaArena, part: &Partition, k: usize) -> NodeId {
         let combos: Vec<NodeId> = part
             .precondition
             .iter()
             .map(|c| {
-                let lits: Vec<NodeId> = c.iter().map(|n| a.var(sym(n), true)).collect();
+                let lits: Vec<NodeId> = c.iter().map(|n| a.var(self.sym(n), true)).collect();
                 a.and(lits)
             })
             .collect();
         let any = a.or(combos);
         let none = a.not(any);
-        let run_next = a.var(skill_var[k], true);
+        let run_next = a.var(self.skill_var[k], true);
         let not_run = a.not(run_next);
-        sys_trans.push(a.implies(none, not_run));
-        // Eq. 4.
+        a.implies(none, not_run)
+    }
+
+    /// Eq. 4 for partition `k`: while it runs, one of its outcomes happens next.
+    fn effect(&self, a: &mut FormulaArena, part: &Partition, k: usize) -> NodeId {
         let outcomes: Vec<NodeId> = part
             .outcomes
             .iter()
             .map(|o| {
                 let mut conj: Vec<NodeId> = Vec::new();
-                conj.extend(o.becomes_true.iter().map(|n| a.var(sym(n), true)));
+                conj.extend(o.becomes_true.iter().map(|n| a.var(self.sym(n), true)));
                 for n in &o.becomes_false {
-                    let x = a.var(sym(n), true);
+                    let x = a.var(self.sym(n), true);
                     conj.push(a.not(x));
                 }
                 for n in &o.stay {
-                    let now = a.var(sym(n), false);
-                    let next = a.var(sym(n), true);
+                    let now = a.var(self.sym(n), false);
+                    let next = a.var(self.sym(n), true);
                     conj.push(a.iff(now, next));
                 }
                 a.and(conj)
             })
             .collect();
         let effect = a.or(outcomes);
-        let running = a.var(skill_var[k], false);
-        env_trans.push(a.implies(running, effect));
+        let running = a.var(self.skill_var[k], false);
+        a.implies(running, effect)
     }
-    // Eq. 5.
-    let idle: Vec<NodeId> = skill_var
-        .iter()
-        .map(|&s| {
-            let x = a.var(s, false);
-            a.not(x)
-        })
-        .collect();
-    let idle = a.and(idle);
-    let keep: Vec<NodeId> = sym_var
-        .iter()
-        .map(|&s| {
-            let now = a.var(s, false);
-            let next = a.var(s, true);
-            a.iff(now, next)
-        })
-        .collect();
-    let keep = a.and(keep);
-    env_trans.push(a.implies(idle, keep));
 
-    let factor_vars: Vec<Vec<VarId>> = (0..model.factors.len())
-        .map(|f| {
-            model
-                .symbols_of(f)
-                .into_iter()
-                .map(|i| sym_var[i])
-                .collect()
-        })
-        .collect();
-    let mut env_hard = Vec::new();
-    for vars in &factor_vars {
-        env_hard.extend(at_most_one(a, vars, false));
-        env_hard.extend(at_most_one(a, vars, true));
+    /// Eq. 5: while no skill runs, every symbol keeps its value.
+    fn no_action(&self, a: &mut FormulaArena) -> NodeId {
+        let idle = self.none_running(a);
+        let idle = a.and(idle);
+        let keep: Vec<NodeId> = self
+            .sym_var
+            .iter()
+            .map(|&s| {
+                let now = a.var(s, false);
+                let next = a.var(s, true);
+                a.iff(now, next)
+            })
+            .collect();
+        let keep = a.and(keep);
+        a.implies(idle, keep)
     }
-    let mut sys_hard = at_most_one(a, &skill_var, false);
-    sys_hard.extend(at_most_one(a, &skill_var, true));
 
-    // The start, as the skills' own invariants require it: at most one symbol of each
-    // factor (the transition rules exclude other starts anyway, since the environment
-    // has no move there, but without this line every one of them is a game state) and
-    // no skill running (without it, the robotics semantics would have to win from every
-    // combination of running skills). They belong to the model, not to a task, so that
-    // one task file encodes on any model of its domain, learned or written.
-    let mut env_init = Vec::new();
-    for vars in &factor_vars {
-        env_init.extend(at_most_one(a, vars, false));
+    /// `!a` for every skill partition a, current copy.
+    fn none_running(&self, a: &mut FormulaArena) -> Vec<NodeId> {
+        self.skill_var
+            .iter()
+            .map(|&s| {
+                let x = a.var(s, false);
+                a.not(x)
+            })
+            .collect()
     }
-    let sys_init: Vec<NodeId> = skill_var
-        .iter()
-        .map(|&s| {
-            let x = a.var(s, false);
-            a.not(x)
-        })
-        .collect();
+}
 
-    spec.env_init = env_init.into_iter().map(generated).collect();
-    spec.sys_init = sys_init.into_iter().map(generated).collect();
-    spec.env_trans = env_trans.into_iter().map(generated).collect();
-    spec.sys_trans = sys_trans.into_iter().map(generated).collect();
-    spec.env_trans_hard = env_hard.into_iter().map(generated).collect();
-    spec.sys_trans_hard = sys_hard.into_iter().map(generated).collect();
+/// What each of the task's variables becomes in the encoded spec.
+struct TaskVars<'a> {
+    /// The task's predicate variables, with what they ground to.
+    by_var: HashMap<VarId, &'a GroundedPredicate>,
+    /// The task's alias variables, with their partitions' indices.
+    by_alias: HashMap<VarId, &'a Vec<usize>>,
+    /// Every other task variable's new variable.
+    remap: &'a HashMap<VarId, VarId>,
+    /// The model's variables, which predicates and aliases are written over.
+    vars: &'a ModelVars<'a>,
+}
 
-    // The task's sections, with its variables renumbered and its predicates replaced
-    // by their symbols.
-    let by_var: HashMap<VarId, &GroundedPredicate> = t
-        .vocab
-        .iter()
-        .filter_map(|(id, v)| grounded.get(&v.name).map(|g| (id, g)))
-        .collect();
-    let by_alias: HashMap<VarId, &Vec<usize>> = t
-        .vocab
-        .iter()
-        .filter_map(|(id, v)| aliases.get(&v.name).map(|a| (id, a)))
-        .collect();
-    let mut map = |arena: &mut FormulaArena, v: VarId, primed: bool| {
-        if let Some(g) = by_var.get(&v) {
-            return g.formula(arena, &sym_var, primed);
+impl<'a> TaskVars<'a> {
+    /// The replacements for the variables of the parsed task `t`.
+    fn new(
+        names: &'a Names,
+        t: &Spec,
+        remap: &'a HashMap<VarId, VarId>,
+        vars: &'a ModelVars<'a>,
+    ) -> Self {
+        let by_var = t
+            .vocab
+            .iter()
+            .filter_map(|(id, v)| names.grounded.get(&v.name).map(|g| (id, g)))
+            .collect();
+        let by_alias = t
+            .vocab
+            .iter()
+            .filter_map(|(id, v)| names.aliases.get(&v.name).map(|a| (id, a)))
+            .collect();
+        TaskVars {
+            by_var,
+            by_alias,
+            remap,
+            vars,
         }
-        if let Some(parts) = by_alias.get(&v) {
+    }
+
+    /// The formula that task variable `v` (next copy if `primed`) becomes in `arena`.
+    fn leaf(&self, arena: &mut FormulaArena, v: VarId, primed: bool) -> NodeId {
+        if let Some(g) = self.by_var.get(&v) {
+            return g.formula(arena, &self.vars.sym_var, primed);
+        }
+        if let Some(parts) = self.by_alias.get(&v) {
             let lits: Vec<NodeId> = parts
                 .iter()
-                .map(|&k| arena.var(skill_var[k], primed))
+                .map(|&k| arena.var(self.vars.skill_var[k], primed))
                 .collect();
             return arena.or(lits);
         }
-        arena.var(remap[&v], primed)
-    };
-    for (from, to) in [
-        (Section::EnvInit, Section::EnvInit),
-        (Section::SysInit, Section::SysInit),
-        (Section::EnvTrans, Section::EnvTrans),
-        (Section::EnvTransHard, Section::EnvTransHard),
-        (Section::SysTrans, Section::SysTransHard),
-        (Section::SysTransHard, Section::SysTransHard),
-        (Section::EnvLiveness, Section::EnvLiveness),
-        (Section::SysLiveness, Section::SysLiveness),
-    ] {
-        for l in t.section(from) {
-            let formula = spec.arena.import_with(&t.arena, l.formula, &mut map);
-            // Range lines of integers stay where the reader puts them, so that the
-            // written file reads back the same.
-            let to = if matches!(l.origin, Origin::RangeLimit(_)) {
-                from
-            } else {
-                to
-            };
-            spec.section_mut(to).push(Line {
-                formula,
-                origin: l.origin,
+        arena.var(self.remap[&v], primed)
+    }
+
+    /// Appends the task `t`'s sections to `spec`'s, with its variables renumbered and
+    /// its predicates replaced by their symbols.
+    fn write(&self, t: &Spec, spec: &mut Spec) {
+        let mut map =
+            |arena: &mut FormulaArena, v: VarId, primed: bool| self.leaf(arena, v, primed);
+        for (from, to) in [
+            (Section::EnvInit, Section::EnvInit),
+            (Section::SysInit, Section::SysInit),
+            (Section::EnvTrans, Section::EnvTrans),
+            (Section::EnvTransHard, Section::EnvTransHard),
+            (Section::SysTrans, Section::SysTransHard),
+            (Section::SysTransHard, Section::SysTransHard),
+            (Section::EnvLiveness, Section::EnvLiveness),
+            (Section::SysLiveness, Section::SysLiveness),
+        ] {
+            for l in t.section(from) {
+                let formula = spec.arena.import_with(&t.arena, l.formula, &mut map);
+                // Range lines of integers stay where the reader puts them, so that the
+                // written file reads back the same.
+                let to = if matches!(l.origin, Origin::RangeLimit(_)) {
+                    from
+                } else {
+                    to
+                };
+                spec.section_mut(to).push(Line {
+                    formula,
+                    origin: l.origin,
+                });
+            }
+        }
+        for x in &t.extra {
+            let lines = x
+                .lines
+                .iter()
+                .map(|l| Line {
+                    formula: spec.arena.import_with(&t.arena, l.formula, &mut map),
+                    origin: l.origin,
+                })
+                .collect();
+            spec.extra.push(ExtraSection {
+                header: x.header.clone(),
+                lines,
             });
         }
     }
-    for x in &t.extra {
-        let lines = x
-            .lines
-            .iter()
-            .map(|l| Line {
-                formula: spec.arena.import_with(&t.arena, l.formula, &mut map),
-                origin: l.origin,
-            })
-            .collect();
-        spec.extra.push(ExtraSection {
-            header: x.header.clone(),
-            lines,
-        });
-    }
-    Ok(spec)
 }
 
 /// The task's predicates as formulas over the symbols of `spec` (encoded from `model`),
