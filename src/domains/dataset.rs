@@ -192,34 +192,60 @@ pub fn parse(
     dir: &Path,
     skills: &[String],
 ) -> Result<Transitions, DatasetError> {
-    let at = |line: usize, col: usize, kind: DatasetErrorKind| DatasetError {
+    let mut lines = text.lines().enumerate();
+    let Some((_, header)) = lines.next().filter(|(_, l)| !l.trim().is_empty()) else {
+        return Err(error_at(file, 1, 1, DatasetErrorKind::MissingHeader));
+    };
+    let reader = RowReader {
+        file,
+        dir,
+        skills,
+        layout: layout(header.trim_end_matches('\r'), file)?,
+    };
+    let mut rows = Vec::new();
+    for (i, raw) in lines {
+        let raw = raw.trim_end_matches('\r');
+        if raw.trim().is_empty() {
+            continue;
+        }
+        rows.push(reader.row(i + 1, raw)?);
+    }
+    Ok(Transitions {
+        state_variables: reader.layout.state_variables,
+        images: reader.layout.images,
+        skills: skills.to_vec(),
+        rows,
+    })
+}
+
+/// An error at `line` and `col` of `file`.
+fn error_at(file: &str, line: usize, col: usize, kind: DatasetErrorKind) -> DatasetError {
+    DatasetError {
         file: file.to_string(),
         line,
         col,
         kind,
-    };
-    let mut lines = text.lines().enumerate();
-    let Some((_, header)) = lines.next().filter(|(_, l)| !l.trim().is_empty()) else {
-        return Err(at(1, 1, DatasetErrorKind::MissingHeader));
-    };
-    let head = cells(header.trim_end_matches('\r'));
+    }
+}
+
+/// The shape of the rows, as the header gives it.
+struct Layout {
+    /// The state variables, from the `pre_` columns.
+    state_variables: Vec<String>,
+    /// The index of the `skill` column.
+    skill_col: usize,
+    /// How many cells a row has.
+    width: usize,
+    /// Whether the readings are images.
+    images: bool,
+}
+
+/// Reads the header, line 1 of `file`: `episode,step,pre_...,skill,post_...,executable`.
+fn layout(header: &str, file: &str) -> Result<Layout, DatasetError> {
+    let head = cells(header);
     let names: Vec<&str> = head.iter().map(|c| c.1).collect();
-    let bad = |col: usize, m: String| at(1, col, DatasetErrorKind::BadHeader(m));
-    if names.first() != Some(&"episode") {
-        // A first line of numbers means the header was left out.
-        let kind = if names.first().is_some_and(|n| n.parse::<f64>().is_ok()) {
-            DatasetErrorKind::MissingHeader
-        } else {
-            DatasetErrorKind::BadHeader("the first column must be `episode`".into())
-        };
-        return Err(at(1, 1, kind));
-    }
-    if names.get(1) != Some(&"step") {
-        return Err(bad(
-            head.get(1).map_or(1, |c| c.0),
-            "the second column must be `step`".into(),
-        ));
-    }
+    let bad = |col: usize, m: String| error_at(file, 1, col, DatasetErrorKind::BadHeader(m));
+    check_leading_columns(&head, file)?;
     let Some(skill_col) = names.iter().position(|&n| n == "skill") else {
         return Err(bad(1, "no `skill` column".into()));
     };
@@ -255,22 +281,67 @@ pub fn parse(
         return Err(bad(1, "no state columns".into()));
     }
     let images = pre == ["image"];
-    let skill_of = |line: usize, col: usize, name: &str| {
-        skills
+    Ok(Layout {
+        state_variables: pre,
+        skill_col,
+        width: want,
+        images,
+    })
+}
+
+/// Checks that the header `head` (its cells) starts with `episode,step`.
+fn check_leading_columns(head: &[(usize, &str)], file: &str) -> Result<(), DatasetError> {
+    let first = head.first().map(|c| c.1);
+    if first != Some("episode") {
+        // A first line of numbers means the header was left out.
+        let kind = if first.is_some_and(|n| n.parse::<f64>().is_ok()) {
+            DatasetErrorKind::MissingHeader
+        } else {
+            DatasetErrorKind::BadHeader("the first column must be `episode`".into())
+        };
+        return Err(error_at(file, 1, 1, kind));
+    }
+    if head.get(1).map(|c| c.1) != Some("step") {
+        let col = head.get(1).map_or(1, |c| c.0);
+        let m = "the second column must be `step`".into();
+        return Err(error_at(file, 1, col, DatasetErrorKind::BadHeader(m)));
+    }
+    Ok(())
+}
+
+/// What the rows of one file are read against.
+struct RowReader<'a> {
+    /// The file, for errors.
+    file: &'a str,
+    /// The folder image paths are relative to.
+    dir: &'a Path,
+    /// The given skills.
+    skills: &'a [String],
+    /// The header's shape.
+    layout: Layout,
+}
+
+impl RowReader<'_> {
+    /// An error at `line` and `col` of the file.
+    fn at(&self, line: usize, col: usize, kind: DatasetErrorKind) -> DatasetError {
+        error_at(self.file, line, col, kind)
+    }
+
+    /// The index of the given skill `name`, found at `line` and `col`.
+    fn skill_of(&self, line: usize, col: usize, name: &str) -> Result<usize, DatasetError> {
+        self.skills
             .iter()
             .position(|s| s == name)
-            .ok_or_else(|| at(line, col, DatasetErrorKind::UnknownSkill(name.to_string())))
-    };
-    let mut rows = Vec::new();
-    for (i, raw) in lines {
-        let line = i + 1;
-        let raw = raw.trim_end_matches('\r');
-        if raw.trim().is_empty() {
-            continue;
-        }
+            .ok_or_else(|| self.at(line, col, DatasetErrorKind::UnknownSkill(name.to_string())))
+    }
+
+    /// Reads the row `raw` (not blank) at `line`.
+    fn row(&self, line: usize, raw: &str) -> Result<Transition, DatasetError> {
+        let want = self.layout.width;
+        let skill_col = self.layout.skill_col;
         let c = cells(raw);
         if c.len() != want {
-            return Err(at(
+            return Err(self.at(
                 line,
                 1,
                 DatasetErrorKind::ColumnCount {
@@ -281,94 +352,97 @@ pub fn parse(
         }
         let int = |k: usize| -> Result<u64, DatasetError> {
             c[k].1.parse::<u64>().map_err(|_| {
-                at(
+                self.at(
                     line,
                     c[k].0,
                     DatasetErrorKind::NotInteger(c[k].1.to_string()),
                 )
             })
         };
-        let reading = |from: usize| -> Result<Observation, DatasetError> {
-            if images {
-                let (col, name) = c[from];
-                // Images are named relative to the dataset's folder; a name that leaves
-                // it (absolute, or through `..`) is refused rather than followed.
-                let rel = Path::new(name);
-                if rel.is_absolute()
-                    || rel
-                        .components()
-                        .any(|c| !matches!(c, std::path::Component::Normal(_)))
-                {
-                    return Err(at(
-                        line,
-                        col,
-                        DatasetErrorKind::ImageOutside(name.to_string()),
-                    ));
-                }
-                let p = dir.join(rel);
-                let bytes = std::fs::File::open(&p)
-                    .and_then(|f| {
-                        let mut b = Vec::new();
-                        std::io::Read::read_to_end(
-                            &mut std::io::Read::take(f, MAX_IMAGE_BYTES + 1),
-                            &mut b,
-                        )?;
-                        Ok(b)
-                    })
-                    .map_err(|_| {
-                        at(
-                            line,
-                            col,
-                            DatasetErrorKind::MissingImage(p.display().to_string()),
-                        )
-                    })?;
-                // Decoded in full, so that a truncated or corrupt image is found here,
-                // at its row, and not later inside the learner.
-                let decoded = if bytes.len() as u64 > MAX_IMAGE_BYTES {
-                    Err(format!("more than {MAX_IMAGE_BYTES} bytes"))
-                } else {
-                    super::GrayImage::from_png(&bytes).map_err(|e| e.to_string())
-                };
-                if let Err(why) = decoded {
-                    return Err(at(
-                        line,
-                        col,
-                        DatasetErrorKind::NotPng(p.display().to_string(), why),
-                    ));
-                }
-                return Ok(Observation::Image(p));
-            }
-            let mut x = Vec::with_capacity(pre.len());
-            for &(col, v) in &c[from..from + pre.len()] {
-                match v.parse::<f64>() {
-                    Ok(f) if f.is_finite() => x.push(f),
-                    _ => return Err(at(line, col, DatasetErrorKind::NotNumeric(v.to_string()))),
-                }
-            }
-            Ok(Observation::State(x))
-        };
         let (ecol, ex) = c[want - 1];
         let mut executable = Vec::new();
         let mut col = ecol;
         if !ex.is_empty() {
             for name in ex.split(';') {
-                executable.push(skill_of(line, col, name)?);
+                executable.push(self.skill_of(line, col, name)?);
                 col += name.chars().count() + 1;
             }
         }
-        rows.push(Transition {
+        Ok(Transition {
             episode: int(0)?,
             step: int(1)?,
-            pre: reading(2)?,
-            skill: skill_of(line, c[skill_col].0, c[skill_col].1)?,
-            post: reading(skill_col + 1)?,
+            pre: self.reading(line, &c, 2)?,
+            skill: self.skill_of(line, c[skill_col].0, c[skill_col].1)?,
+            post: self.reading(line, &c, skill_col + 1)?,
             executable,
-        });
+        })
     }
-    Ok(Transitions {
-        state_variables: pre,
-        images,
-        skills: skills.to_vec(),
-        rows,
-    })
+
+    /// The reading whose cells start at index `from` of the row `c` at `line`.
+    fn reading(
+        &self,
+        line: usize,
+        c: &[(usize, &str)],
+        from: usize,
+    ) -> Result<Observation, DatasetError> {
+        if self.layout.images {
+            let (col, name) = c[from];
+            return self.image(line, col, name);
+        }
+        let n = self.layout.state_variables.len();
+        let mut x = Vec::with_capacity(n);
+        for &(col, v) in &c[from..from + n] {
+            match v.parse::<f64>() {
+                Ok(f) if f.is_finite() => x.push(f),
+                _ => return Err(self.at(line, col, DatasetErrorKind::NotNumeric(v.to_string()))),
+            }
+        }
+        Ok(Observation::State(x))
+    }
+
+    /// The image named `name`, in the cell at `line` and `col`, checked to decode.
+    fn image(&self, line: usize, col: usize, name: &str) -> Result<Observation, DatasetError> {
+        // Images are named relative to the dataset's folder; a name that leaves it
+        // (absolute, or through `..`) is refused rather than followed.
+        let rel = Path::new(name);
+        if rel.is_absolute()
+            || rel
+                .components()
+                .any(|c| !matches!(c, std::path::Component::Normal(_)))
+        {
+            return Err(self.at(line, col, DatasetErrorKind::ImageOutside(name.to_string())));
+        }
+        let p = self.dir.join(rel);
+        let bytes = std::fs::File::open(&p)
+            .and_then(|f| {
+                let mut b = Vec::new();
+                std::io::Read::read_to_end(
+                    &mut std::io::Read::take(f, MAX_IMAGE_BYTES + 1),
+                    &mut b,
+                )?;
+                Ok(b)
+            })
+            .map_err(|_| {
+                self.at(
+                    line,
+                    col,
+                    DatasetErrorKind::MissingImage(p.display().to_string()),
+                )
+            })?;
+        // Decoded in full, so that a truncated or corrupt image is found here, at its
+        // row, and not later inside the learner.
+        let decoded = if bytes.len() as u64 > MAX_IMAGE_BYTES {
+            Err(format!("more than {MAX_IMAGE_BYTES} bytes"))
+        } else {
+            super::GrayImage::from_png(&bytes).map_err(|e| e.to_string())
+        };
+        if let Err(why) = decoded {
+            return Err(self.at(
+                line,
+                col,
+                DatasetErrorKind::NotPng(p.display().to_string(), why),
+            ));
+        }
+        Ok(Observation::Image(p))
+    }
 }
