@@ -432,15 +432,20 @@ fn capped_threads(asked: usize) -> usize {
     }
 }
 
-/// Runs `bench`; returns 0 when every row agrees with every reference it has, 1 otherwise.
-pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
-    if !(args.timeout > 0.0 && args.timeout.is_finite()) {
+/// `--timeout SECS` as a duration; anything but a positive finite number is an error.
+pub(crate) fn positive_timeout(secs: f64) -> Result<Duration, CliError> {
+    if !(secs > 0.0 && secs.is_finite()) {
         return Err(CliError::Other(
             "--timeout must be a positive number of seconds".into(),
         ));
     }
+    Ok(Duration::from_secs_f64(secs))
+}
+
+/// Runs `bench`; returns 0 when every row agrees with every reference it has, 1 otherwise.
+pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
+    let timeout = positive_timeout(args.timeout)?;
     let start = Instant::now();
-    let timeout = Duration::from_secs_f64(args.timeout);
     let jobs = collect(&args.dirs, args.robotics_init)?;
     let runner = SlugsRunner::from_env();
     let opts = SolveOptions {
