@@ -442,6 +442,87 @@ pub(crate) fn positive_timeout(secs: f64) -> Result<Duration, CliError> {
     Ok(Duration::from_secs_f64(secs))
 }
 
+/// What every spec of a run is solved with.
+struct Plan<'a> {
+    /// The command line.
+    args: &'a BenchArgs,
+    /// Slugs, when `SLUGS` and `SLUGS_COMPILER` are set.
+    runner: Option<SlugsRunner>,
+    /// The limits and semantics of every solve; its deadline is the run's.
+    opts: SolveOptions,
+    /// How long a Slugs run may take.
+    timeout: Duration,
+    /// The worker threads our solver runs on (when not `--isolate`).
+    pool: rayon::ThreadPool,
+}
+
+/// What the rows reported so far add up to.
+#[derive(Default)]
+struct Tally {
+    /// Rows reported.
+    done: usize,
+    /// Rows whose answer differs from a reference.
+    disagree: usize,
+    /// Rows where our solver failed.
+    errors: usize,
+    /// Rows where a state, memory or time limit stopped our solver.
+    limits: usize,
+    /// Whether `--time-limit` passed before every spec was run.
+    out_of_time: bool,
+}
+
+impl Tally {
+    /// Counts a row with our answer `ours` and its agreement `agree`.
+    fn count(&mut self, ours: &Ours, agree: &str) {
+        match ours {
+            Ours::StateLimit | Ours::TimeLimit => self.limits += 1,
+            Ours::Error(_) => self.errors += 1,
+            Ours::Answer(_) => {}
+        }
+        if agree == "NO" && !matches!(ours, Ours::Error(_)) {
+            self.disagree += 1;
+        }
+    }
+}
+
+/// One spec's results: ours, Slugs' and how they compare.
+struct Row<'a> {
+    /// The spec.
+    job: &'a Job,
+    /// Our answer.
+    ours: Ours,
+    /// Our solver's stats, when it answered.
+    stats: Option<SolveStats>,
+    /// The backend that answered.
+    used: Option<Backend>,
+    /// Our total seconds.
+    seconds: f64,
+    /// Our seconds reading the spec.
+    parse_seconds: f64,
+    /// The explicit solver's profile, when it answered.
+    profile: Option<Profile>,
+    /// Peak resident memory in KiB (the spec's own with `--isolate`).
+    rss_kib: Option<u64>,
+    /// Slugs on the same spec.
+    slugs: SlugsSide,
+    /// Slugs' seconds over ours, when both answered in time.
+    ratio: Option<f64>,
+    /// `yes`, `NO` or `-` (nothing to compare with, or a limit).
+    agree: &'static str,
+}
+
+/// Slugs' part of a row.
+struct SlugsSide {
+    /// Its run, when it ran.
+    run: Option<SlugsRun>,
+    /// The time it was given.
+    timeout: Duration,
+    /// Whether it was killed at `timeout`.
+    timed_out: bool,
+    /// Its seconds, unless it failed.
+    seconds: Option<f64>,
+}
+
 /// Runs `bench`; returns 0 when every row agrees with every reference it has, 1 otherwise.
 pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     let timeout = positive_timeout(args.timeout)?;
@@ -458,7 +539,30 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         .num_threads(threads)
         .build()
         .map_err(|e| CliError::Other(format!("cannot start {} threads: {e}", args.threads)))?;
+    let plan = Plan {
+        args,
+        runner,
+        opts,
+        timeout,
+        pool,
+    };
+    let table = print_header(&plan, &jobs)?;
+    let mut tally = Tally::default();
+    let bar = Progress::bar(jobs.len() as u64);
+    for job in &jobs {
+        if plan.opts.deadline.is_some_and(|d| d.passed()) {
+            tally.out_of_time = true;
+            break;
+        }
+        bar.message(&job.name);
+        bench_job(&plan, job, &table, &bar, stream.as_mut(), &mut tally)?;
+    }
+    bar.finish();
+    Ok(finish(&tally, jobs.len(), plan.opts.deadline))
+}
 
+/// The table of the run's columns, its header printed unless `--json`.
+fn print_header(plan: &Plan, jobs: &[Job]) -> Result<Table, CliError> {
     let mut header: Vec<String> = [
         "spec",
         "answer",
@@ -475,7 +579,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     ]
     .map(String::from)
     .to_vec();
-    if runner.is_some() {
+    if plan.runner.is_some() {
         header.extend(["slugs_s", "slugs", "ratio"].map(String::from));
     }
     let name_w = jobs.iter().map(|j| j.name.len()).max().unwrap_or(0).max(4);
@@ -486,172 +590,224 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         .unwrap_or(0)
         .max(8);
     let mut widths = vec![name_w, 12, exp_w, 5, 8, 8, 10, 10, 9, 8, 8, 8];
-    if runner.is_some() {
+    if plan.runner.is_some() {
         widths.extend([8, 12, 7]);
     }
     let table = Table { widths };
-    if !args.json {
+    if !plan.args.json {
         say!("{}", table.line(&header))?;
     }
+    Ok(table)
+}
 
-    let (mut disagree, mut errors, mut limits) = (0usize, 0usize, 0usize);
-    let n = jobs.len();
-    let mut done = 0usize;
-    let mut out_of_time = false;
-    let bar = Progress::bar(n as u64);
-    for job in &jobs {
-        if opts.deadline.is_some_and(|d| d.passed()) {
-            out_of_time = true;
-            break;
-        }
-        bar.message(&job.name);
-        let ((ours, stats, used, seconds, parse_seconds), profile, rss_kib) = if args.isolate {
-            let child = Isolated {
-                backend: args.backend,
-                threads: args.threads,
-                robotics_init: args.robotics_init,
-            };
-            run_isolated(&job.path, &child, &opts)
-        } else {
-            let (run, profile) =
-                pool.install(|| solve_one_profiled(&job.path, args.backend, &opts));
-            (run, profile, peak_rss_kib())
-        };
-        if let Ours::Error(msg) = &ours {
-            bar.note(&format!("error: {msg}"));
-        }
-        out_of_time |= matches!(ours, Ours::TimeLimit);
-        // Slugs gets what is left of the run's time limit, at most --timeout.
-        let slugs_timeout = opts.deadline.map_or(timeout, |d| {
-            timeout.min(d.at.saturating_duration_since(Instant::now()))
-        });
-        let slugs: Option<SlugsRun> = runner
-            .as_ref()
-            .filter(|_| !out_of_time && !slugs_timeout.is_zero())
-            .map(|r| r.run(&job.path, args.robotics_init, slugs_timeout));
-        if let Some(SlugsRun {
-            outcome: SlugsOutcome::Failed(msg),
-            ..
-        }) = &slugs
-        {
-            bar.note(&format!("warning: slugs on {}: {msg}", job.path.display()));
-        }
-
-        let mut refs: Vec<bool> = Vec::new();
-        refs.extend(job.expected.as_deref().and_then(expected_answer));
-        refs.extend(slugs.as_ref().and_then(|s| s.outcome.realizable()));
-        let agree = match &ours {
-            _ if refs.is_empty() => "-",
-            Ours::StateLimit | Ours::TimeLimit => "-",
-            Ours::Answer(b) if refs.iter().all(|r| r == b) => "yes",
-            _ => "NO",
-        };
-        match &ours {
-            Ours::StateLimit | Ours::TimeLimit => limits += 1,
-            Ours::Error(_) => errors += 1,
-            Ours::Answer(_) => {}
-        }
-        if agree == "NO" && !matches!(ours, Ours::Error(_)) {
-            disagree += 1;
-        }
-        let slugs_timed_out = matches!(
-            slugs,
-            Some(SlugsRun {
-                outcome: SlugsOutcome::Timeout,
-                ..
-            })
-        );
-        let slugs_seconds = slugs
-            .as_ref()
-            .filter(|s| !matches!(s.outcome, SlugsOutcome::Failed(_)))
-            .map(|s| s.seconds);
-        let ratio = match (&stats, slugs_seconds) {
-            (Some(_), Some(s)) if !slugs_timed_out && seconds > 0.0 => Some(s / seconds),
-            _ => None,
-        };
-
-        let doc = serde_json::json!({
-                "spec": job.name,
-                "path": job.path.display().to_string(),
-                "semantics": semantics_name(opts.semantics),
-                "answer": ours.as_str(),
-                "backend": used.map(Backend::name),
-                "error": match &ours { Ours::Error(m) => Some(m.clone()), _ => None },
-                "expected": job.expected,
-                "agree": agree,
-                "seconds": seconds,
-                "parse_seconds": parse_seconds,
-                "stats": stats,
-                "profile": profile,
-                "rss_kib": rss_kib,
-                "isolated": args.isolate,
-                "slugs_answer": slugs.as_ref().map(|s| s.outcome.as_str()),
-                "slugs_seconds": slugs_seconds,
-                "slugs_timed_out": slugs_timed_out,
-                "ratio": ratio,
-        });
-        // The file first: a row shown on stdout is always already in the file.
-        if let Some(w) = stream.as_mut() {
-            w.write(&doc)?;
-        }
-        done += 1;
-        bar.inc();
-        if args.json {
-            bar.suspend(|| say!("{doc}"))?;
-        } else {
-            let dash = || "-".to_string();
-            let mut cells = vec![
-                job.name.clone(),
-                ours.as_str().to_string(),
-                job.expected.clone().unwrap_or_else(dash),
-                agree.to_string(),
-                secs(seconds),
-                used.map_or_else(dash, |b| b.name().to_string()),
-                stats.as_ref().map_or_else(dash, |s| s.states.to_string()),
-                stats.as_ref().map_or_else(dash, |s| s.edges.to_string()),
-                stats
-                    .as_ref()
-                    .map_or_else(dash, |s| mib(s.graph_bytes as f64)),
-                rss_kib.map_or_else(dash, |k| mib(k as f64 * 1024.0)),
-                stats
-                    .as_ref()
-                    .and_then(|s| mega_per_s(s.states as f64, s.build_seconds))
-                    .unwrap_or_else(dash),
-                profile
-                    .as_ref()
-                    .and_then(|p| mega_per_s(p.edge_visits as f64, p.fixpoint_seconds))
-                    .unwrap_or_else(dash),
-            ];
-            if let Some(s) = &slugs {
-                cells.push(match (&s.outcome, slugs_timed_out) {
-                    (_, true) => format!(">{}", slugs_timeout.as_secs_f64()),
-                    (SlugsOutcome::Failed(_), _) => dash(),
-                    _ => secs(s.seconds),
-                });
-                cells.push(s.outcome.as_str().to_string());
-                cells.push(ratio.map_or_else(dash, |r| format!("{r:.2}")));
-            }
-            bar.suspend(|| say!("{}", table.line(&cells)))?;
-        }
+/// Solves one spec, with Slugs too when it is set up, counts it in `tally` and
+/// reports its row.
+fn bench_job(
+    plan: &Plan,
+    job: &Job,
+    table: &Table,
+    bar: &Progress,
+    stream: Option<&mut jsonl::JsonlWriter>,
+    tally: &mut Tally,
+) -> Result<(), CliError> {
+    let ((ours, stats, used, seconds, parse_seconds), profile, rss_kib) = run_ours(plan, job);
+    if let Ours::Error(msg) = &ours {
+        bar.note(&format!("error: {msg}"));
     }
-    bar.finish();
+    tally.out_of_time |= matches!(ours, Ours::TimeLimit);
+    let slugs = run_slugs(plan, job, bar, tally.out_of_time);
+    let agree = agreement(job, &ours, slugs.run.as_ref());
+    tally.count(&ours, agree);
+    let ratio = match (&stats, slugs.seconds) {
+        (Some(_), Some(s)) if !slugs.timed_out && seconds > 0.0 => Some(s / seconds),
+        _ => None,
+    };
+    let row = Row {
+        job,
+        ours,
+        stats,
+        used,
+        seconds,
+        parse_seconds,
+        profile,
+        rss_kib,
+        slugs,
+        ratio,
+        agree,
+    };
+    let doc = json_row(plan, &row);
+    // The file first: a row shown on stdout is always already in the file.
+    if let Some(w) = stream {
+        w.write(&doc)?;
+    }
+    tally.done += 1;
+    bar.inc();
+    if plan.args.json {
+        bar.suspend(|| say!("{doc}"))?;
+    } else {
+        let cells = text_row(&row);
+        bar.suspend(|| say!("{}", table.line(&cells)))?;
+    }
+    Ok(())
+}
+
+/// Our solver on one spec, in a child process with `--isolate`, else on the pool.
+fn run_ours(plan: &Plan, job: &Job) -> Measured {
+    let args = plan.args;
+    if args.isolate {
+        let child = Isolated {
+            backend: args.backend,
+            threads: args.threads,
+            robotics_init: args.robotics_init,
+        };
+        run_isolated(&job.path, &child, &plan.opts)
+    } else {
+        let (run, profile) = plan
+            .pool
+            .install(|| solve_one_profiled(&job.path, args.backend, &plan.opts));
+        (run, profile, peak_rss_kib())
+    }
+}
+
+/// Slugs on one spec, unless it is not set up or the run is out of time; a failure
+/// is a warning.
+fn run_slugs(plan: &Plan, job: &Job, bar: &Progress, out_of_time: bool) -> SlugsSide {
+    // Slugs gets what is left of the run's time limit, at most --timeout.
+    let timeout = plan.opts.deadline.map_or(plan.timeout, |d| {
+        plan.timeout
+            .min(d.at.saturating_duration_since(Instant::now()))
+    });
+    let run: Option<SlugsRun> = plan
+        .runner
+        .as_ref()
+        .filter(|_| !out_of_time && !timeout.is_zero())
+        .map(|r| r.run(&job.path, plan.args.robotics_init, timeout));
+    if let Some(SlugsRun {
+        outcome: SlugsOutcome::Failed(msg),
+        ..
+    }) = &run
+    {
+        bar.note(&format!("warning: slugs on {}: {msg}", job.path.display()));
+    }
+    let timed_out = matches!(
+        run,
+        Some(SlugsRun {
+            outcome: SlugsOutcome::Timeout,
+            ..
+        })
+    );
+    let seconds = run
+        .as_ref()
+        .filter(|s| !matches!(s.outcome, SlugsOutcome::Failed(_)))
+        .map(|s| s.seconds);
+    SlugsSide {
+        run,
+        timeout,
+        timed_out,
+        seconds,
+    }
+}
+
+/// Whether `ours` agrees with the expected answer and Slugs' (the references there
+/// are): `yes`, `NO`, or `-` when there are none or a limit stopped our solver.
+fn agreement(job: &Job, ours: &Ours, slugs: Option<&SlugsRun>) -> &'static str {
+    let mut refs: Vec<bool> = Vec::new();
+    refs.extend(job.expected.as_deref().and_then(expected_answer));
+    refs.extend(slugs.and_then(|s| s.outcome.realizable()));
+    match ours {
+        _ if refs.is_empty() => "-",
+        Ours::StateLimit | Ours::TimeLimit => "-",
+        Ours::Answer(b) if refs.iter().all(|r| r == b) => "yes",
+        _ => "NO",
+    }
+}
+
+/// One row as JSON (`--json` and `--jsonl`).
+fn json_row(plan: &Plan, row: &Row) -> serde_json::Value {
+    let Row { job, ours, .. } = row;
+    serde_json::json!({
+        "spec": job.name,
+        "path": job.path.display().to_string(),
+        "semantics": semantics_name(plan.opts.semantics),
+        "answer": ours.as_str(),
+        "backend": row.used.map(Backend::name),
+        "error": match ours { Ours::Error(m) => Some(m.clone()), _ => None },
+        "expected": job.expected,
+        "agree": row.agree,
+        "seconds": row.seconds,
+        "parse_seconds": row.parse_seconds,
+        "stats": row.stats,
+        "profile": row.profile,
+        "rss_kib": row.rss_kib,
+        "isolated": plan.args.isolate,
+        "slugs_answer": row.slugs.run.as_ref().map(|s| s.outcome.as_str()),
+        "slugs_seconds": row.slugs.seconds,
+        "slugs_timed_out": row.slugs.timed_out,
+        "ratio": row.ratio,
+    })
+}
+
+/// One row's table cells, in the columns of [`print_header`].
+fn text_row(row: &Row) -> Vec<String> {
+    let dash = || "-".to_string();
+    let (job, stats) = (row.job, row.stats.as_ref());
+    let mut cells = vec![
+        job.name.clone(),
+        row.ours.as_str().to_string(),
+        job.expected.clone().unwrap_or_else(dash),
+        row.agree.to_string(),
+        secs(row.seconds),
+        row.used.map_or_else(dash, |b| b.name().to_string()),
+        stats.map_or_else(dash, |s| s.states.to_string()),
+        stats.map_or_else(dash, |s| s.edges.to_string()),
+        stats.map_or_else(dash, |s| mib(s.graph_bytes as f64)),
+        row.rss_kib.map_or_else(dash, |k| mib(k as f64 * 1024.0)),
+        stats
+            .and_then(|s| mega_per_s(s.states as f64, s.build_seconds))
+            .unwrap_or_else(dash),
+        row.profile
+            .as_ref()
+            .and_then(|p| mega_per_s(p.edge_visits as f64, p.fixpoint_seconds))
+            .unwrap_or_else(dash),
+    ];
+    if let Some(s) = &row.slugs.run {
+        cells.push(match (&s.outcome, row.slugs.timed_out) {
+            (_, true) => format!(">{}", row.slugs.timeout.as_secs_f64()),
+            (SlugsOutcome::Failed(_), _) => dash(),
+            _ => secs(s.seconds),
+        });
+        cells.push(s.outcome.as_str().to_string());
+        cells.push(row.ratio.map_or_else(dash, |r| format!("{r:.2}")));
+    }
+    cells
+}
+
+/// Prints the run's summary on stderr and returns the exit code of [`run`].
+fn finish(tally: &Tally, n: usize, deadline: Option<game::Deadline>) -> i32 {
+    let Tally {
+        done,
+        disagree,
+        errors,
+        limits,
+        out_of_time,
+    } = *tally;
     eprintln!(
         "{done} specs: {} agree or unchecked, {disagree} disagree, {limits} over a limit, {errors} errors",
         done - disagree - errors - limits
     );
     if out_of_time {
-        let limit = opts.deadline.map_or(0.0, |d| d.limit.as_secs_f64());
+        let limit = deadline.map_or(0.0, |d| d.limit.as_secs_f64());
         eprintln!(
             "error: time limit reached (--time-limit {limit}): {done} of {n} specs reported, {} not run",
             n - done
         );
-        return Ok(EXIT_LIMIT);
+        return EXIT_LIMIT;
     }
-    Ok(if disagree > 0 || errors > 0 {
+    if disagree > 0 || errors > 0 {
         EXIT_ERROR
     } else {
         0
-    })
+    }
 }
 
 #[cfg(test)]
