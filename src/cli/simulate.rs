@@ -5,11 +5,12 @@ use super::limits::{Limits, EXIT_LIMIT};
 use super::output::{check_output, write_atomic};
 use super::progress::Progress;
 use super::{semantics, CliError, EXIT_UNREALIZABLE};
-use crate::domains::{self, draw, simulate};
-use crate::game::SolveOptions;
-use crate::skills::{encode::encode_with_predicates, Predicates, SkillModel};
+use crate::domains::{self, draw, simulate, Domain, GrayImage};
+use crate::game::{SolveOptions, Strategy};
+use crate::skills::{encode::encode_with_predicates, Predicate, Predicates, SkillModel};
 use crate::spec::readable::Readable;
-use std::path::PathBuf;
+use crate::spec::Spec;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `taskrepair simulate`.
 #[derive(clap::Args, Debug)]
@@ -62,94 +63,51 @@ pub struct SimulateArgs {
     pub limits: Limits,
 }
 
+/// The task a run simulates, as `--task` names it.
+struct Task {
+    /// Its text, in `.structuredslugs` syntax.
+    text: String,
+    /// Its name in messages and in the spec: the task's name, or the file given.
+    file: String,
+    /// The predicates it brings (none for a task file).
+    predicates: Predicates,
+    /// The skill model it is posed over (the ground truth for a task file).
+    model: SkillModel,
+    /// The example images of a named task's predicates (none for a task file).
+    images: Option<Vec<(String, GrayImage)>>,
+}
+
+/// Everything a run simulates: the domain, the task, the model and their spec.
+struct Inputs {
+    /// The simulated domain.
+    domain: Box<dyn Domain>,
+    /// The task's text.
+    text: String,
+    /// The task's name in messages (see [`Task::file`]).
+    file: String,
+    /// The skill model the strategy is synthesized over and the simulator runs.
+    model: SkillModel,
+    /// The model and task encoded.
+    spec: Spec,
+}
+
+/// An error already worded for the user.
+fn other(e: String) -> CliError {
+    CliError::Other(e)
+}
+
 /// Runs `simulate`: 0 when every run reached every goal with no violation and no
 /// ambiguous sensing, 2 otherwise, 20 when the task is unrealizable.
 pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
     let start = std::time::Instant::now();
-    if let Some(p) = &args.png {
-        let ins: Vec<&std::path::Path> = args
-            .model
-            .iter()
-            .chain(&args.predicates)
-            .map(|p| p.as_path())
-            .collect();
-        check_output(p, "the picture", &ins)?;
-    }
-    let other = |e: String| CliError::Other(e);
-    let d = domains::by_name(&args.domain).ok_or_else(|| {
-        other(format!(
-            "unknown domain `{}` (known: {})",
-            args.domain,
-            domains::names().join(", ")
-        ))
-    })?;
-    let named = d.tasks().into_iter().find(|t| t.name == args.task);
-    let (text, file, task_preds, task_model) = match &named {
-        Some(t) => {
-            let p = match &t.predicates {
-                Some(p) => Predicates::from_json(p).map_err(|e| other(e.to_string()))?,
-                None => Predicates::default(),
-            };
-            (t.text.clone(), t.name.clone(), p, d.task_model(&t.name))
-        }
-        None => {
-            let path = PathBuf::from(&args.task);
-            if !path.is_file() {
-                let names: Vec<String> = d.tasks().into_iter().map(|t| t.name).collect();
-                return Err(other(format!(
-                    "--task {}: {} has no task of that name and there is no such file \
-                     (its tasks: {}; or give a .structuredslugs file)",
-                    args.task,
-                    args.domain,
-                    names.join(", ")
-                )));
-            }
-            let text = std::fs::read_to_string(&path).map_err(|e| CliError::io(&path, e))?;
-            (
-                text,
-                args.task.clone(),
-                Predicates::default(),
-                d.ground_truth(),
-            )
-        }
-    };
-    let model = match &args.model {
-        Some(p) => SkillModel::read_file(p).map_err(|e| other(e.to_string()))?,
-        None => task_model,
-    };
-    // A model that senses images grounds predicates by their example images: a named
-    // task's are rendered in memory, a file's are read beside it.
-    let images = model.projection.is_some();
-    let mut preds = match &args.predicates {
-        Some(p) => {
-            let mut p = Predicates::read_file(p).map_err(|e| other(e.to_string()))?;
-            if images {
-                domains::image::load_predicate_images(&mut p).map_err(|e| other(e.to_string()))?;
-            }
-            p
-        }
-        None => {
-            let mut p = task_preds;
-            if let (true, Some(t)) = (images, &named) {
-                domains::image::load_task_images(&mut p, &t.images)
-                    .map_err(|e| other(e.to_string()))?;
-            }
-            p
-        }
-    };
-    let preds = std::mem::take(&mut preds.predicates);
-    let spec =
-        encode_with_predicates(&model, &preds, &text, &file).map_err(|e| match &args.model {
-            // A model of another domain, or one whose symbols the task does not know.
-            Some(p) => other(format!(
-                "the model {} does not fit task `{}` of {}: {}",
-                p.display(),
-                args.task,
-                args.domain,
-                e.to_string().trim()
-            )),
-            None => other(e.to_string()),
-        })?;
+    check_png(args)?;
+    let Inputs {
+        domain: d,
+        text,
+        file,
+        model,
+        spec,
+    } = load_inputs(args)?;
     let opts = SolveOptions {
         semantics: semantics(args.robotics_init),
         strategy: true,
@@ -186,66 +144,212 @@ pub fn run(args: &SimulateArgs) -> Result<i32, CliError> {
         && t.ambiguous_steps == 0
         && t.no_symbol_steps == 0;
     if args.json {
-        let mut v = serde_json::to_value(&report).map_err(|e| other(e.to_string()))?;
-        v["strategy_nodes"] = strategy.nodes.len().into();
-        say!("{v}")?;
+        print_json(&report, &strategy)?;
     } else {
-        if report.runs.len() <= 20 {
-            for (i, r) in report.runs.iter().enumerate() {
-                say!(
-                    "run {i}: {} steps, goals reached {:?} (held {:?}), {} violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills{}",
-                    r.steps, r.goals_reached, r.goals_visited, r.safety_violations, r.no_symbol_steps, r.ambiguous_steps, r.refused_skills,
-                    if r.stopped_unknown > 0 { "; stopped: the model names no state here (no symbol or two)" } else { "" }
-                )?;
-            }
-        }
-        let least: Vec<usize> = (0..report.goals)
-            .map(|g| {
-                report
-                    .runs
-                    .iter()
-                    .map(|r| r.goals_reached[g])
-                    .min()
-                    .unwrap_or(0)
-            })
-            .collect();
-        say!(
-            "{}",
-            summary_words(&report, args.steps, &Readable::new(&spec, Some(&text)))
-        )?;
-        say!(
-            "{} runs x {} steps ({} strategy nodes): every goal reached in {} runs (fewest steps reaching each goal in a run {:?}); {} safety violations, {} no-symbol and {} ambiguous sensing steps ({} runs stopped there), {} refused skills (user inputs: {})",
-            report.runs.len(),
-            args.steps,
-            strategy.nodes.len(),
-            report.runs_all_goals,
-            least,
-            t.safety_violations,
-            t.no_symbol_steps,
-            t.ambiguous_steps,
-            t.stopped_unknown,
-            t.refused_skills,
-            report.user_inputs.join(", ")
-        )?;
+        let readable = Readable::new(&spec, Some(&text));
+        print_text(args, &report, &strategy, &readable)?;
     }
     if report.stopped_by_deadline {
-        let last = report.runs.last().map_or(0, |r| r.steps);
-        let cut = if report.last_run_cut {
-            format!(
-                ", the last one stopped after {last} of {} steps",
-                args.steps
-            )
-        } else {
-            String::new()
-        };
-        eprintln!(
-            "time limit reached: {} of {} runs done{cut} (reported above)",
-            report.runs.len(),
-            args.runs
-        );
+        report_time_limit(args, &report);
         return Ok(EXIT_LIMIT);
     }
     Ok(if ok { 0 } else { 2 })
+}
+
+/// Checks, before any work, that `--png` can be written.
+fn check_png(args: &SimulateArgs) -> Result<(), CliError> {
+    if let Some(p) = &args.png {
+        let ins: Vec<&Path> = args
+            .model
+            .iter()
+            .chain(&args.predicates)
+            .map(|p| p.as_path())
+            .collect();
+        check_output(p, "the picture", &ins)?;
+    }
+    Ok(())
+}
+
+/// The domain, task, model and spec the arguments name.
+fn load_inputs(args: &SimulateArgs) -> Result<Inputs, CliError> {
+    let d = domains::by_name(&args.domain).ok_or_else(|| {
+        other(format!(
+            "unknown domain `{}` (known: {})",
+            args.domain,
+            domains::names().join(", ")
+        ))
+    })?;
+    let task = resolve_task(args, d.as_ref())?;
+    let model = match &args.model {
+        Some(p) => SkillModel::read_file(p).map_err(|e| other(e.to_string()))?,
+        None => task.model,
+    };
+    let preds = load_predicates(args, &model, task.predicates, task.images.as_deref())?;
+    let spec = encode(args, &model, &preds, &task.text, &task.file)?;
+    Ok(Inputs {
+        domain: d,
+        text: task.text,
+        file: task.file,
+        model,
+        spec,
+    })
+}
+
+/// The task `--task` names: one of the domain's by name, else a task file.
+fn resolve_task(args: &SimulateArgs, d: &dyn Domain) -> Result<Task, CliError> {
+    if let Some(t) = d.tasks().into_iter().find(|t| t.name == args.task) {
+        let predicates = match &t.predicates {
+            Some(p) => Predicates::from_json(p).map_err(|e| other(e.to_string()))?,
+            None => Predicates::default(),
+        };
+        return Ok(Task {
+            model: d.task_model(&t.name),
+            text: t.text,
+            file: t.name,
+            predicates,
+            images: Some(t.images),
+        });
+    }
+    let path = PathBuf::from(&args.task);
+    if !path.is_file() {
+        let names: Vec<String> = d.tasks().into_iter().map(|t| t.name).collect();
+        return Err(other(format!(
+            "--task {}: {} has no task of that name and there is no such file \
+             (its tasks: {}; or give a .structuredslugs file)",
+            args.task,
+            args.domain,
+            names.join(", ")
+        )));
+    }
+    let text = std::fs::read_to_string(&path).map_err(|e| CliError::io(&path, e))?;
+    Ok(Task {
+        text,
+        file: args.task.clone(),
+        predicates: Predicates::default(),
+        model: d.ground_truth(),
+        images: None,
+    })
+}
+
+/// The predicates of the run: `--predicates`, else the task's own (`task_preds`, with
+/// the images `task_images` of a named task).
+fn load_predicates(
+    args: &SimulateArgs,
+    model: &SkillModel,
+    task_preds: Predicates,
+    task_images: Option<&[(String, GrayImage)]>,
+) -> Result<Vec<Predicate>, CliError> {
+    // A model that senses images grounds predicates by their example images: a named
+    // task's are rendered in memory, a file's are read beside it.
+    let images = model.projection.is_some();
+    let mut preds = match &args.predicates {
+        Some(p) => {
+            let mut p = Predicates::read_file(p).map_err(|e| other(e.to_string()))?;
+            if images {
+                domains::image::load_predicate_images(&mut p).map_err(|e| other(e.to_string()))?;
+            }
+            p
+        }
+        None => {
+            let mut p = task_preds;
+            if let (true, Some(t)) = (images, task_images) {
+                domains::image::load_task_images(&mut p, t).map_err(|e| other(e.to_string()))?;
+            }
+            p
+        }
+    };
+    Ok(std::mem::take(&mut preds.predicates))
+}
+
+/// The spec of `model` and the task `text` (named `file`); a model that does not fit
+/// the task says so.
+fn encode(
+    args: &SimulateArgs,
+    model: &SkillModel,
+    preds: &[Predicate],
+    text: &str,
+    file: &str,
+) -> Result<Spec, CliError> {
+    encode_with_predicates(model, preds, text, file).map_err(|e| match &args.model {
+        // A model of another domain, or one whose symbols the task does not know.
+        Some(p) => other(format!(
+            "the model {} does not fit task `{}` of {}: {}",
+            p.display(),
+            args.task,
+            args.domain,
+            e.to_string().trim()
+        )),
+        None => other(e.to_string()),
+    })
+}
+
+/// Prints the `--json` document: the report and the strategy's size.
+fn print_json(report: &simulate::Report, strategy: &Strategy) -> Result<(), CliError> {
+    let mut v = serde_json::to_value(report).map_err(|e| other(e.to_string()))?;
+    v["strategy_nodes"] = strategy.nodes.len().into();
+    say!("{v}")
+}
+
+/// Prints each run (up to 20 of them), the summary sentence and the totals.
+fn print_text(
+    args: &SimulateArgs,
+    report: &simulate::Report,
+    strategy: &Strategy,
+    readable: &Readable,
+) -> Result<(), CliError> {
+    if report.runs.len() <= 20 {
+        for (i, r) in report.runs.iter().enumerate() {
+            say!(
+                "run {i}: {} steps, goals reached {:?} (held {:?}), {} violations, {} no-symbol and {} ambiguous sensing steps, {} refused skills{}",
+                r.steps, r.goals_reached, r.goals_visited, r.safety_violations, r.no_symbol_steps, r.ambiguous_steps, r.refused_skills,
+                if r.stopped_unknown > 0 { "; stopped: the model names no state here (no symbol or two)" } else { "" }
+            )?;
+        }
+    }
+    let least: Vec<usize> = (0..report.goals)
+        .map(|g| {
+            report
+                .runs
+                .iter()
+                .map(|r| r.goals_reached[g])
+                .min()
+                .unwrap_or(0)
+        })
+        .collect();
+    say!("{}", summary_words(report, args.steps, readable))?;
+    let t = &report.total;
+    say!(
+        "{} runs x {} steps ({} strategy nodes): every goal reached in {} runs (fewest steps reaching each goal in a run {:?}); {} safety violations, {} no-symbol and {} ambiguous sensing steps ({} runs stopped there), {} refused skills (user inputs: {})",
+        report.runs.len(),
+        args.steps,
+        strategy.nodes.len(),
+        report.runs_all_goals,
+        least,
+        t.safety_violations,
+        t.no_symbol_steps,
+        t.ambiguous_steps,
+        t.stopped_unknown,
+        t.refused_skills,
+        report.user_inputs.join(", ")
+    )
+}
+
+/// Says on stderr how many runs `--time-limit` let finish.
+fn report_time_limit(args: &SimulateArgs, report: &simulate::Report) {
+    let last = report.runs.last().map_or(0, |r| r.steps);
+    let cut = if report.last_run_cut {
+        format!(
+            ", the last one stopped after {last} of {} steps",
+            args.steps
+        )
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "time limit reached: {} of {} runs done{cut} (reported above)",
+        report.runs.len(),
+        args.runs
+    );
 }
 
 /// The simulation in a sentence: how many runs reached every goal, how many missed
