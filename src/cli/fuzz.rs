@@ -208,6 +208,31 @@ fn shrink_and_write(
     Ok(path)
 }
 
+/// What every spec of a run is generated and checked with.
+struct Fuzz<'a> {
+    /// The command line.
+    args: &'a FuzzArgs,
+    /// The generator's bounds.
+    cfg: GenConfig,
+    /// The limits of every solve; its deadline is the run's.
+    base: SolveOptions,
+    /// The progress on stderr.
+    bar: Progress,
+}
+
+/// What the specs checked so far add up to.
+#[derive(Default)]
+struct Tally {
+    /// Specs checked to the end.
+    checked: u64,
+    /// Specs checked that a state or memory limit stopped.
+    skipped: u64,
+    /// The file written for every disagreement.
+    found: Vec<PathBuf>,
+    /// Whether `--time-limit` ended the run.
+    out_of_time: bool,
+}
+
 /// Runs `fuzz`; returns 0 when every spec agreed, 1 when some disagreed (each one
 /// written to `--out`), [`EXIT_LIMIT`] when `--time-limit` ended the run first.
 pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
@@ -221,85 +246,131 @@ pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
     let base = args.limits.solve_options(start);
     let deadline = base.deadline;
     let mut stream = jsonl::open(args.jsonl.as_deref(), false, &[])?;
-    let bar = Progress::bar(args.count);
-    let (mut checked, mut skipped) = (0u64, 0u64);
-    let mut found: Vec<PathBuf> = Vec::new();
-    let mut out_of_time = false;
+    let fz = Fuzz {
+        args,
+        cfg,
+        base,
+        bar: Progress::bar(args.count),
+    };
+    let mut tally = Tally::default();
     for k in 0..args.count {
         if deadline.is_some_and(|d| d.passed()) {
-            out_of_time = true;
+            tally.out_of_time = true;
             break;
         }
-        let seed = args.seed.wrapping_add(k);
-        let t = Instant::now();
-        let r = generate(seed, &cfg);
-        let answers = check(&r, &base);
-        let seconds = t.elapsed().as_secs_f64();
-        let bad = answers.iter().find(|a| a.bad()).cloned();
-        let timed_out = answers.iter().any(Answers::timed_out);
-        let limited = answers.iter().any(|a| {
-            matches!(
-                (&a.explicit, &a.bdd),
-                (Answer::Limit, _) | (_, Answer::Limit)
-            )
-        });
-        let written = match &bad {
-            Some(b) => {
-                bar.note(&format!(
-                    "seed {seed}: explicit says {}, bdd says {} ({} semantics); shrinking",
-                    b.explicit.text(),
-                    b.bdd.text(),
-                    semantics_name(b.semantics)
-                ));
-                let p = shrink_and_write(args, seed, &r, b, &base, deadline)?;
-                bar.suspend(|| say!("disagreement written to {}", p.display()))?;
-                found.push(p.clone());
-                Some(p)
-            }
-            None => None,
-        };
-        let status = if bad.is_some() {
-            "disagree"
-        } else if timed_out {
-            "time limit"
-        } else if limited {
-            "limit"
-        } else {
-            "agree"
-        };
-        if let Some(w) = stream.as_mut() {
-            let per: serde_json::Map<String, serde_json::Value> = answers
-                .iter()
-                .map(|a| {
-                    (
-                        semantics_name(a.semantics).to_string(),
-                        serde_json::json!({
-                            "explicit": a.explicit.text(),
-                            "bdd": a.bdd.text(),
-                        }),
-                    )
-                })
-                .collect();
-            w.write(&serde_json::json!({
-                "k": k,
-                "seed": seed,
-                "status": status,
-                "answers": per,
-                "seconds": seconds,
-                "written": written.as_ref().map(|p| p.display().to_string()),
-            }))?;
-        }
-        if timed_out {
-            out_of_time = true;
+        check_spec(&fz, k, stream.as_mut(), &mut tally)?;
+        if tally.out_of_time {
             break;
         }
-        if limited {
-            skipped += 1;
-        }
-        checked += 1;
-        bar.inc();
     }
-    bar.finish();
+    fz.bar.finish();
+    finish(args, &tally, deadline)
+}
+
+/// Generates and checks spec number `k`, writes any disagreement out, streams its
+/// line and counts it in `tally` (a time limit sets `tally.out_of_time` instead).
+fn check_spec(
+    fz: &Fuzz,
+    k: u64,
+    stream: Option<&mut jsonl::JsonlWriter>,
+    tally: &mut Tally,
+) -> Result<(), CliError> {
+    let seed = fz.args.seed.wrapping_add(k);
+    let t = Instant::now();
+    let r = generate(seed, &fz.cfg);
+    let answers = check(&r, &fz.base);
+    let seconds = t.elapsed().as_secs_f64();
+    let bad = answers.iter().find(|a| a.bad()).cloned();
+    let timed_out = answers.iter().any(Answers::timed_out);
+    let limited = answers.iter().any(|a| {
+        matches!(
+            (&a.explicit, &a.bdd),
+            (Answer::Limit, _) | (_, Answer::Limit)
+        )
+    });
+    let written = match &bad {
+        Some(b) => {
+            let p = write_disagreement(fz, seed, &r, b)?;
+            tally.found.push(p.clone());
+            Some(p)
+        }
+        None => None,
+    };
+    let status = if bad.is_some() {
+        "disagree"
+    } else if timed_out {
+        "time limit"
+    } else if limited {
+        "limit"
+    } else {
+        "agree"
+    };
+    if let Some(w) = stream {
+        w.write(&serde_json::json!({
+            "k": k,
+            "seed": seed,
+            "status": status,
+            "answers": answers_json(&answers),
+            "seconds": seconds,
+            "written": written.as_ref().map(|p| p.display().to_string()),
+        }))?;
+    }
+    if timed_out {
+        tally.out_of_time = true;
+        return Ok(());
+    }
+    if limited {
+        tally.skipped += 1;
+    }
+    tally.checked += 1;
+    fz.bar.inc();
+    Ok(())
+}
+
+/// Reports the disagreement `b` on `r` (spec number `seed`), shrinks it and writes it
+/// to `--out`; returns the file written.
+fn write_disagreement(
+    fz: &Fuzz,
+    seed: u64,
+    r: &RandomSpec,
+    b: &Answers,
+) -> Result<PathBuf, CliError> {
+    fz.bar.note(&format!(
+        "seed {seed}: explicit says {}, bdd says {} ({} semantics); shrinking",
+        b.explicit.text(),
+        b.bdd.text(),
+        semantics_name(b.semantics)
+    ));
+    let p = shrink_and_write(fz.args, seed, r, b, &fz.base, fz.base.deadline)?;
+    fz.bar
+        .suspend(|| say!("disagreement written to {}", p.display()))?;
+    Ok(p)
+}
+
+/// Both solvers' answers per semantics, as a `--jsonl` line gives them.
+fn answers_json(answers: &[Answers]) -> serde_json::Map<String, serde_json::Value> {
+    answers
+        .iter()
+        .map(|a| {
+            (
+                semantics_name(a.semantics).to_string(),
+                serde_json::json!({
+                    "explicit": a.explicit.text(),
+                    "bdd": a.bdd.text(),
+                }),
+            )
+        })
+        .collect()
+}
+
+/// Prints the run's summary and returns the exit code of [`run`].
+fn finish(args: &FuzzArgs, tally: &Tally, deadline: Option<Deadline>) -> Result<i32, CliError> {
+    let Tally {
+        checked,
+        skipped,
+        found,
+        out_of_time,
+    } = tally;
     let summary = format!(
         "{checked} of {} random specs checked ({skipped} skipped over a limit): {}",
         args.count,
@@ -314,7 +385,7 @@ pub fn run(args: &FuzzArgs) -> Result<i32, CliError> {
         }
     );
     say!("{summary}")?;
-    if out_of_time {
+    if *out_of_time {
         let limit = deadline.map_or(0.0, |d| d.limit.as_secs_f64());
         eprintln!("error: time limit reached (--time-limit {limit}) after {checked} specs");
         return Ok(EXIT_LIMIT);
