@@ -432,6 +432,27 @@ fn capped_threads(asked: usize) -> usize {
     }
 }
 
+/// Runs `each` on the jobs in turn under a progress bar naming the current one, until
+/// the run's `deadline` passes; returns whether it stopped a job short of the last.
+pub(crate) fn each_job(
+    jobs: &[Job],
+    deadline: Option<game::Deadline>,
+    mut each: impl FnMut(&Job, &Progress) -> Result<(), CliError>,
+) -> Result<bool, CliError> {
+    let bar = Progress::bar(jobs.len() as u64);
+    let mut stopped = false;
+    for job in jobs {
+        if deadline.is_some_and(|d| d.passed()) {
+            stopped = true;
+            break;
+        }
+        bar.message(&job.name);
+        each(job, &bar)?;
+    }
+    bar.finish();
+    Ok(stopped)
+}
+
 /// `--timeout SECS` as a duration; anything but a positive finite number is an error.
 pub(crate) fn positive_timeout(secs: f64) -> Result<Duration, CliError> {
     if !(secs > 0.0 && secs.is_finite()) {
@@ -548,16 +569,10 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     };
     let table = print_header(&plan, &jobs)?;
     let mut tally = Tally::default();
-    let bar = Progress::bar(jobs.len() as u64);
-    for job in &jobs {
-        if plan.opts.deadline.is_some_and(|d| d.passed()) {
-            tally.out_of_time = true;
-            break;
-        }
-        bar.message(&job.name);
-        bench_job(&plan, job, &table, &bar, stream.as_mut(), &mut tally)?;
-    }
-    bar.finish();
+    let stopped = each_job(&jobs, plan.opts.deadline, |job, bar| {
+        bench_job(&plan, job, &table, bar, stream.as_mut(), &mut tally)
+    })?;
+    tally.out_of_time |= stopped;
     Ok(finish(&tally, jobs.len(), plan.opts.deadline))
 }
 

@@ -5,7 +5,8 @@
 
 use super::backend::Backend;
 use super::bench::{
-    collect, job_paths, positive_timeout, run_isolated, secs, solve_one, Isolated, Job, Ours, Table,
+    collect, each_job, job_paths, positive_timeout, run_isolated, secs, solve_one, Isolated, Job,
+    Ours, Table,
 };
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
@@ -155,16 +156,10 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     };
     let table = print_header(&plan, &jobs)?;
     let mut tally = Tally::default();
-    let bar = Progress::bar(jobs.len() as u64);
-    for job in &jobs {
-        if plan.opts.deadline.is_some_and(|d| d.passed()) {
-            tally.out_of_time = true;
-            break;
-        }
-        bar.message(&job.name);
-        compare_job(&plan, job, &table, &bar, stream.as_mut(), &mut tally)?;
-    }
-    bar.finish();
+    let stopped = each_job(&jobs, plan.opts.deadline, |job, bar| {
+        compare_job(&plan, job, &table, bar, stream.as_mut(), &mut tally)
+    })?;
+    tally.out_of_time |= stopped;
     Ok(finish(&tally, jobs.len(), plan.opts.deadline))
 }
 
