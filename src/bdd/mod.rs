@@ -193,8 +193,10 @@ fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
         .collect()
 }
 
-/// [`Game::joint_is_small`]'s bound on `|ρe ∧ ρs| / |ρs|`: moving obstacle has about
-/// 2 (joining pays, 3x), factory about 350 (joining costs 7x); 4 separates them.
+/// [`Game::joint_is_small`]'s bound on `|ρe ∧ ρs| / |ρs|`. Under the probed orders the
+/// ratio is 1.1-1.8 on AMBA and GenBuf, 0.4-4.6 on Cinderella (joining helps some
+/// upper rungs and slows others), 8.5-10.5 on moving obstacle (no difference either
+/// way) and 80-900 on factory (joining costs several times its fixpoint).
 pub const JOINT_FACTOR: usize = 4;
 
 /// The time-limit error of `phase` if `deadline` has passed.
@@ -481,10 +483,10 @@ impl<M: Manager> Game<M> {
     /// Conjoins ρe into the system's side of the split cox: `∃y'. (ρe ∧ ρs ∧ T)`
     /// instead of `∃y'. (ρs ∧ T)`. The same cox (the outer `∃x'. ρe ∧ ¬…` only looks
     /// where ρe holds, and ρe does not read y'), but the intermediate over (x, y, x')
-    /// no longer describes replies to environment moves ρe forbids: on
-    /// moving_obstacle_20x20 it shrinks from 1.2 M to a few thousand nodes (6.9 s to
-    /// 2.1 s). When ρe ∧ ρs is much larger than ρs (factory: 46 k against 132 nodes)
-    /// it costs more than it saves, hence [`Game::joint_is_small`].
+    /// no longer describes replies to environment moves ρe forbids (on
+    /// cinderella_n6_k2_c13_b6 its largest value shrinks fivefold). When ρe ∧ ρs is
+    /// much larger than ρs (factory: 46 k against 132 nodes) it costs more than it
+    /// saves, hence [`Game::joint_is_small`].
     pub fn join_env_safety(&mut self, m: &M) -> Result<(), BddError> {
         if self.env_reads_next_sys {
             return Ok(());
