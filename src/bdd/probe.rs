@@ -56,8 +56,12 @@ pub enum Verdict {
 /// Invariant: `pending[..next]` were translated at level `level` (each either fitted,
 /// and `best` holds the smallest, or outgrew it and is in `outgrown`); a translation
 /// cut by the deadline left `next` where it was, so it is tried again whole.
+/// `LayoutProbe::default()` has nothing computed or translated yet.
+#[derive(Default)]
 pub struct LayoutProbe {
-    /// The candidate orders (distinct).
+    /// The candidate orders (distinct), computed by the first run that probes: empty
+    /// before it, so that a probe never run (auto's explicit first round answered)
+    /// costs nothing.
     candidates: Vec<Vec<usize>>,
     /// Index into [`PROBE_STORES`] of the store being tried.
     level: usize,
@@ -75,29 +79,6 @@ pub struct LayoutProbe {
 }
 
 impl LayoutProbe {
-    /// A probe of `spec`'s candidate orders, nothing translated yet.
-    pub fn new(spec: &Spec) -> LayoutProbe {
-        let mut candidates: Vec<Vec<usize>> = Vec::new();
-        for pos in [
-            order::sys_first_order(spec),
-            order::interleaved_order(spec),
-            order::force_order(spec),
-        ] {
-            if !candidates.contains(&pos) {
-                candidates.push(pos);
-            }
-        }
-        LayoutProbe {
-            pending: (0..candidates.len()).collect(),
-            candidates,
-            level: 0,
-            next: 0,
-            outgrown: Vec::new(),
-            best: None,
-            cut_after: None,
-        }
-    }
-
     /// How long the last translation cut by a deadline had run (`None`: none was).
     pub fn cut_after(&self) -> Option<Duration> {
         self.cut_after
@@ -108,6 +89,10 @@ impl LayoutProbe {
     pub fn run(&mut self, spec: &Spec, deadline: Option<Deadline>) -> Result<Verdict, BddError> {
         if spec.vocab.len() <= UNPROBED_VARS {
             return Ok(Verdict::Tractable(unprobed(spec)));
+        }
+        if self.candidates.is_empty() {
+            self.candidates = candidate_orders(spec);
+            self.pending = (0..self.candidates.len()).collect();
         }
         while self.level < PROBE_STORES.len() {
             if let Some(v) = self.run_level(spec, deadline)? {
@@ -162,6 +147,21 @@ impl LayoutProbe {
     }
 }
 
+/// The candidate orders of `spec`, each once.
+fn candidate_orders(spec: &Spec) -> Vec<Vec<usize>> {
+    let mut candidates: Vec<Vec<usize>> = Vec::new();
+    for pos in [
+        order::sys_first_order(spec),
+        order::interleaved_order(spec),
+        order::force_order(spec),
+    ] {
+        if !candidates.contains(&pos) {
+            candidates.push(pos);
+        }
+    }
+    candidates
+}
+
 /// The layout of a spec that is not probed, or whose probe found no fit: FORCE.
 fn unprobed(spec: &Spec) -> Layout {
     Layout {
@@ -176,7 +176,7 @@ fn unprobed(spec: &Spec) -> Layout {
 /// run to the end or to `deadline` (then [`BddError::TimeLimit`]); FORCE when no
 /// candidate fits the largest probe store.
 pub fn choose_layout(spec: &Spec, deadline: Option<Deadline>) -> Result<Layout, BddError> {
-    match LayoutProbe::new(spec).run(spec, deadline)? {
+    match LayoutProbe::default().run(spec, deadline)? {
         Verdict::Tractable(l) => Ok(l),
         Verdict::Intractable => Ok(unprobed(spec)),
         Verdict::OutOfTime => {

@@ -159,7 +159,7 @@ fn a_probe_cut_by_its_deadline_resumes_to_the_layout_of_an_uncut_one() {
     text.push_str("[ENV_TRANS]\nx' <= x + 1\n[SYS_TRANS]\ny' <= y + 1\nc' <-> b\n");
     let s = crate::spec::structured::parse(&text, "t.structuredslugs").expect("parses");
     assert!(s.vocab.len() > 16);
-    let mut probe = LayoutProbe::new(&s);
+    let mut probe = LayoutProbe::default();
     let passed = Deadline::after(std::time::Instant::now(), Duration::ZERO);
     assert_eq!(probe.run(&s, Some(passed)), Ok(Verdict::OutOfTime));
     assert!(probe.cut_after().is_some());
@@ -173,7 +173,7 @@ fn small_specs_are_tractable_without_a_probe() {
     let s = &small_games()[0].spec;
     assert!(s.vocab.len() <= 16);
     let passed = Deadline::after(std::time::Instant::now(), Duration::ZERO);
-    let v = LayoutProbe::new(s)
+    let v = LayoutProbe::default()
         .run(s, Some(passed))
         .expect("no translation");
     assert!(matches!(

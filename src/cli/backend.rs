@@ -203,7 +203,7 @@ fn solve_auto(
 ) -> Result<Solved, SolveError> {
     let (mut states, mut bytes) = (AUTO_MAX_STATES, AUTO_MAX_GRAPH_BYTES);
     // `None` once the probe found every order too large: the rounds go on unprobed.
-    let mut probe = Some(bdd::LayoutProbe::new(spec));
+    let mut probe = Some(bdd::LayoutProbe::default());
     loop {
         let last = bytes >= AUTO_EXPLICIT_BYTES;
         let round = SolveOptions {
