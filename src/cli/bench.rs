@@ -432,6 +432,49 @@ fn capped_threads(asked: usize) -> usize {
     }
 }
 
+/// What `bench` and `compare` set up alike before their first job.
+pub(crate) struct Setup {
+    /// Slugs' time per spec.
+    pub timeout: Duration,
+    /// The specs found, in order.
+    pub jobs: Vec<Job>,
+    /// How to run Slugs, when `SLUGS` names it.
+    pub runner: Option<SlugsRunner>,
+    /// Our solver's options, the run's `--time-limit` counted from now.
+    pub opts: SolveOptions,
+    /// The `--jsonl` file, when asked for.
+    pub stream: Option<jsonl::JsonlWriter>,
+}
+
+impl Setup {
+    /// Checks `timeout`, collects the specs under `paths`, and opens `jsonl` (which
+    /// must not be one of them).
+    pub(crate) fn new(
+        timeout: f64,
+        paths: &[PathBuf],
+        robotics_init: bool,
+        limits: &Limits,
+        jsonl: Option<&Path>,
+    ) -> Result<Setup, CliError> {
+        let timeout = positive_timeout(timeout)?;
+        let start = Instant::now();
+        let jobs = collect(paths, robotics_init)?;
+        let runner = SlugsRunner::from_env();
+        let opts = SolveOptions {
+            semantics: semantics(robotics_init),
+            ..limits.solve_options(start)
+        };
+        let stream = jsonl::open(jsonl, false, &job_paths(&jobs))?;
+        Ok(Setup {
+            timeout,
+            jobs,
+            runner,
+            opts,
+            stream,
+        })
+    }
+}
+
 /// Runs `each` on the jobs in turn under a progress bar naming the current one, until
 /// the run's `deadline` passes; returns whether it stopped a job short of the last.
 pub(crate) fn each_job(
@@ -454,7 +497,7 @@ pub(crate) fn each_job(
 }
 
 /// `--timeout SECS` as a duration; anything but a positive finite number is an error.
-pub(crate) fn positive_timeout(secs: f64) -> Result<Duration, CliError> {
+fn positive_timeout(secs: f64) -> Result<Duration, CliError> {
     if !(secs > 0.0 && secs.is_finite()) {
         return Err(CliError::Other(
             "--timeout must be a positive number of seconds".into(),
@@ -546,15 +589,19 @@ struct SlugsSide {
 
 /// Runs `bench`; returns 0 when every row agrees with every reference it has, 1 otherwise.
 pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
-    let timeout = positive_timeout(args.timeout)?;
-    let start = Instant::now();
-    let jobs = collect(&args.dirs, args.robotics_init)?;
-    let runner = SlugsRunner::from_env();
-    let opts = SolveOptions {
-        semantics: semantics(args.robotics_init),
-        ..args.limits.solve_options(start)
-    };
-    let mut stream = jsonl::open(args.jsonl.as_deref(), false, &job_paths(&jobs))?;
+    let Setup {
+        timeout,
+        jobs,
+        runner,
+        opts,
+        mut stream,
+    } = Setup::new(
+        args.timeout,
+        &args.dirs,
+        args.robotics_init,
+        &args.limits,
+        args.jsonl.as_deref(),
+    )?;
     let threads = capped_threads(args.threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -4,15 +4,12 @@
 //! and how our times compare with Slugs' and with the best backend's.
 
 use super::backend::Backend;
-use super::bench::{
-    collect, each_job, job_paths, positive_timeout, run_isolated, secs, solve_one, Isolated, Job,
-    Ours, Table,
-};
+use super::bench::{each_job, run_isolated, secs, solve_one, Isolated, Job, Ours, Setup, Table};
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
 use super::progress::Progress;
 use super::slugs::{SlugsOutcome, SlugsRunner};
-use super::{semantics, semantics_name, CliError, EXIT_ERROR};
+use super::{semantics_name, CliError, EXIT_ERROR};
 use crate::game::{Deadline, SolveOptions};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -136,15 +133,19 @@ struct Times {
 /// Runs `compare`; returns 0 when no spec has two backends that disagree and no
 /// backend failed, 1 otherwise, [`EXIT_LIMIT`] when `--time-limit` cut the run short.
 pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
-    let timeout = positive_timeout(args.timeout)?;
-    let start = Instant::now();
-    let jobs = collect(&args.specs, args.robotics_init)?;
-    let runner = SlugsRunner::from_env();
-    let opts = SolveOptions {
-        semantics: semantics(args.robotics_init),
-        ..args.limits.solve_options(start)
-    };
-    let mut stream = jsonl::open(args.jsonl.as_deref(), false, &job_paths(&jobs))?;
+    let Setup {
+        timeout,
+        jobs,
+        runner,
+        opts,
+        mut stream,
+    } = Setup::new(
+        args.timeout,
+        &args.specs,
+        args.robotics_init,
+        &args.limits,
+        args.jsonl.as_deref(),
+    )?;
     let mut backends = args.backends.clone();
     backends.dedup();
     let plan = Plan {
