@@ -143,6 +143,76 @@ pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
     positions(&order)
 }
 
+/// [`interleaved_order`] with the selectors on top: the integers (or single
+/// variables) whose current value is read by more than half of the transition lines
+/// (the lines of ρe and ρs that read a current value and constrain a next one), where
+/// those lines constrain the next values of at least two other integers. Such a variable is a multiplexer's
+/// select line: Cinderella's `e`, the pair of buckets emptied, guards every bucket's
+/// update `(e = i | e = i-1) -> y_i' = x_i'`. Below the buckets, every node of a
+/// bucket has to remember which of the six choices is being followed; on top, it
+/// splits the relation once into six simple ones. On cinderella_n6_k2_c13_b6 the
+/// largest `∃y'. ρs ∧ Z'` has 52 k nodes on top against 2.28 M at the bottom.
+/// `None` when the spec has no selector (the order would be [`interleaved_order`]).
+pub fn selectors_first_order(spec: &Spec) -> Option<Vec<usize>> {
+    let int_of = multi_bit_ints(spec);
+    let n = spec.vocab.len();
+    // A unit is an integer of two bits or more (`n + k` for `spec.ints[k]`) or a
+    // single variable (its index).
+    let unit = |v: usize| int_of[v].map_or(v, |k| n + k);
+    let mut lines = 0usize;
+    let mut reads: hashbrown::HashMap<usize, usize> = hashbrown::HashMap::new();
+    let mut targets: hashbrown::HashMap<usize, hashbrown::HashSet<usize>> =
+        hashbrown::HashMap::new();
+    for sec in TRANSITION_SECTIONS {
+        for line in spec.section(sec) {
+            let support = spec.arena.support(line.formula);
+            let next: hashbrown::HashSet<usize> = support
+                .iter()
+                .filter(|(_, primed)| *primed)
+                .map(|(v, _)| unit(v.index()))
+                .collect();
+            let read: hashbrown::HashSet<usize> = support
+                .iter()
+                .filter(|(_, primed)| !*primed)
+                .map(|(v, _)| unit(v.index()))
+                .collect();
+            if next.is_empty() || read.is_empty() {
+                continue;
+            }
+            lines += 1;
+            for &u in &read {
+                *reads.entry(u).or_default() += 1;
+                targets
+                    .entry(u)
+                    .or_default()
+                    .extend(next.iter().filter(|&&w| w != u));
+            }
+        }
+    }
+    let is_selector = |u: usize| {
+        2 * reads.get(&u).copied().unwrap_or(0) > lines
+            && targets.get(&u).is_some_and(|t| t.len() >= 2)
+    };
+    let interleaved = interleaved_order(spec);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&v| interleaved[v]);
+    let (mut top, rest): (Vec<usize>, Vec<usize>) =
+        order.into_iter().partition(|&v| is_selector(unit(v)));
+    if top.is_empty() {
+        return None;
+    }
+    top.extend(rest);
+    Some(positions(&top))
+}
+
+/// The sections whose lines relate a state to the next.
+const TRANSITION_SECTIONS: [Section; 4] = [
+    Section::EnvTrans,
+    Section::SysTrans,
+    Section::EnvTransHard,
+    Section::SysTransHard,
+];
+
 /// The integer (index into `spec.ints`) of each spec variable that is a bit of an
 /// integer of at least two bits.
 fn multi_bit_ints(spec: &Spec) -> Vec<Option<usize>> {

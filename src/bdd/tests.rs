@@ -221,3 +221,69 @@ fn interleaved_order_alternates_the_bits_of_compared_integers() {
     assert_eq!(pos[b], 12);
     assert_eq!(z, vec![14, 13]);
 }
+
+#[test]
+fn selectors_go_on_top_of_the_interleaved_order() {
+    // e guards both buckets' updates (two other integers' next values, in both
+    // lines that read a current value): a selector. b is read by one line of two.
+    let text = "[INPUT]\nx0: 0...3\nx1: 0...3\n[OUTPUT]\ny0: 0...7\ny1: 0...7\ne: 0...1\nb\n\
+        [SYS_TRANS]\ne = 0 -> y0' = x0'\ne != 0 -> y1' = y1 + x1' & (b -> y0' = y0)\n";
+    let s = crate::spec::structured::parse(text, "t.structuredslugs").expect("parses");
+    let pos = order::selectors_first_order(&s).expect("e is a selector");
+    let e = s.ints.iter().find(|iv| iv.name == "e").expect("declared");
+    assert_eq!(e.bits.len(), 1, "0...1 is one bit");
+    assert_eq!(pos[e.bits[0].index()], 0);
+    // The rest keep the interleaved order among themselves.
+    let inter = order::interleaved_order(&s);
+    let mut rest: Vec<usize> = (0..s.vocab.len())
+        .filter(|&v| v != e.bits[0].index())
+        .collect();
+    rest.sort_by_key(|&v| inter[v]);
+    for (k, &v) in rest.iter().enumerate() {
+        assert_eq!(pos[v], k + 1, "variable {v}");
+    }
+    // Without a variable read by most lines there is no selector order.
+    let plain = "[INPUT]\nx: 0...7\n[OUTPUT]\ny: 0...7\n\
+        [SYS_TRANS]\ny' <= y + 1\n[ENV_TRANS]\nx' <= x + 1\n";
+    let s = crate::spec::structured::parse(plain, "t.structuredslugs").expect("parses");
+    assert_eq!(order::selectors_first_order(&s), None);
+}
+
+#[test]
+fn the_probe_puts_cinderellas_choice_on_top() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/benches/classic/cinderella_n5_k2_c7_b4.structuredslugs"
+    );
+    let text = std::fs::read_to_string(path).expect("bundled");
+    let s = crate::spec::structured::parse(&text, path).expect("parses");
+    let layout = choose_layout(&s, None).expect("layout");
+    let e = s.ints.iter().find(|iv| iv.name == "e").expect("declared");
+    let mut top: Vec<usize> = e.bits.iter().map(|b| layout.pos[b.index()]).collect();
+    top.sort_unstable();
+    assert_eq!(top, (0..e.bits.len()).collect::<Vec<_>>());
+    let (sol, _) = solve_layout_on(
+        Library::Oxidd,
+        &s,
+        &SolveOptions::default(),
+        Some(layout),
+        Reordering::default(),
+    )
+    .expect("solves");
+    let sol_other = solve_layout_on(
+        Library::Oxidd,
+        &s,
+        &SolveOptions::default(),
+        Some(Layout {
+            pos: order::interleaved_order(&s),
+            joint: None,
+            probed_nodes: None,
+        }),
+        Reordering::default(),
+    )
+    .expect("solves")
+    .0;
+    assert!(sol.realizable, "expected.tsv: realizable");
+    assert_eq!(sol.realizable, sol_other.realizable);
+    assert_eq!(sol.stats.winning_states, sol_other.stats.winning_states);
+}
