@@ -106,8 +106,9 @@ pub fn sys_first_order(spec: &Spec) -> Vec<usize> {
 /// blocks (integers never compared with each other) only the bit order changes, MSB
 /// first, which also helped there (5.5 s to 3.9 s).
 pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
-    let int_of = multi_bit_ints(spec);
-    let mut blocks = related_ints(spec, &int_of);
+    let ints = Integers::of(spec);
+    let int_of = &ints.int_of;
+    let mut blocks = related_ints(spec, &ints);
     let n = spec.vocab.len();
     // Declaration order of units: a block at its first declared bit, other
     // variables alone.
@@ -123,15 +124,14 @@ pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
             continue;
         };
         let root = blocks.find(k);
-        let members: Vec<&crate::spec::IntVar> = (0..spec.ints.len())
-            .filter(|&m| spec.ints[m].bits.len() >= 2 && blocks.find(m) == root)
-            .map(|m| &spec.ints[m])
+        let members: Vec<&Vec<usize>> = (0..ints.bits.len())
+            .filter(|&m| blocks.find(m) == root)
+            .map(|m| &ints.bits[m])
             .collect();
-        let width = members.iter().map(|iv| iv.bits.len()).max().unwrap_or(0);
+        let width = members.iter().map(|bits| bits.len()).max().unwrap_or(0);
         for bit in (0..width).rev() {
-            for iv in &members {
-                if let Some(b) = iv.bits.get(bit) {
-                    let b = b.index();
+            for bits in &members {
+                if let Some(&b) = bits.get(bit) {
                     if b < n && !placed[b] {
                         placed[b] = true;
                         order.push(b);
@@ -153,11 +153,11 @@ pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
 /// splits the relation once into six simple ones. On cinderella_n6_k2_c13_b6 the
 /// largest `∃y'. ρs ∧ Z'` has 52 k nodes on top against 2.28 M at the bottom.
 /// `None` when the spec has no selector (the order would be [`interleaved_order`]).
-pub fn selectors_first_order(spec: &Spec) -> Option<Vec<usize>> {
-    let int_of = multi_bit_ints(spec);
+pub fn selectors_first_order(spec: &Spec) -> Option<OnTop> {
+    let int_of = Integers::of(spec).int_of;
     let n = spec.vocab.len();
-    // A unit is an integer of two bits or more (`n + k` for `spec.ints[k]`) or a
-    // single variable (its index).
+    // A unit is an integer of two bits or more (`n + k` for integer `k`) or a single
+    // variable (its index).
     let unit = |v: usize| int_of[v].map_or(v, |k| n + k);
     let mut lines = 0usize;
     let mut reads: hashbrown::HashMap<usize, usize> = hashbrown::HashMap::new();
@@ -201,8 +201,32 @@ pub fn selectors_first_order(spec: &Spec) -> Option<Vec<usize>> {
     if top.is_empty() {
         return None;
     }
+    let count = top.len();
     top.extend(rest);
-    Some(positions(&top))
+    Some(OnTop {
+        pos: positions(&top),
+        count,
+    })
+}
+
+/// An order that puts chosen variables on top ([`selectors_first_order`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OnTop {
+    /// Position of each spec variable.
+    pub pos: Vec<usize>,
+    /// How many variables are the chosen ones (those at positions `0..count`).
+    pub count: usize,
+}
+
+impl OnTop {
+    /// Whether the order `other` has the same variables on top, in any order among
+    /// them.
+    pub fn same_top(&self, other: &[usize]) -> bool {
+        self.pos
+            .iter()
+            .zip(other)
+            .all(|(&mine, &theirs)| (mine < self.count) == (theirs < self.count))
+    }
 }
 
 /// The sections whose lines relate a state to the next.
@@ -213,23 +237,69 @@ const TRANSITION_SECTIONS: [Section; 4] = [
     Section::SysTransHard,
 ];
 
-/// The integer (index into `spec.ints`) of each spec variable that is a bit of an
-/// integer of at least two bits.
-fn multi_bit_ints(spec: &Spec) -> Vec<Option<usize>> {
-    let mut int_of: Vec<Option<usize>> = vec![None; spec.vocab.len()];
-    for (k, iv) in spec.ints.iter().enumerate() {
-        if iv.bits.len() >= 2 {
-            for b in &iv.bits {
-                if let Some(slot) = int_of.get_mut(b.index()) {
+/// The integers of at least two bits, as the orders see them.
+struct Integers {
+    /// Each integer's bits (spec variable indices), least significant first.
+    bits: Vec<Vec<usize>>,
+    /// The integer (index into `bits`) of each spec variable that is one of its bits.
+    int_of: Vec<Option<usize>>,
+}
+
+impl Integers {
+    /// The declared integers of `spec`, or, when it declares none (a `.slugsin` file),
+    /// those whose bits are named as Slugs' compiler names them.
+    fn of(spec: &Spec) -> Integers {
+        let bits: Vec<Vec<usize>> = if spec.ints.is_empty() {
+            compiled_ints(spec)
+        } else {
+            spec.ints
+                .iter()
+                .map(|iv| iv.bits.iter().map(|b| b.index()).collect())
+                .collect()
+        };
+        let bits: Vec<Vec<usize>> = bits.into_iter().filter(|b| b.len() >= 2).collect();
+        let mut int_of: Vec<Option<usize>> = vec![None; spec.vocab.len()];
+        for (k, bs) in bits.iter().enumerate() {
+            for &b in bs {
+                if let Some(slot) = int_of.get_mut(b) {
                     *slot = Some(k);
                 }
             }
         }
+        Integers { bits, int_of }
     }
-    int_of
 }
 
-/// Disjoint sets of integers (indices into `spec.ints`), with path halving.
+/// The integers Slugs' compiler wrote as booleans: `x: 0...6` becomes `x@0.0.6`,
+/// `x@1`, `x@2`, least significant first. Each is the run of variables `base@k` for
+/// k = 0, 1, … from one named `base@0.min.max` (a gap or a repeated bit ends it).
+fn compiled_ints(spec: &Spec) -> Vec<Vec<usize>> {
+    let mut index: hashbrown::HashMap<&str, usize> = hashbrown::HashMap::new();
+    for (id, v) in spec.vocab.iter() {
+        index.insert(v.name.as_str(), id.index());
+    }
+    let mut ints = Vec::new();
+    for (id, v) in spec.vocab.iter() {
+        let Some((base, range)) = v.name.rsplit_once('@') else {
+            continue;
+        };
+        let mut parts = range.split('.');
+        let lowest_bit = parts.next() == Some("0")
+            && parts.clone().count() == 2
+            && parts.all(|p| p.trim_start_matches('-').parse::<i64>().is_ok());
+        if !lowest_bit {
+            continue;
+        }
+        let mut bits = vec![id.index()];
+        while let Some(&b) = index.get(format!("{base}@{}", bits.len()).as_str()) {
+            bits.push(b);
+        }
+        ints.push(bits);
+    }
+    ints
+}
+
+/// Disjoint sets of integers (indices into [`Integers::bits`]), with path halving.
 struct UnionFind(Vec<usize>);
 
 impl UnionFind {
@@ -250,10 +320,11 @@ impl UnionFind {
     }
 }
 
-/// The blocks of related integers: two integers of `int_of` are related when their
-/// bits (or negated bits) are direct children of one formula node.
-fn related_ints(spec: &Spec, int_of: &[Option<usize>]) -> UnionFind {
-    let mut uf = UnionFind((0..spec.ints.len()).collect());
+/// The blocks of related integers: two integers are related when their bits (or
+/// negated bits) are direct children of one formula node.
+fn related_ints(spec: &Spec, ints: &Integers) -> UnionFind {
+    let int_of = &ints.int_of;
+    let mut uf = UnionFind((0..ints.bits.len()).collect());
     let arena = &spec.arena;
     let literal_int = |c: &crate::logic::NodeId| -> Option<usize> {
         let var = match arena.node(*c) {

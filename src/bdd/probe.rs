@@ -50,8 +50,8 @@ pub enum Verdict {
 /// ([`order::interleaved_order`]), FORCE ([`order::force_order`]) and selectors first
 /// ([`order::selectors_first_order`]) in the stores [`PROBE_STORES`]: of the
 /// candidates that fit the smallest store any fits, the one with the smallest ρe ∧ ρs
-/// wins, an earlier one on a near tie (once one fits, the others get a store of twice
-/// its size: they must beat it, and factory_13x3's losers filled 1 Mi nodes). On the
+/// wins (once one fits, the others get a store of twice its size: they must beat it,
+/// and factory_13x3's losers filled 1 Mi nodes). On the
 /// families this picks interleaved for moving obstacle, system-first for factory and
 /// selectors first for Cinderella.
 ///
@@ -124,7 +124,7 @@ impl LayoutProbe {
             let started = Instant::now();
             match probe_order(spec, &self.candidates[c], cap, deadline) {
                 Ok(Some(size)) => {
-                    if self.best.is_none_or(|(b, _)| clearly_smaller(size, b)) {
+                    if self.best.is_none_or(|(b, _)| size < b) {
                         self.best = Some((size, c));
                     }
                 }
@@ -149,30 +149,25 @@ impl LayoutProbe {
     }
 }
 
-/// Whether a relation of `size` nodes beats the best so far, of `best` nodes, by more
-/// than the noise of the measure: the size of ρe ∧ ρs predicts the fixpoint's cost
-/// only roughly, so a near tie keeps the earlier candidate (factory_9x3: system-first
-/// 46.5 k nodes, selectors-first 46.4 k and a fixpoint 1.3x slower).
-fn clearly_smaller(size: usize, best: usize) -> bool {
-    8 * size < REPLACE_BELOW_EIGHTHS * best
-}
-
-/// A later candidate replaces the best so far only with fewer than this many eighths
-/// of its nodes.
-const REPLACE_BELOW_EIGHTHS: usize = 7;
-
 /// The candidate orders of `spec`, each once.
 fn candidate_orders(spec: &Spec) -> Vec<Vec<usize>> {
     let mut candidates: Vec<Vec<usize>> = Vec::new();
-    let orders = [
-        Some(order::sys_first_order(spec)),
-        Some(order::interleaved_order(spec)),
-        Some(order::force_order(spec)),
-        order::selectors_first_order(spec),
-    ];
-    for pos in orders.into_iter().flatten() {
+    for pos in [
+        order::sys_first_order(spec),
+        order::interleaved_order(spec),
+        order::force_order(spec),
+    ] {
         if !candidates.contains(&pos) {
             candidates.push(pos);
+        }
+    }
+    // Selectors first only where no other candidate has them on top already: in
+    // factory the selectors are the system's variables, which system-first puts on
+    // top, and the variant's relation is as large (46.4 k nodes against 46.5 k on
+    // 9x3) while its translation costs the probe a few tenths of a second.
+    if let Some(sel) = order::selectors_first_order(spec) {
+        if !candidates.iter().any(|c| sel.same_top(c)) {
+            candidates.push(sel.pos);
         }
     }
     candidates

@@ -229,7 +229,9 @@ fn selectors_go_on_top_of_the_interleaved_order() {
     let text = "[INPUT]\nx0: 0...3\nx1: 0...3\n[OUTPUT]\ny0: 0...7\ny1: 0...7\ne: 0...1\nb\n\
         [SYS_TRANS]\ne = 0 -> y0' = x0'\ne != 0 -> y1' = y1 + x1' & (b -> y0' = y0)\n";
     let s = crate::spec::structured::parse(text, "t.structuredslugs").expect("parses");
-    let pos = order::selectors_first_order(&s).expect("e is a selector");
+    let top = order::selectors_first_order(&s).expect("e is a selector");
+    assert_eq!(top.count, 1);
+    let pos = top.pos;
     let e = s.ints.iter().find(|iv| iv.name == "e").expect("declared");
     assert_eq!(e.bits.len(), 1, "0...1 is one bit");
     assert_eq!(pos[e.bits[0].index()], 0);
@@ -286,4 +288,28 @@ fn the_probe_puts_cinderellas_choice_on_top() {
     assert!(sol.realizable, "expected.tsv: realizable");
     assert_eq!(sol.realizable, sol_other.realizable);
     assert_eq!(sol.stats.winning_states, sol_other.stats.winning_states);
+}
+
+#[test]
+fn compiled_integers_are_ordered_as_declared_ones() {
+    // Slugs' compiler's output for `x: 0...3`, `y: 0...3`, `b`, with `y' = x`:
+    // the same variables in the same order, the integers only as named bits.
+    let structured = "[INPUT]\nx: 0...3\nb\n[OUTPUT]\ny: 0...3\n\
+        [SYS_TRANS]\ny' = x\n[ENV_TRANS]\nb' -> x' = x\n";
+    let compiled = "[INPUT]\nx@0.0.3\nx@1\nb\n\n[OUTPUT]\ny@0.0.3\ny@1\n\n\
+        [SYS_TRANS]\n& ! ^ y@0.0.3' x@0.0.3 ! ^ y@1' x@1\n\
+        [ENV_TRANS]\n| ! b' & ! ^ x@0.0.3' x@0.0.3 ! ^ x@1' x@1\n";
+    let s = crate::spec::structured::parse(structured, "t.structuredslugs").expect("parses");
+    let c = crate::spec::slugsin::parse(compiled, "t.slugsin").expect("parses");
+    assert!(c.ints.is_empty(), "a .slugsin file declares no integers");
+    let names =
+        |spec: &Spec| -> Vec<String> { spec.vocab.iter().map(|(_, v)| v.name.clone()).collect() };
+    assert_eq!(names(&s).len(), names(&c).len());
+    assert_eq!(order::interleaved_order(&s), order::interleaved_order(&c));
+    assert_eq!(
+        order::selectors_first_order(&s),
+        order::selectors_first_order(&c)
+    );
+    // x and y meet bit by bit: x@1 y@1 x@0 y@0 from the top, then b.
+    assert_eq!(order::interleaved_order(&c), vec![2, 0, 4, 3, 1]);
 }
