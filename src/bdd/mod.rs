@@ -194,9 +194,9 @@ fn capacities(n: usize, limit_bytes: usize) -> Vec<usize> {
 }
 
 /// [`Game::joint_is_small`]'s bound on `|ρe ∧ ρs| / |ρs|`. Under the probed orders the
-/// ratio is 1.1-1.8 on AMBA and GenBuf, 0.4-4.6 on Cinderella (joining helps some
-/// upper rungs and slows others), 8.5-10.5 on moving obstacle (no difference either
-/// way) and 80-900 on factory (joining costs several times its fixpoint).
+/// ratio is 1.1-1.8 on AMBA and GenBuf, 0.4-3.6 on Cinderella (selectors first; all
+/// rungs join), 8.5-10.5 on moving obstacle (no difference either way) and 80-900 on
+/// factory (joining costs several times its fixpoint).
 pub const JOINT_FACTOR: usize = 4;
 
 /// The time-limit error of `phase` if `deadline` has passed.
