@@ -211,9 +211,32 @@ pub(crate) fn collect(dirs: &[PathBuf], robotics_init: bool) -> Result<Vec<Job>,
     Ok(jobs)
 }
 
-/// What [`solve_one`] returns: our answer, the stats and the backend that answered (if
-/// any), total and parse seconds.
-pub(crate) type OneRun = (Ours, Option<SolveStats>, Option<Backend>, f64, f64);
+/// What [`solve_one`] returns.
+pub(crate) struct OneRun {
+    /// Our answer, or why there is none.
+    pub(crate) ours: Ours,
+    /// The solver's statistics, with an answer.
+    pub(crate) stats: Option<SolveStats>,
+    /// The backend that answered.
+    pub(crate) used: Option<Backend>,
+    /// Seconds in all, reading the spec included.
+    pub(crate) seconds: f64,
+    /// Seconds reading the spec.
+    pub(crate) parse_seconds: f64,
+}
+
+impl OneRun {
+    /// A run without an answer (no statistics, no backend).
+    fn without_answer(ours: Ours, seconds: f64, parse_seconds: f64) -> OneRun {
+        OneRun {
+            ours,
+            stats: None,
+            used: None,
+            seconds,
+            parse_seconds,
+        }
+    }
+}
 
 /// Reads and solves one spec; a panic in the reader or solver becomes an error row.
 pub(crate) fn solve_one(path: &Path, backend: Backend, opts: &SolveOptions) -> OneRun {
@@ -251,27 +274,29 @@ fn guarded(path: &Path, solve: impl FnOnce(&Spec) -> Solved) -> (OneRun, Option<
     let seconds = start.elapsed().as_secs_f64();
     match result {
         Ok(Ok((Ok((sol, used, profile)), parse))) => (
-            (
-                Ours::Answer(sol.realizable),
-                Some(sol.stats),
-                Some(used),
+            OneRun {
+                ours: Ours::Answer(sol.realizable),
+                stats: Some(sol.stats),
+                used: Some(used),
                 seconds,
-                parse,
-            ),
+                parse_seconds: parse,
+            },
             profile,
         ),
-        Ok(Ok((Err(SolveError::Game(GameError::TimeLimit { .. })), parse))) => {
-            ((Ours::TimeLimit, None, None, seconds, parse), None)
-        }
-        Ok(Ok((Err(e), parse))) if e.is_limit() => {
-            ((Ours::StateLimit, None, None, seconds, parse), None)
-        }
+        Ok(Ok((Err(SolveError::Game(GameError::TimeLimit { .. })), parse))) => (
+            OneRun::without_answer(Ours::TimeLimit, seconds, parse),
+            None,
+        ),
+        Ok(Ok((Err(e), parse))) if e.is_limit() => (
+            OneRun::without_answer(Ours::StateLimit, seconds, parse),
+            None,
+        ),
         Ok(Ok((Err(e), parse))) => (
-            (Ours::Error(e.to_string()), None, None, seconds, parse),
+            OneRun::without_answer(Ours::Error(e.to_string()), seconds, parse),
             None,
         ),
         Ok(Err(e)) => (
-            (Ours::Error(e.to_string()), None, None, seconds, seconds),
+            OneRun::without_answer(Ours::Error(e.to_string()), seconds, seconds),
             None,
         ),
         Err(p) => {
@@ -280,16 +305,8 @@ fn guarded(path: &Path, solve: impl FnOnce(&Spec) -> Solved) -> (OneRun, Option<
                 .map(|s| s.to_string())
                 .or_else(|| p.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "panic".to_string());
-            (
-                (
-                    Ours::Error(format!("panicked: {msg}")),
-                    None,
-                    None,
-                    seconds,
-                    seconds,
-                ),
-                None,
-            )
+            let ours = Ours::Error(format!("panicked: {msg}"));
+            (OneRun::without_answer(ours, seconds, seconds), None)
         }
     }
 }
@@ -302,8 +319,15 @@ pub(crate) fn peak_rss_kib() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
-/// One spec measured: the run, the explicit solver's profile, the peak RSS in KiB.
-pub(crate) type Measured = (OneRun, Option<Profile>, Option<u64>);
+/// One spec measured.
+pub(crate) struct Measured {
+    /// The run.
+    pub(crate) run: OneRun,
+    /// The explicit solver's profile, when it answered.
+    pub(crate) profile: Option<Profile>,
+    /// The peak RSS in KiB, where the system reports it.
+    pub(crate) rss_kib: Option<u64>,
+}
 
 /// How a child of [`run_isolated`] solves: backend, threads, semantics.
 pub(crate) struct Isolated {
@@ -321,7 +345,11 @@ pub(crate) fn run_isolated(path: &Path, child: &Isolated, opts: &SolveOptions) -
     let start = Instant::now();
     let failed = |msg: String| {
         let t = start.elapsed().as_secs_f64();
-        ((Ours::Error(msg), None, None, t, t), None, None)
+        Measured {
+            run: OneRun::without_answer(Ours::Error(msg), t, t),
+            profile: None,
+            rss_kib: None,
+        }
     };
     let exe = match std::env::current_exe() {
         Ok(e) => e,
@@ -370,13 +398,17 @@ pub(crate) fn run_isolated(path: &Path, child: &Isolated, opts: &SolveOptions) -
     let used = doc["backend"]
         .as_str()
         .and_then(|b| <Backend as clap::ValueEnum>::from_str(b, true).ok());
-    let seconds = doc["seconds"].as_f64().unwrap_or(0.0);
-    let parse = doc["parse_seconds"].as_f64().unwrap_or(0.0);
-    (
-        (ours, stats, used, seconds, parse),
+    Measured {
+        run: OneRun {
+            ours,
+            stats,
+            used,
+            seconds: doc["seconds"].as_f64().unwrap_or(0.0),
+            parse_seconds: doc["parse_seconds"].as_f64().unwrap_or(0.0),
+        },
         profile,
-        doc["rss_kib"].as_u64(),
-    )
+        rss_kib: doc["rss_kib"].as_u64(),
+    }
 }
 
 /// Mebibytes with one decimal.
@@ -672,7 +704,18 @@ fn bench_job(
     stream: Option<&mut jsonl::JsonlWriter>,
     tally: &mut Tally,
 ) -> Result<(), CliError> {
-    let ((ours, stats, used, seconds, parse_seconds), profile, rss_kib) = run_ours(plan, job);
+    let Measured {
+        run:
+            OneRun {
+                ours,
+                stats,
+                used,
+                seconds,
+                parse_seconds,
+            },
+        profile,
+        rss_kib,
+    } = run_ours(plan, job);
     if let Ours::Error(msg) = &ours {
         bar.note(&format!("error: {msg}"));
     }
@@ -727,7 +770,11 @@ fn run_ours(plan: &Plan, job: &Job) -> Measured {
         let (run, profile) = plan
             .pool
             .install(|| solve_one_profiled(&job.path, args.backend, &plan.opts));
-        (run, profile, peak_rss_kib())
+        Measured {
+            run,
+            profile,
+            rss_kib: peak_rss_kib(),
+        }
     }
 }
 

@@ -4,7 +4,9 @@
 //! and how our times compare with Slugs' and with the best backend's.
 
 use super::backend::Backend;
-use super::bench::{each_job, run_isolated, secs, solve_one, Isolated, Job, Ours, Setup, Table};
+use super::bench::{
+    each_job, run_isolated, secs, solve_one, Isolated, Job, OneRun, Ours, Setup, Table,
+};
 use super::jsonl;
 use super::limits::{Limits, EXIT_LIMIT};
 use super::progress::Progress;
@@ -262,17 +264,23 @@ fn ours_cell(plan: &Plan, job: &Job, b: Backend) -> Cell {
         deadline: Some(per_run(plan.opts.deadline, plan.timeout)),
         ..plan.opts.clone()
     };
-    let ((ours, _, used, seconds, _), rss_kib) = if plan.args.isolate {
+    let (run, rss_kib) = if plan.args.isolate {
         let child = Isolated {
             backend: b,
             threads: 0,
             robotics_init: plan.args.robotics_init,
         };
-        let (run, _, rss) = run_isolated(&job.path, &child, &o);
-        (run, rss)
+        let m = run_isolated(&job.path, &child, &o);
+        (m.run, m.rss_kib)
     } else {
         (solve_one(&job.path, b, &o), None)
     };
+    let OneRun {
+        ours,
+        used,
+        seconds,
+        ..
+    } = run;
     let (realizable, error) = match &ours {
         Ours::Answer(r) => (Some(*r), None),
         Ours::Error(m) => (None, Some(m.clone())),

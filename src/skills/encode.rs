@@ -49,9 +49,17 @@ fn at_most_one(arena: &mut FormulaArena, vars: &[VarId], primed: bool) -> Vec<No
     out
 }
 
-/// The names a task file declares in `[INPUT]` and `[OUTPUT]` (a light scan: the full
-/// parse comes after the model's variables have been added to the text).
-fn task_declarations(text: &str) -> (Vec<String>, Vec<String>) {
+/// The names a task file declares (a light scan: the full parse comes after the
+/// model's variables have been added to the text).
+struct TaskDeclarations {
+    /// Declared in `[INPUT]`.
+    inputs: Vec<String>,
+    /// Declared in `[OUTPUT]`.
+    outputs: Vec<String>,
+}
+
+/// The names `text` declares in `[INPUT]` and `[OUTPUT]`.
+fn task_declarations(text: &str) -> TaskDeclarations {
     let (mut ins, mut outs) = (Vec::new(), Vec::new());
     let mut current: Option<bool> = None;
     for raw in text.lines() {
@@ -74,7 +82,10 @@ fn task_declarations(text: &str) -> (Vec<String>, Vec<String>) {
             None => {}
         }
     }
-    (ins, outs)
+    TaskDeclarations {
+        inputs: ins,
+        outputs: outs,
+    }
 }
 
 /// φ_skills alone (no task): eqs. 2–5 and both mutual exclusions.
@@ -175,7 +186,10 @@ impl Names {
     fn parse_task(&self, task: &str, file: &str) -> Result<Spec, EncodeError> {
         // Declare the model's variables in the task text so that it parses; they go at
         // the end so that the task's own line numbers stay right in errors.
-        let (ins, outs) = task_declarations(task);
+        let TaskDeclarations {
+            inputs: ins,
+            outputs: outs,
+        } = task_declarations(task);
         for n in &outs {
             if self.symbols.contains(n) || self.grounded.contains_key(n) {
                 return Err(EncodeError::WrongPlayer {
