@@ -76,7 +76,7 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Encode a skill model (skills.json) and a task as a GR(1) spec (.structuredslugs).
     Encode(encode::EncodeArgs),
-    /// Regenerate datasets/<domain>/ (transitions, ground-truth model, tasks, expected
+    /// Regenerate datasets/DOMAIN/ (transitions, ground-truth model, tasks, expected
     /// repairs) of the simulated domains from a seed.
     Datasets(datasets::DatasetsArgs),
     /// Write instances of classic GR(1) benchmark families (Cinderella–Stepmother,

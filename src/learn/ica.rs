@@ -22,7 +22,7 @@
 //!   their 5-sd boxes overlapped and merged). A transition moves one object (or
 //!   nothing), so in the differences the objects' subspaces are uncorrelated by
 //!   construction, and after whitening there they are orthogonal. The rotation inside
-//!   the whitened space is found on the differences too, in two steps ([`rotation`]).
+//!   the whitened space is found on the differences too, in two steps (`rotation`).
 //!   First, Jacobi sweeps of plane rotations (over a fine angle grid) make the
 //!   differences sparse (Σ z⁴): each difference lies in one object's subspace, so the
 //!   sparse rotation gives each object components of its own. Negentropy on the
@@ -32,11 +32,11 @@
 //!   together (a t-test per skill and component at the mask tolerance's `k`), and
 //!   inside each group, in units of the group's noise (its covariance where no skill
 //!   of the group ran), the skills' mean moves are spread over the group's components
-//!   ([`spread`]), so that every move changes every component of its object by a clear
+//!   (`spread`), so that every move changes every component of its object by a clear
 //!   margin and the effect masks keep the object one factor. The sweeps are
 //!   deterministic (no seed); linfa's FastICA cannot be used: it always whitens the
 //!   data it is fitted on.
-//! * The training images are read through fits that did not see them ([`held_out`]):
+//! * The training images are read through fits that did not see them (`held_out`):
 //!   every component is a sum of training differences, so an image read by the fit it
 //!   took part in reads tighter and shifted, and symbols drawn from such readings are
 //!   too narrow for fresh images.
@@ -725,7 +725,7 @@ fn check_inputs(
 /// Fits `components` components to `images` (distinct training images, each
 /// `width · height` grey levels) with the whitening taken from `differences` (post −
 /// pre of the transitions, same length; `skills[t]` the skill of difference t), and
-/// components grouped by a t-test at `k` standard errors ([`rotation`]).
+/// components grouped by a t-test at `k` standard errors (`rotation`).
 /// Deterministic.
 pub fn fit(
     images: &[Vec<f64>],
@@ -1017,7 +1017,7 @@ fn apply_affine(map: &DMatrix<f64>, x: &[f64]) -> Vec<f64> {
 /// transitions over `components` components ([`component_names`]), fitted on the
 /// distinct pre- and post-images and the rows' differences (components grouped by a
 /// t-test at `k` standard errors, see [`fit`]); returns them with the projection and
-/// what the fit found. The rows hold each image's held-out reading ([`held_out`]), so
+/// what the fit found. The rows hold each image's held-out reading (`held_out`), so
 /// that what the learner fits to them (noise, symbols, boxes) is what sensing a fresh
 /// image through the projection gives.
 pub fn reduce(

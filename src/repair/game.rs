@@ -265,7 +265,7 @@ impl RepairGame {
     }
 
     /// Whether the task is realizable with candidates `on`, each `on[i]` started only
-    /// at `limits[i]` where given (see [`RepairGame::sub_game_limited`]). If so, any
+    /// at `limits[i]` where given (see `RepairGame::sub_game_limited`). If so, any
     /// candidates with the same effects whose preconditions hold at those valuations
     /// work too (they offer at least these choices).
     pub fn realizable_limited(

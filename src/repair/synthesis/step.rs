@@ -12,7 +12,7 @@ use hashbrown::HashMap;
 /// and which choice nodes reach it.
 pub struct Solved {
     /// Z: the current game's winning region; while that is empty, the iterate at which
-    /// the fixpoint first fails ([`region`]).
+    /// the fixpoint first fails (`region`).
     pub z: BitSet,
     /// R1 (Algorithm 2, line 1): the whole game's choice nodes that the current game
     /// keeps and at which it lets the system reply into Z.
