@@ -146,13 +146,13 @@ pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
 /// [`interleaved_order`] with the selectors on top: the integers (or single
 /// variables) whose current value is read by more than half of the transition lines
 /// (the lines of ρe and ρs that read a current value and constrain a next one), where
-/// those lines constrain the next values of at least two other integers. Such a variable is a multiplexer's
-/// select line: Cinderella's `e`, the pair of buckets emptied, guards every bucket's
-/// update `(e = i | e = i-1) -> y_i' = x_i'`. Below the buckets, every node of a
-/// bucket has to remember which of the six choices is being followed; on top, it
-/// splits the relation once into six simple ones. On cinderella_n6_k2_c13_b6 the
-/// largest `∃y'. ρs ∧ Z'` has 52 k nodes on top against 2.28 M at the bottom.
-/// `None` when the spec has no selector (the order would be [`interleaved_order`]).
+/// those lines constrain the next values of at least two other integers. Such a
+/// variable is a multiplexer's select line: Cinderella's `e`, the pair of buckets
+/// emptied, guards every bucket's update `(e = i | e = i-1) -> y_i' = x_i'`. Below
+/// the buckets, every node of a bucket has to remember which of the six choices is
+/// being followed; on top, it splits the relation once into six simple ones. On
+/// cinderella_n6_k2_c13_b6 the largest `∃y'. ρs ∧ Z'` has 52 k nodes on top against
+/// 2.28 M at the bottom. `None` when the spec has no selector.
 pub fn selectors_first_order(spec: &Spec) -> Option<OnTop> {
     let int_of = Integers::of(spec).int_of;
     let n = spec.vocab.len();
@@ -272,7 +272,7 @@ impl Integers {
 
 /// The integers Slugs' compiler wrote as booleans: `x: 0...6` becomes `x@0.0.6`,
 /// `x@1`, `x@2`, least significant first. Each is the run of variables `base@k` for
-/// k = 0, 1, … from one named `base@0.min.max` (a gap or a repeated bit ends it).
+/// k = 0, 1, … from one named `base@0.min.max`, up to the first missing k.
 fn compiled_ints(spec: &Spec) -> Vec<Vec<usize>> {
     let mut index: hashbrown::HashMap<&str, usize> = hashbrown::HashMap::new();
     for (id, v) in spec.vocab.iter() {

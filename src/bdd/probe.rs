@@ -51,9 +51,9 @@ pub enum Verdict {
 /// ([`order::selectors_first_order`]) in the stores [`PROBE_STORES`]: of the
 /// candidates that fit the smallest store any fits, the one with the smallest ρe ∧ ρs
 /// wins (once one fits, the others get a store of twice its size: they must beat it,
-/// and factory_13x3's losers filled 1 Mi nodes). On the
-/// families this picks interleaved for moving obstacle, system-first for factory and
-/// selectors first for Cinderella.
+/// and factory_13x3's losers filled 1 Mi nodes). On the families this picks
+/// interleaved for moving obstacle and system-first for factory; on Cinderella,
+/// selectors first.
 ///
 /// Invariant: `pending[..next]` were translated at level `level` (each either fitted,
 /// and `best` holds the smallest, or outgrew it and is in `outgrown`); a translation
