@@ -585,20 +585,8 @@ impl Tally {
 struct Row<'a> {
     /// The spec.
     job: &'a Job,
-    /// Our answer.
-    ours: Ours,
-    /// Our solver's stats, when it answered.
-    stats: Option<SolveStats>,
-    /// The backend that answered.
-    used: Option<Backend>,
-    /// Our total seconds.
-    seconds: f64,
-    /// Our seconds reading the spec.
-    parse_seconds: f64,
-    /// The explicit solver's profile, when it answered.
-    profile: Option<Profile>,
-    /// Peak resident memory in KiB (the spec's own with `--isolate`).
-    rss_kib: Option<u64>,
+    /// Our run (its peak RSS the spec's own with `--isolate`).
+    ours: Measured,
     /// Slugs on the same spec.
     slugs: SlugsSide,
     /// Slugs' seconds over ours, when both answered in time.
@@ -704,38 +692,22 @@ fn bench_job(
     stream: Option<&mut jsonl::JsonlWriter>,
     tally: &mut Tally,
 ) -> Result<(), CliError> {
-    let Measured {
-        run:
-            OneRun {
-                ours,
-                stats,
-                used,
-                seconds,
-                parse_seconds,
-            },
-        profile,
-        rss_kib,
-    } = run_ours(plan, job);
-    if let Ours::Error(msg) = &ours {
+    let measured = run_ours(plan, job);
+    let run = &measured.run;
+    if let Ours::Error(msg) = &run.ours {
         bar.note(&format!("error: {msg}"));
     }
-    tally.out_of_time |= matches!(ours, Ours::TimeLimit);
+    tally.out_of_time |= matches!(run.ours, Ours::TimeLimit);
     let slugs = run_slugs(plan, job, bar, tally.out_of_time);
-    let agree = agreement(job, &ours, slugs.run.as_ref());
-    tally.count(&ours, agree);
-    let ratio = match (&stats, slugs.seconds) {
-        (Some(_), Some(s)) if !slugs.timed_out && seconds > 0.0 => Some(s / seconds),
+    let agree = agreement(job, &run.ours, slugs.run.as_ref());
+    tally.count(&run.ours, agree);
+    let ratio = match (&run.stats, slugs.seconds) {
+        (Some(_), Some(s)) if !slugs.timed_out && run.seconds > 0.0 => Some(s / run.seconds),
         _ => None,
     };
     let row = Row {
         job,
-        ours,
-        stats,
-        used,
-        seconds,
-        parse_seconds,
-        profile,
-        rss_kib,
+        ours: measured,
         slugs,
         ratio,
         agree,
@@ -833,21 +805,22 @@ fn agreement(job: &Job, ours: &Ours, slugs: Option<&SlugsRun>) -> &'static str {
 
 /// One row as JSON (`--json` and `--jsonl`).
 fn json_row(plan: &Plan, row: &Row) -> serde_json::Value {
-    let Row { job, ours, .. } = row;
+    let (job, run) = (row.job, &row.ours.run);
+    let ours = &run.ours;
     serde_json::json!({
         "spec": job.name,
         "path": job.path.display().to_string(),
         "semantics": semantics_name(plan.opts.semantics),
         "answer": ours.as_str(),
-        "backend": row.used.map(Backend::name),
+        "backend": run.used.map(Backend::name),
         "error": match ours { Ours::Error(m) => Some(m.clone()), _ => None },
         "expected": job.expected,
         "agree": row.agree,
-        "seconds": row.seconds,
-        "parse_seconds": row.parse_seconds,
-        "stats": row.stats,
-        "profile": row.profile,
-        "rss_kib": row.rss_kib,
+        "seconds": run.seconds,
+        "parse_seconds": run.parse_seconds,
+        "stats": run.stats,
+        "profile": row.ours.profile,
+        "rss_kib": row.ours.rss_kib,
         "isolated": plan.args.isolate,
         "slugs_answer": row.slugs.run.as_ref().map(|s| s.outcome.as_str()),
         "slugs_seconds": row.slugs.seconds,
@@ -859,22 +832,26 @@ fn json_row(plan: &Plan, row: &Row) -> serde_json::Value {
 /// One row's table cells, in the columns of [`print_header`].
 fn text_row(row: &Row) -> Vec<String> {
     let dash = || "-".to_string();
-    let (job, stats) = (row.job, row.stats.as_ref());
+    let (job, run) = (row.job, &row.ours.run);
+    let stats = run.stats.as_ref();
     let mut cells = vec![
         job.name.clone(),
-        row.ours.as_str().to_string(),
+        run.ours.as_str().to_string(),
         job.expected.clone().unwrap_or_else(dash),
         row.agree.to_string(),
-        secs(row.seconds),
-        row.used.map_or_else(dash, |b| b.name().to_string()),
+        secs(run.seconds),
+        run.used.map_or_else(dash, |b| b.name().to_string()),
         stats.map_or_else(dash, |s| s.states.to_string()),
         stats.map_or_else(dash, |s| s.edges.to_string()),
         stats.map_or_else(dash, |s| mib(s.graph_bytes as f64)),
-        row.rss_kib.map_or_else(dash, |k| mib(k as f64 * 1024.0)),
+        row.ours
+            .rss_kib
+            .map_or_else(dash, |k| mib(k as f64 * 1024.0)),
         stats
             .and_then(|s| mega_per_s(s.states as f64, s.build_seconds))
             .unwrap_or_else(dash),
-        row.profile
+        row.ours
+            .profile
             .as_ref()
             .and_then(|p| mega_per_s(p.edge_visits as f64, p.fixpoint_seconds))
             .unwrap_or_else(dash),
