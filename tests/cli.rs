@@ -628,3 +628,36 @@ fn learn_from_images_then_encode_synth_simulate() {
         text(&o.stdout)
     );
 }
+
+#[test]
+fn auto_leaves_an_explicit_round_whose_states_are_slow_to_expand() {
+    // Each state of this rung has 6 435 environment moves: the explicit solver took
+    // 21 s to reach its first round's 20 000 states, the BDD solver answers in a
+    // tenth of a second. The round's time slice sends it to BDD well within the
+    // limit (a tenth of the old time, with room for a machine three times slower).
+    let dir = scratch("auto-slow-round");
+    let o = run(&[
+        "classic",
+        "--out",
+        dir.to_str().unwrap(),
+        "cinderella_n8_k3_c10_b7",
+    ]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let spec = dir.join("cinderella_n8_k3_c10_b7.structuredslugs");
+    let started = std::time::Instant::now();
+    let o = run(&[
+        "bench",
+        "--backend",
+        "auto",
+        "--json",
+        "--time-limit",
+        "60",
+        spec.to_str().unwrap(),
+    ]);
+    let seconds = started.elapsed().as_secs_f64();
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let row: serde_json::Value = serde_json::from_str(text(&o.stdout).trim()).expect("one row");
+    assert_eq!(row["answer"], "unrealizable");
+    assert_eq!(row["backend"], "bdd");
+    assert!(seconds < 10.0, "auto took {seconds:.1} s");
+}

@@ -11,6 +11,7 @@
 use super::CliError;
 use crate::bdd;
 use crate::game::{self, Deadline, GameError, Solution, SolveOptions};
+use crate::solution::past;
 use crate::spec::Spec;
 use std::time::{Duration, Instant};
 
@@ -68,6 +69,14 @@ pub const AUTO_BDD_PROBE_RANGE: (Duration, Duration) =
 /// How much each `auto` round multiplies the explicit solver's state and graph
 /// budgets by: geometric, so the rounds before the last cost at most a seventh of it.
 pub const AUTO_ROUND_GROWTH: usize = 8;
+
+/// Seconds of `auto`'s first explicit round, growing [`AUTO_ROUND_GROWTH`]-fold with
+/// each round but the last (which has only the user's limit). A first round normally
+/// reaches its state or graph budget in 20-50 ms; one whose states each take long to
+/// expand passes this first (cinderella_n8_k3_c10_b7, 6 435 environment moves per
+/// state, took 21 s to reach 20 000 states while the BDD solver answers in 0.07 s),
+/// and the BDD probe gets its turn.
+pub const AUTO_FIRST_ROUND_TIME: Duration = Duration::from_millis(250);
 
 /// Graph bytes the explicit solver may use under `auto` in its last round: skill games
 /// fit in far less; a spec whose graph grows past it goes to the BDD solver (genbuf_8
@@ -188,7 +197,8 @@ pub fn solve_detailed(
 
 /// `auto`: the explicit solver and a probe of the BDD translation take turns, the
 /// explicit budget growing [`AUTO_ROUND_GROWTH`]-fold per round from
-/// [`AUTO_MAX_STATES`] and [`AUTO_MAX_GRAPH_BYTES`] up to [`AUTO_EXPLICIT_BYTES`], and
+/// [`AUTO_MAX_STATES`], [`AUTO_MAX_GRAPH_BYTES`] and [`AUTO_FIRST_ROUND_TIME`] up to
+/// [`AUTO_EXPLICIT_BYTES`] (the last round has no time slice of its own), and
 /// each probe getting [`AUTO_BDD_PROBE_FACTOR`] times the round's explicit time. The
 /// first backend to answer (explicit) or to look tractable (the BDD solver then
 /// solves from the probe's order) wins; after the last round the BDD solver gets
@@ -202,10 +212,12 @@ fn solve_auto(
     explicit: &dyn Fn(&SolveOptions) -> Result<Solved, GameError>,
 ) -> Result<Solved, SolveError> {
     let (mut states, mut bytes) = (AUTO_MAX_STATES, AUTO_MAX_GRAPH_BYTES);
+    let mut seconds = AUTO_FIRST_ROUND_TIME;
     // `None` once the probe found every order too large: the rounds go on unprobed.
     let mut probe = Some(bdd::LayoutProbe::default());
     loop {
         let last = bytes >= AUTO_EXPLICIT_BYTES;
+        let t = Instant::now();
         let round = SolveOptions {
             max_states: if last {
                 opts.max_states
@@ -213,13 +225,19 @@ fn solve_auto(
                 opts.max_states.min(states)
             },
             max_graph_bytes: opts.max_graph_bytes.min(bytes.min(AUTO_EXPLICIT_BYTES)),
+            deadline: if last {
+                opts.deadline
+            } else {
+                Some(Deadline::after(t, seconds).sooner(opts.deadline))
+            },
             ..opts.clone()
         };
-        let t = Instant::now();
         match explicit(&round) {
             Ok(s) => return Ok(s),
             Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {}
             Err(GameError::Unsupported(_)) => return by_bdd_in(None),
+            // The round's own slice passed, not the user's limit.
+            Err(GameError::TimeLimit { .. }) if !past(opts.deadline) && !last => {}
             Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
         }
         // The user's own budget was the limit: a larger round would stop there too.
@@ -245,5 +263,6 @@ fn solve_auto(
         // A passed deadline ends the next explicit round at once, with its error.
         states = states.saturating_mul(AUTO_ROUND_GROWTH);
         bytes = bytes.saturating_mul(AUTO_ROUND_GROWTH);
+        seconds = seconds.saturating_mul(AUTO_ROUND_GROWTH as u32);
     }
 }
