@@ -106,9 +106,13 @@ pub fn sys_first_order(spec: &Spec) -> Vec<usize> {
 /// blocks (integers never compared with each other) only the bit order changes, MSB
 /// first, which also helped there (5.5 s to 3.9 s).
 pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
-    let ints = Integers::of(spec);
+    interleaved_with(spec, &Integers::of(spec))
+}
+
+/// [`interleaved_order`] over integers already found.
+fn interleaved_with(spec: &Spec, ints: &Integers) -> Vec<usize> {
     let int_of = &ints.int_of;
-    let mut blocks = related_ints(spec, &ints);
+    let mut blocks = related_ints(spec, ints);
     let n = spec.vocab.len();
     // Declaration order of units: a block at its first declared bit, other
     // variables alone.
@@ -154,7 +158,8 @@ pub fn interleaved_order(spec: &Spec) -> Vec<usize> {
 /// cinderella_n6_k2_c13_b6 the largest `∃y'. ρs ∧ Z'` has 52 k nodes on top against
 /// 2.28 M at the bottom. `None` when the spec has no selector.
 pub fn selectors_first_order(spec: &Spec) -> Option<OnTop> {
-    let int_of = Integers::of(spec).int_of;
+    let ints = Integers::of(spec);
+    let int_of = &ints.int_of;
     let n = spec.vocab.len();
     // A unit is an integer of two bits or more (`n + k` for integer `k`) or a single
     // variable (its index).
@@ -193,9 +198,8 @@ pub fn selectors_first_order(spec: &Spec) -> Option<OnTop> {
         2 * reads.get(&u).copied().unwrap_or(0) > lines
             && targets.get(&u).is_some_and(|t| t.len() >= 2)
     };
-    let interleaved = interleaved_order(spec);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&v| interleaved[v]);
+    // The inverse of the positions: the variables from the top down.
+    let order = positions(&interleaved_with(spec, &ints));
     let (mut top, rest): (Vec<usize>, Vec<usize>) =
         order.into_iter().partition(|&v| is_selector(unit(v)));
     if top.is_empty() {

@@ -236,8 +236,9 @@ fn solve_auto(
             Ok(s) => return Ok(s),
             Err(GameError::StateLimit { .. } | GameError::MemoryLimit { .. }) => {}
             Err(GameError::Unsupported(_)) => return by_bdd_in(None),
-            // The round's own slice passed, not the user's limit.
-            Err(GameError::TimeLimit { .. }) if !past(opts.deadline) && !last => {}
+            // The round's own slice passed, not the user's limit (the last round has
+            // only the user's).
+            Err(GameError::TimeLimit { .. }) if !past(opts.deadline) => {}
             Err(e @ GameError::TimeLimit { .. }) => return Err(e.into()),
         }
         // The user's own budget was the limit: a larger round would stop there too.
